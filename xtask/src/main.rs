@@ -1,0 +1,57 @@
+//! `cargo xtask <command>`: the workflows of the biped locomotion workspace.
+//!
+//! Run `cargo xtask --help` for the list of commands and `cargo xtask <command> --help` for each one.
+//! Exit codes: 0 success, 1 an expectation failed, 2 bad input (one-line error on stderr).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod figures;
+mod inspect_model;
+mod plan;
+mod push_sweep;
+mod roa;
+mod run_scenario;
+
+/// Workflows of the hierarchical biped locomotion workspace.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a closed-loop scenario (scenarios/<name>.toml or a path) and write its logs, plots and report.
+    RunScenario(run_scenario::Args),
+    /// Print the dynamics of a URDF at a configuration as one JSON object.
+    InspectModel(inspect_model::Args),
+    /// Plan a walk on a ROS map: A* path, footholds and CoM reference (plan.json, plan.png).
+    Plan(plan::Args),
+    /// Map the N-regions (regions of attraction, Fig. 10) of a CoM-height controller (roa.json, roa.png).
+    Roa(roa::Args),
+    /// Reproduce the paper's figures as PNG in docs/figures/.
+    Figures(figures::Args),
+    /// Find the largest push the closed loop survives per direction and phase (push_sweep.json).
+    PushSweep(push_sweep::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::RunScenario(args) => run_scenario::run(args),
+        Command::InspectModel(args) => inspect_model::run(args),
+        Command::Plan(args) => plan::run(args),
+        Command::Roa(args) => roa::run(args),
+        Command::Figures(args) => figures::run(args),
+        Command::PushSweep(args) => push_sweep::run(args),
+    }
+}
+
+/// Prints a one-line error and returns exit code 2 (bad input).
+fn bad_input(msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(2)
+}
