@@ -1,10 +1,14 @@
 //! # runner — the closed loop
 //!
-//! Loads scenario files and wires planner-high, com-mid and wbos-low to the biped-sim plant at 1 kHz;
-//! writes logs, plots and reports.
-//!
-//! Status: skeleton; tracked in the runner issue.
+//! Loads scenario files ([`Scenario`]) and wires planner-high, com-mid and wbos-low to the biped-sim plant
+//! at 1 kHz; writes `summary.json`, `log.csv`, PNG plots and an offline `report.html` for each run.
 #![deny(missing_docs)]
+
+pub mod error;
+pub mod scenario;
+
+pub use error::{RunError, ScenarioError};
+pub use scenario::{Expect, HeightControllerKind, Scenario};
 
 /// Where the repository's top-level folders are, resolved from this crate's location at build time.
 pub fn workspace_root() -> std::path::PathBuf {

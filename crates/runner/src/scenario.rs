@@ -1,0 +1,752 @@
+//! Scenario files: one TOML file per closed-loop experiment (`scenarios/<name>.toml`).
+//!
+//! Every table rejects unknown keys; every error names the file and the offending field. Relative paths
+//! (`robot`, `route.map`) are looked up next to the scenario file first, then under the repository root.
+//!
+//! ```toml
+//! description = "Stepping in place on flat ground (Fig. 11a)."
+//! robot = "robots/biped.urdf"
+//! duration_s = 20.0
+//!
+//! [walking]
+//! step_length_m = 0.0
+//! step_width_m = 0.2
+//! com_height_m = 0.78
+//! step_time_s = 0.33
+//!
+//! [height_controller]
+//! kind = "constant"
+//!
+//! [expect]
+//! no_fall = true
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+
+/// A closed-loop experiment as read from its TOML file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name of the scenario; defaults to the file stem (`walk_forward` for `walk_forward.toml`).
+    #[serde(default)]
+    pub name: String,
+    /// One line saying what the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// The robot's URDF (relative to the scenario file or the repository root).
+    pub robot: PathBuf,
+    /// Simulated time [s], in (0, 3600].
+    pub duration_s: f64,
+    /// Walking parameters.
+    #[serde(default)]
+    pub walking: Walking,
+    /// Optional map, start and goal.
+    #[serde(default)]
+    pub route: Route,
+    /// The CoM-height controller of com-mid and its settings.
+    #[serde(default)]
+    pub height_controller: HeightControllerSpec,
+    /// Gains of the whole-body tasks.
+    #[serde(default)]
+    pub gains: TaskGains,
+    /// When the run counts as a fall.
+    #[serde(default)]
+    pub fall: FallLimits,
+    /// Pushes on the robot (`[[push]]`).
+    #[serde(default, rename = "push")]
+    pub pushes: Vec<Push>,
+    /// Box obstacles the controller is not told about (`[[obstacle]]`).
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<BoxObstacle>,
+    /// What must hold at the end of the run.
+    #[serde(default)]
+    pub expect: Expect,
+}
+
+/// Walking parameters of the plan and of the stepping glue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Walking {
+    /// Nominal step length [m] once the speed ramp is done, in [0, 0.4]; 0 steps in place.
+    pub step_length_m: f64,
+    /// Lateral distance between the feet [m], in [0.1, 0.4].
+    pub step_width_m: f64,
+    /// Nominal CoM height above the ground [m], in [0.6, 0.85].
+    pub com_height_m: f64,
+    /// Nominal step (swing) time [s], in [0.2, 0.8].
+    pub step_time_s: f64,
+    /// Apex of the swing foot above the ground [m], in [0.01, 0.2].
+    pub swing_height_m: f64,
+    /// How far below the ground the swing target ends [m], in [0, 0.1]: contact then comes at about the
+    /// nominal step time and ends the swing (DESIGN.md, "landing on time").
+    pub touchdown_depth_m: f64,
+    /// Standing time in double support before the first step [s], in [0, 10].
+    pub stand_s: f64,
+    /// Steps over which the step length ramps up from zero, in [0, 100].
+    pub ramp_steps: u32,
+}
+
+impl Default for Walking {
+    fn default() -> Self {
+        Self {
+            step_length_m: 0.0,
+            step_width_m: 0.2,
+            com_height_m: 0.78,
+            step_time_s: 0.33,
+            swing_height_m: 0.06,
+            touchdown_depth_m: 0.03,
+            stand_s: 0.5,
+            ramp_steps: 6,
+        }
+    }
+}
+
+/// Where the robot starts and where it should go.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Route {
+    /// A ROS map_server YAML file (relative to the scenario file or the repository root).
+    #[serde(default)]
+    pub map: Option<PathBuf>,
+    /// Start pose `[x, y, yaw]` in the world frame [m, m, rad]; default the origin facing +x.
+    #[serde(default)]
+    pub start: Option<[f64; 3]>,
+    /// Goal position `[x, y]` in the world frame [m].
+    #[serde(default)]
+    pub goal: Option<[f64; 2]>,
+}
+
+impl Route {
+    /// Start pose `[x, y, yaw]` [m, m, rad].
+    pub fn start_pose(&self) -> [f64; 3] {
+        self.start.unwrap_or([0.0, 0.0, 0.0])
+    }
+}
+
+/// The four CoM-height controllers of com-mid (Section 4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightControllerKind {
+    /// Constant height z = z_n (the LIPM).
+    #[default]
+    Constant,
+    /// Oscillation controller, Eq. (23)–(31), Algorithm 1.
+    Oscillation,
+    /// Smoothing controller, Eq. (33)–(37), Algorithm 2.
+    Smoothing,
+    /// Hybrid controller, Eq. (38)–(39).
+    Hybrid,
+}
+
+impl HeightControllerKind {
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Oscillation => "oscillation",
+            Self::Smoothing => "smoothing",
+            Self::Hybrid => "hybrid",
+        }
+    }
+}
+
+/// Which height controller runs, and its settings (handed to com-mid's settings type of that controller).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeightControllerSpec {
+    /// Which controller.
+    #[serde(default)]
+    pub kind: HeightControllerKind,
+    /// Settings of that controller; keys are the fields of com-mid's settings struct; missing keys take
+    /// com-mid's defaults.
+    #[serde(default)]
+    pub settings: toml::Table,
+}
+
+/// Proportional-derivative gains of the whole-body tasks, Eq. (44): u = ẍ_ref + K_d ė + K_p e.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskGains {
+    /// CoM height stiffness [1/s²].
+    pub com_kp: f64,
+    /// CoM height damping [1/s].
+    pub com_kd: f64,
+    /// Torso pitch and roll stiffness [1/s²].
+    pub torso_kp: f64,
+    /// Torso pitch and roll damping [1/s].
+    pub torso_kd: f64,
+    /// Swing foot stiffness [1/s²].
+    pub swing_kp: f64,
+    /// Swing foot damping [1/s].
+    pub swing_kd: f64,
+}
+
+impl Default for TaskGains {
+    fn default() -> Self {
+        // DESIGN.md, "Task gains that worked".
+        Self {
+            com_kp: 100.0,
+            com_kd: 20.0,
+            torso_kp: 200.0,
+            torso_kd: 30.0,
+            swing_kp: 1500.0,
+            swing_kd: 80.0,
+        }
+    }
+}
+
+/// When a run counts as a fall (it then stops with `fell = true`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FallLimits {
+    /// Lowest allowed height of the torso frame above the ground [m], in (0, 1).
+    pub min_torso_height_m: f64,
+    /// Largest allowed tilt of the torso from upright [rad], in (0, π/2].
+    pub max_tilt_rad: f64,
+}
+
+impl Default for FallLimits {
+    fn default() -> Self {
+        Self {
+            min_torso_height_m: 0.45,
+            max_tilt_rad: 0.7,
+        }
+    }
+}
+
+/// A push: a constant force on a point of a link during a short time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    /// Start time [s].
+    pub t_s: f64,
+    /// Link pushed (a link of the URDF).
+    #[serde(default = "default_push_link")]
+    pub link: String,
+    /// Point of application in the link frame [m].
+    #[serde(default)]
+    pub point_m: [f64; 3],
+    /// Force in the world frame [N].
+    pub force_n: [f64; 3],
+    /// Duration [s], > 0.
+    pub duration_s: f64,
+}
+
+fn default_push_link() -> String {
+    "torso".to_owned()
+}
+
+impl Push {
+    /// Magnitude of the impulse ‖F‖ Δt [N·s].
+    pub fn impulse_ns(&self) -> f64 {
+        let [x, y, z] = self.force_n;
+        (x * x + y * y + z * z).sqrt() * self.duration_s
+    }
+}
+
+/// A box standing on the ground that the planner and the controller do not know of.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxObstacle {
+    /// Centre of the box's footprint on the ground, world frame [m].
+    pub position_m: [f64; 2],
+    /// Size along its own x, y and z [m], each > 0.
+    pub size_m: [f64; 3],
+    /// Rotation about the vertical [rad].
+    #[serde(default)]
+    pub yaw_rad: f64,
+}
+
+/// What must hold at the end of a run; each present key is one expectation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    /// The robot must not fall.
+    #[serde(default)]
+    pub no_fall: Option<bool>,
+    /// Least forward distance walked by the CoM [m].
+    #[serde(default)]
+    pub min_distance_m: Option<f64>,
+    /// Least average forward speed after the standing phase [m/s].
+    #[serde(default)]
+    pub min_speed_mps: Option<f64>,
+    /// Largest lateral drift of the CoM from the start line [m].
+    #[serde(default)]
+    pub max_lateral_drift_m: Option<f64>,
+    /// Least number of steps (touchdowns).
+    #[serde(default)]
+    pub min_steps: Option<u32>,
+    /// Largest standard deviation of the swing times [s] ("steady swing times").
+    #[serde(default)]
+    pub max_swing_time_std_s: Option<f64>,
+    /// Largest distance of the final CoM from the goal [m].
+    #[serde(default)]
+    pub goal_tolerance_m: Option<f64>,
+    /// After each push, the lateral CoM state must return to its bounded ball within this time [s].
+    #[serde(default)]
+    pub recover_within_s: Option<f64>,
+}
+
+impl Scenario {
+    /// Parses scenario text; `path` names the file in errors and anchors relative paths.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        if s.name.is_empty() {
+            s.name = path
+                .file_stem()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        s.validate(path)?;
+        Ok(s)
+    }
+
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Checks ranges and finiteness of every number; errors name the field.
+    pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
+        let bad = |field: &str, value: f64, range: &str| ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            field: field.to_owned(),
+            reason: format!("{value} is not in {range}"),
+        };
+        let check = |field: &str, value: f64, lo: f64, hi: f64, lo_open: bool| {
+            let ok = value.is_finite()
+                && (if lo_open { value > lo } else { value >= lo })
+                && value <= hi;
+            if ok {
+                Ok(())
+            } else {
+                let open = if lo_open { "(" } else { "[" };
+                Err(bad(field, value, &format!("{open}{lo}, {hi}]")))
+            }
+        };
+        check("duration_s", self.duration_s, 0.0, 3600.0, true)?;
+        let w = &self.walking;
+        check("walking.step_length_m", w.step_length_m, 0.0, 0.4, false)?;
+        check("walking.step_width_m", w.step_width_m, 0.1, 0.4, false)?;
+        check("walking.com_height_m", w.com_height_m, 0.6, 0.85, false)?;
+        check("walking.step_time_s", w.step_time_s, 0.2, 0.8, false)?;
+        check("walking.swing_height_m", w.swing_height_m, 0.01, 0.2, false)?;
+        check(
+            "walking.touchdown_depth_m",
+            w.touchdown_depth_m,
+            0.0,
+            0.1,
+            false,
+        )?;
+        check("walking.stand_s", w.stand_s, 0.0, 10.0, false)?;
+        if w.ramp_steps > 100 {
+            return Err(bad(
+                "walking.ramp_steps",
+                f64::from(w.ramp_steps),
+                "[0, 100]",
+            ));
+        }
+        let g = &self.gains;
+        for (f, v) in [
+            ("gains.com_kp", g.com_kp),
+            ("gains.com_kd", g.com_kd),
+            ("gains.torso_kp", g.torso_kp),
+            ("gains.torso_kd", g.torso_kd),
+            ("gains.swing_kp", g.swing_kp),
+            ("gains.swing_kd", g.swing_kd),
+        ] {
+            check(f, v, 0.0, 1.0e5, false)?;
+        }
+        check(
+            "fall.min_torso_height_m",
+            self.fall.min_torso_height_m,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check(
+            "fall.max_tilt_rad",
+            self.fall.max_tilt_rad,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            true,
+        )?;
+        for (i, v) in self.route.start.iter().flatten().enumerate() {
+            check(&format!("route.start[{i}]"), *v, -1.0e4, 1.0e4, false)?;
+        }
+        for (i, v) in self.route.goal.iter().flatten().enumerate() {
+            check(&format!("route.goal[{i}]"), *v, -1.0e4, 1.0e4, false)?;
+        }
+        for (k, p) in self.pushes.iter().enumerate() {
+            check(
+                &format!("push[{k}].t_s"),
+                p.t_s,
+                0.0,
+                self.duration_s,
+                false,
+            )?;
+            check(
+                &format!("push[{k}].duration_s"),
+                p.duration_s,
+                0.0,
+                10.0,
+                true,
+            )?;
+            for (i, v) in p.force_n.iter().enumerate() {
+                check(&format!("push[{k}].force_n[{i}]"), *v, -1.0e5, 1.0e5, false)?;
+            }
+            for (i, v) in p.point_m.iter().enumerate() {
+                check(&format!("push[{k}].point_m[{i}]"), *v, -2.0, 2.0, false)?;
+            }
+            if p.link.is_empty() {
+                return Err(ScenarioError::Invalid {
+                    path: path.to_path_buf(),
+                    field: format!("push[{k}].link"),
+                    reason: "empty link name".into(),
+                });
+            }
+        }
+        for (k, o) in self.obstacles.iter().enumerate() {
+            for (i, v) in o.position_m.iter().enumerate() {
+                check(
+                    &format!("obstacle[{k}].position_m[{i}]"),
+                    *v,
+                    -1.0e4,
+                    1.0e4,
+                    false,
+                )?;
+            }
+            for (i, v) in o.size_m.iter().enumerate() {
+                check(&format!("obstacle[{k}].size_m[{i}]"), *v, 0.0, 100.0, true)?;
+            }
+            check(
+                &format!("obstacle[{k}].yaw_rad"),
+                o.yaw_rad,
+                -10.0,
+                10.0,
+                false,
+            )?;
+        }
+        let e = &self.expect;
+        for (f, v) in [
+            ("expect.min_distance_m", e.min_distance_m),
+            ("expect.min_speed_mps", e.min_speed_mps),
+            ("expect.max_lateral_drift_m", e.max_lateral_drift_m),
+            ("expect.max_swing_time_std_s", e.max_swing_time_std_s),
+            ("expect.goal_tolerance_m", e.goal_tolerance_m),
+            ("expect.recover_within_s", e.recover_within_s),
+        ] {
+            if let Some(v) = v {
+                check(f, v, 0.0, 1.0e4, false)?;
+            }
+        }
+        if e.goal_tolerance_m.is_some() && self.route.goal.is_none() {
+            return Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                field: "expect.goal_tolerance_m".into(),
+                reason: "needs a goal: set route.goal".into(),
+            });
+        }
+        if e.recover_within_s.is_some() && self.pushes.is_empty() {
+            return Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                field: "expect.recover_within_s".into(),
+                reason: "needs at least one [[push]]".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Resolves a path of the scenario (the robot, the map): absolute as is; relative next to the scenario
+    /// file if it exists there, else under the repository root. Errors name the field.
+    pub fn resolve(
+        &self,
+        scenario_path: &Path,
+        field: &str,
+        rel: &Path,
+    ) -> Result<PathBuf, ScenarioError> {
+        let candidates: Vec<PathBuf> = if rel.is_absolute() {
+            vec![rel.to_path_buf()]
+        } else {
+            let beside = scenario_path.parent().unwrap_or(Path::new(".")).join(rel);
+            vec![beside, crate::workspace_root().join(rel)]
+        };
+        candidates
+            .iter()
+            .find(|p| p.is_file())
+            .cloned()
+            .ok_or_else(|| ScenarioError::Invalid {
+                path: scenario_path.to_path_buf(),
+                field: field.to_owned(),
+                reason: format!(
+                    "file not found (looked at {})",
+                    candidates
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })
+    }
+}
+
+/// Finds a scenario by name (`scenarios/<name>.toml` under the repository root) or takes it as a path.
+pub fn locate(name_or_path: &str) -> Result<PathBuf, ScenarioError> {
+    let as_path = PathBuf::from(name_or_path);
+    if as_path.is_file() {
+        return Ok(as_path);
+    }
+    let dir = crate::workspace_root().join("scenarios");
+    let by_name = dir.join(format!("{name_or_path}.toml"));
+    if by_name.is_file() {
+        return Ok(by_name);
+    }
+    let mut known: Vec<String> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    let p = e.path();
+                    if p.extension()? == "toml" {
+                        Some(p.file_stem()?.to_string_lossy().into_owned())
+                    } else {
+                        None
+                    }
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    known.sort();
+    Err(ScenarioError::NotFound {
+        name: name_or_path.to_owned(),
+        known,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "robot = \"robots/biped.urdf\"\nduration_s = 2.0\n";
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str(text, Path::new("scenarios/example.toml"))
+    }
+
+    fn err_text(text: &str) -> String {
+        match parse(text) {
+            Ok(s) => panic!("expected an error, parsed {s:?}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn minimal_file_takes_defaults_and_file_stem_as_name() {
+        let s = parse(MINIMAL).expect("minimal scenario parses");
+        assert_eq!(s.name, "example");
+        assert_eq!(s.walking, Walking::default());
+        assert_eq!(s.height_controller.kind, HeightControllerKind::Constant);
+        assert!(s.pushes.is_empty() && s.obstacles.is_empty());
+    }
+
+    #[test]
+    fn full_file_parses_every_table() {
+        let text = r#"
+            name = "full"
+            robot = "robots/biped.urdf"
+            duration_s = 10.0
+            [walking]
+            step_length_m = 0.12
+            ramp_steps = 4
+            [route]
+            map = "maps/depot.yaml"
+            start = [1.0, 2.0, 0.5]
+            goal = [5.0, 2.0]
+            [height_controller]
+            kind = "hybrid"
+            settings = { beta = 2.0 }
+            [gains]
+            swing_kp = 1200.0
+            [fall]
+            max_tilt_rad = 0.5
+            [[push]]
+            t_s = 3.0
+            force_n = [0.0, 2100.0, 0.0]
+            duration_s = 0.002
+            [[obstacle]]
+            position_m = [1.0, 0.0]
+            size_m = [0.3, 0.6, 0.05]
+            [expect]
+            no_fall = true
+            goal_tolerance_m = 0.5
+            recover_within_s = 5.0
+        "#;
+        let s = parse(text).expect("full scenario parses");
+        assert_eq!(s.name, "full");
+        assert_eq!(s.height_controller.kind, HeightControllerKind::Hybrid);
+        assert_eq!(
+            s.height_controller
+                .settings
+                .get("beta")
+                .and_then(toml::Value::as_float),
+            Some(2.0)
+        );
+        assert_eq!(s.pushes[0].link, "torso");
+        // 2100 N for 2 ms is the paper's 4.2 N·s push (Fig. 12); 1e-9 covers rounding.
+        assert!(
+            (s.pushes[0].impulse_ns() - 4.2).abs() < 1e-9,
+            "impulse {}",
+            s.pushes[0].impulse_ns()
+        );
+        assert_eq!(s.route.start_pose(), [1.0, 2.0, 0.5]);
+        assert_eq!(s.gains.swing_kp, 1200.0);
+        assert_eq!(s.gains.swing_kd, TaskGains::default().swing_kd);
+    }
+
+    #[test]
+    fn unknown_top_level_key_is_named_with_the_file() {
+        let msg = err_text(&format!("{MINIMAL}durration = 3\n"));
+        assert!(
+            msg.contains("durration") && msg.contains("example.toml"),
+            "message: {msg}"
+        );
+    }
+
+    #[test]
+    fn unknown_key_in_a_table_is_named() {
+        let msg = err_text(&format!("{MINIMAL}[walking]\nstep_lenght_m = 0.1\n"));
+        assert!(
+            msg.contains("step_lenght_m") && msg.contains("example.toml"),
+            "message: {msg}"
+        );
+        let msg = err_text(&format!(
+            "{MINIMAL}[[push]]\nt_s = 1.0\nforce_n = [1.0, 0.0, 0.0]\nduration_s = 0.1\nforse = 2\n"
+        ));
+        assert!(msg.contains("forse"), "message: {msg}");
+    }
+
+    #[test]
+    fn missing_required_key_is_named() {
+        let msg = err_text("robot = \"robots/biped.urdf\"\n");
+        assert!(
+            msg.contains("duration_s") && msg.contains("example.toml"),
+            "message: {msg}"
+        );
+    }
+
+    #[test]
+    fn unknown_controller_is_rejected_with_its_name() {
+        let msg = err_text(&format!(
+            "{MINIMAL}[height_controller]\nkind = \"wobbly\"\n"
+        ));
+        assert!(
+            msg.contains("wobbly") && msg.contains("kind"),
+            "message: {msg}"
+        );
+    }
+
+    #[test]
+    fn negative_duration_is_rejected_naming_the_field() {
+        let msg = err_text("robot = \"r.urdf\"\nduration_s = -1.0\n");
+        assert!(
+            msg.contains("duration_s") && msg.contains("-1") && msg.contains("example.toml"),
+            "message: {msg}"
+        );
+    }
+
+    #[test]
+    fn nan_and_infinity_are_rejected() {
+        let msg = err_text(&format!("{MINIMAL}[walking]\nstep_time_s = nan\n"));
+        assert!(
+            msg.contains("walking.step_time_s") && msg.contains("NaN"),
+            "message: {msg}"
+        );
+        let msg = err_text(&format!(
+            "{MINIMAL}[[push]]\nt_s = 1.0\nforce_n = [inf, 0.0, 0.0]\nduration_s = 0.1\n"
+        ));
+        assert!(msg.contains("push[0].force_n[0]"), "message: {msg}");
+    }
+
+    #[test]
+    fn out_of_range_walking_values_are_rejected() {
+        for (key, value) in [
+            ("step_width_m", "0.01"),
+            ("com_height_m", "1.5"),
+            ("swing_height_m", "0.0"),
+        ] {
+            let msg = err_text(&format!("{MINIMAL}[walking]\n{key} = {value}\n"));
+            assert!(
+                msg.contains(&format!("walking.{key}")),
+                "{key}: message: {msg}"
+            );
+        }
+    }
+
+    #[test]
+    fn push_after_the_end_and_flat_obstacles_are_rejected() {
+        let msg = err_text(&format!(
+            "{MINIMAL}[[push]]\nt_s = 5.0\nforce_n = [0.0, 1.0, 0.0]\nduration_s = 0.1\n"
+        ));
+        assert!(msg.contains("push[0].t_s"), "message: {msg}");
+        let msg = err_text(&format!(
+            "{MINIMAL}[[obstacle]]\nposition_m = [1.0, 0.0]\nsize_m = [0.3, 0.3, 0.0]\n"
+        ));
+        assert!(msg.contains("obstacle[0].size_m[2]"), "message: {msg}");
+    }
+
+    #[test]
+    fn expectations_that_need_context_say_so() {
+        let msg = err_text(&format!("{MINIMAL}[expect]\ngoal_tolerance_m = 0.5\n"));
+        assert!(msg.contains("route.goal"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[expect]\nrecover_within_s = 5.0\n"));
+        assert!(msg.contains("push"), "message: {msg}");
+    }
+
+    #[test]
+    fn wrong_type_is_named() {
+        let msg = err_text("robot = \"r.urdf\"\nduration_s = \"long\"\n");
+        assert!(msg.contains("duration_s"), "message: {msg}");
+    }
+
+    #[test]
+    fn missing_robot_file_is_named_when_resolved() {
+        let s = parse(MINIMAL).expect("parses");
+        let err = s
+            .resolve(
+                Path::new("scenarios/example.toml"),
+                "robot",
+                Path::new("robots/nope.urdf"),
+            )
+            .expect_err("missing file");
+        let msg = err.to_string();
+        assert!(
+            msg.contains("robot") && msg.contains("nope.urdf"),
+            "message: {msg}"
+        );
+        let ok = s.resolve(
+            Path::new("scenarios/example.toml"),
+            "robot",
+            Path::new("robots/biped.urdf"),
+        );
+        assert!(ok.is_ok(), "the repository's robot resolves: {ok:?}");
+    }
+
+    #[test]
+    fn unknown_scenario_name_lists_the_known_ones() {
+        let err = locate("no_such_scenario_xyz").expect_err("unknown");
+        assert!(
+            err.to_string().contains("no_such_scenario_xyz"),
+            "message: {err}"
+        );
+    }
+}
