@@ -5,10 +5,18 @@
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod outputs;
+pub mod plots;
+pub mod record;
+pub mod report;
 pub mod scenario;
+pub mod summary;
 
 pub use error::{RunError, ScenarioError};
+pub use outputs::{OutputFiles, OutputInputs};
+pub use record::{StepRecord, Support, TickRow};
 pub use scenario::{Expect, HeightControllerKind, Scenario};
+pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};
 
 /// Where the repository's top-level folders are, resolved from this crate's location at build time.
 pub fn workspace_root() -> std::path::PathBuf {

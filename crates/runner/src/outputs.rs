@@ -1,0 +1,191 @@
+//! Writes all outputs of a run into one folder: `summary.json`, `log.csv`, the PNG plots, `report.html`.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::RunError;
+use crate::plots::{self, PlotInputs};
+use crate::record::{self, StepRecord, TickRow};
+use crate::report;
+use crate::summary::Summary;
+
+/// The files written for one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFiles {
+    /// `summary.json`.
+    pub summary: PathBuf,
+    /// `log.csv`.
+    pub log: PathBuf,
+    /// The PNG plots.
+    pub plots: Vec<PathBuf>,
+    /// `report.html`.
+    pub report: PathBuf,
+}
+
+/// What the outputs are made of.
+#[derive(Debug, Clone, Copy)]
+pub struct OutputInputs<'a> {
+    /// The summary.
+    pub summary: &'a Summary,
+    /// Scenario description (for the report).
+    pub description: &'a str,
+    /// Per-tick rows.
+    pub rows: &'a [TickRow],
+    /// Completed steps.
+    pub steps: &'a [StepRecord],
+    /// Planned CoM path [m].
+    pub plan_com: &'a [[f64; 2]],
+    /// Planned footholds [m].
+    pub plan_footholds: &'a [[f64; 2]],
+    /// Push times [s].
+    pub push_times: &'a [f64],
+}
+
+/// Writes every output into `dir` (created if needed). The summary is written first, so that it exists
+/// even if a later file fails.
+pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunError> {
+    std::fs::create_dir_all(dir).map_err(|e| RunError::Output {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let summary = dir.join("summary.json");
+    o.summary.write_json(&summary)?;
+    let log = dir.join("log.csv");
+    record::write_csv(o.rows, &log)?;
+    let plot_inputs = PlotInputs {
+        rows: o.rows,
+        steps: o.steps,
+        plan_com: o.plan_com,
+        plan_footholds: o.plan_footholds,
+        push_times: o.push_times,
+    };
+    let plots = plots::write_all(&plot_inputs, dir)?;
+    let report = dir.join("report.html");
+    report::write_html(o.summary, o.description, &plots, &report)?;
+    Ok(OutputFiles {
+        summary,
+        log,
+        plots,
+        report,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::Support;
+    use crate::summary::{RunFacts, summarize};
+
+    #[test]
+    fn a_synthetic_run_writes_every_file_and_a_self_contained_report() {
+        let scenario = crate::Scenario::from_toml_str(
+            "robot = \"robots/biped.urdf\"\nduration_s = 2.0\n[expect]\nno_fall = true\n",
+            Path::new("synthetic.toml"),
+        )
+        .expect("parses");
+        // A CoM swaying laterally as in stepping in place: y = 0.03 sin(πt/0.33).
+        let rows: Vec<TickRow> = (0..2000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let w = std::f64::consts::PI / 0.33;
+                TickRow {
+                    t,
+                    p_world_com: [0.0, 0.03 * (w * t).sin(), 0.78],
+                    v_world_com: [0.0, 0.03 * w * (w * t).cos(), 0.0],
+                    z_des: 0.78,
+                    tau: [1.0, -20.0, 40.0, -1.0, -20.0, 40.0],
+                    support: if (w * t).sin() > 0.0 {
+                        Support::Left
+                    } else {
+                        Support::Right
+                    },
+                    ..TickRow::default()
+                }
+            })
+            .collect();
+        let steps: Vec<StepRecord> = (0..5)
+            .map(|i| StepRecord {
+                swing: if i % 2 == 0 {
+                    Support::Left
+                } else {
+                    Support::Right
+                },
+                t_start: 0.33 * i as f64,
+                t_end: 0.33 * (i + 1) as f64,
+                p_world_touchdown: [0.0, if i % 2 == 0 { 0.1 } else { -0.1 }],
+                p_world_target: [0.0; 2],
+                p_world_planned: [0.0; 2],
+            })
+            .collect();
+        let summary = summarize(RunFacts {
+            scenario: &scenario,
+            controller: "constant",
+            fall_reason: None,
+            rows: &rows,
+            steps: &steps,
+            wall_time_s: 0.05,
+            controller_faults: 0,
+        });
+        let dir = std::env::temp_dir().join(format!("runner-outputs-{}", std::process::id()));
+        let files = write_all(
+            &OutputInputs {
+                summary: &summary,
+                description: "synthetic <test>",
+                rows: &rows,
+                steps: &steps,
+                plan_com: &[[0.0, 0.0]],
+                plan_footholds: &[[0.0, 0.1], [0.0, -0.1]],
+                push_times: &[],
+            },
+            &dir,
+        )
+        .expect("outputs written");
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&files.summary).expect("summary"))
+                .expect("valid JSON");
+        for key in [
+            "scenario",
+            "fell",
+            "sim_time_s",
+            "wall_time_s",
+            "realtime_factor",
+            "distance_m",
+            "goal_error_m",
+            "steps",
+            "swing_times_s",
+            "pushes",
+            "max_tick_us",
+            "mean_tick_us",
+            "expectations",
+        ] {
+            assert!(
+                json.get(key).is_some(),
+                "summary.json lacks `{key}`: {json}"
+            );
+        }
+        assert_eq!(json["steps"], 5);
+        assert_eq!(files.plots.len(), 5);
+        for p in &files.plots {
+            let bytes = std::fs::read(p).expect("plot");
+            assert!(
+                bytes.starts_with(b"\x89PNG"),
+                "{} is not a PNG",
+                p.display()
+            );
+        }
+        let html = std::fs::read_to_string(&files.report).expect("report");
+        assert_eq!(
+            html.matches("data:image/png;base64,").count(),
+            5,
+            "every plot inlined"
+        );
+        assert!(
+            !html.contains("http://") && !html.contains("https://"),
+            "no external resource"
+        );
+        assert!(
+            html.contains("synthetic &lt;test&gt;"),
+            "description escaped"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -1,0 +1,181 @@
+//! What a run records: one [`TickRow`] per control tick, one [`StepRecord`] per step, and the CSV log.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::RunError;
+
+/// Which foot carries the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Support {
+    /// Both feet (standing, or a double-support phase).
+    #[default]
+    Double,
+    /// The left foot is the stance foot, the right one swings.
+    Left,
+    /// The right foot is the stance foot, the left one swings.
+    Right,
+}
+
+impl Support {
+    /// Short name for logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Double => "double",
+            Self::Left => "left",
+            Self::Right => "right",
+        }
+    }
+}
+
+/// The signals of one control tick (one row of `log.csv`). World frame, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TickRow {
+    /// Simulated time [s].
+    pub t: f64,
+    /// CoM position, world frame [m].
+    pub p_world_com: [f64; 3],
+    /// CoM velocity, world frame [m/s].
+    pub v_world_com: [f64; 3],
+    /// Desired CoM height above the stance CoP (com-mid) [m].
+    pub z_des: f64,
+    /// λ of the height command, Eq. (13) [1/s²].
+    pub lambda: f64,
+    /// Manifold distance s, Eq. (18) [m²].
+    pub s: f64,
+    /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
+    pub v_lyap: f64,
+    /// Lateral CoM state relative to the stance CoP: y − y_CoP [m].
+    pub y_rel: f64,
+    /// Stance CoP (stance foot position), world frame [m].
+    pub p_world_cop: [f64; 2],
+    /// Which foot supports.
+    pub support: Support,
+    /// Contact of the left and right foot.
+    pub contact: [bool; 2],
+    /// Vertical contact force of the left and right foot [N].
+    pub f_normal: [f64; 2],
+    /// Torques of the actuated joints in plant order [N·m].
+    pub tau: [f64; 6],
+    /// Task errors (desired − measured): CoM height [m], torso pitch [rad], torso roll [rad], swing foot
+    /// x, y, z [m].
+    pub task_err: [f64; 6],
+    /// Swing-foot target, world frame [m].
+    pub p_world_swing_target: [f64; 3],
+    /// Torso roll, pitch, yaw [rad].
+    pub rpy_torso: [f64; 3],
+    /// Wall time of the controller part of the tick [µs].
+    pub controller_us: f64,
+    /// Wall time of the plant step [µs].
+    pub plant_us: f64,
+}
+
+/// One completed step: a swing from lift-off to touchdown.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StepRecord {
+    /// The swinging foot.
+    pub swing: Support,
+    /// Lift-off time [s].
+    pub t_start: f64,
+    /// Touchdown time [s].
+    pub t_end: f64,
+    /// Where the swing foot landed, world frame [m].
+    pub p_world_touchdown: [f64; 2],
+    /// Where the placement rule aimed at the end of the swing, world frame [m].
+    pub p_world_target: [f64; 2],
+    /// The planned foothold of this step, world frame [m].
+    pub p_world_planned: [f64; 2],
+}
+
+impl StepRecord {
+    /// Swing time [s].
+    pub fn swing_time(&self) -> f64 {
+        self.t_end - self.t_start
+    }
+}
+
+/// Column names of `log.csv`, in order.
+pub const CSV_HEADER: &str = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lambda,s,V,y_rel,cop_x,cop_y,\
+stance,contact_left,contact_right,fz_left,fz_right,\
+tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
+err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
+swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,controller_us,plant_us";
+
+/// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
+pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
+    let mut out = String::with_capacity(rows.len() * 400 + CSV_HEADER.len() + 1);
+    out.push_str(CSV_HEADER);
+    out.push('\n');
+    for r in rows {
+        let mut fields: Vec<f64> = Vec::with_capacity(40);
+        fields.push(r.t);
+        fields.extend_from_slice(&r.p_world_com);
+        fields.extend_from_slice(&r.v_world_com);
+        fields.extend_from_slice(&[r.z_des, r.lambda, r.s, r.v_lyap, r.y_rel]);
+        fields.extend_from_slice(&r.p_world_cop);
+        let head = fields
+            .iter()
+            .map(|v| format!("{v:.6}"))
+            .collect::<Vec<_>>()
+            .join(",");
+        let _ = write!(
+            out,
+            "{head},{},{},{},{:.3},{:.3}",
+            r.support.name(),
+            u8::from(r.contact[0]),
+            u8::from(r.contact[1]),
+            r.f_normal[0],
+            r.f_normal[1]
+        );
+        for v in r
+            .tau
+            .iter()
+            .chain(&r.task_err)
+            .chain(&r.p_world_swing_target)
+            .chain(&r.rpy_torso)
+        {
+            let _ = write!(out, ",{v:.6}");
+        }
+        let _ = writeln!(out, ",{:.2},{:.2}", r.controller_us, r.plant_us);
+    }
+    std::fs::write(path, out).map_err(|e| RunError::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_has_as_many_fields_as_the_header() {
+        let dir = std::env::temp_dir().join(format!("runner-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("log.csv");
+        let rows = [
+            TickRow::default(),
+            TickRow {
+                t: 0.001,
+                support: Support::Left,
+                contact: [true, false],
+                ..TickRow::default()
+            },
+        ];
+        write_csv(&rows, &path).expect("writes");
+        let text = std::fs::read_to_string(&path).expect("reads");
+        let n_header = CSV_HEADER.split(',').count();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "header + 2 rows, got {}", lines.len());
+        for l in &lines[1..] {
+            assert_eq!(l.split(',').count(), n_header, "row {l}");
+        }
+        assert!(
+            lines[2].contains(",left,1,0,"),
+            "stance and contacts written: {}",
+            lines[2]
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

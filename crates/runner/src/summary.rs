@@ -1,0 +1,524 @@
+//! `summary.json`: the outcome of a run, and the check of the scenario's `[expect]` table.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::RunError;
+use crate::record::{StepRecord, Support, TickRow};
+use crate::scenario::Scenario;
+
+/// Outcome of one push.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PushOutcome {
+    /// Start time of the push [s].
+    pub t: f64,
+    /// Impulse ‖F‖ Δt [N·s].
+    pub impulse_ns: f64,
+    /// The lateral CoM state came back to its ball (see [`recovery_time`]) before the run ended.
+    pub recovered: bool,
+    /// Time from the end of the push to the recovery [s], if it recovered.
+    pub recovery_time_s: Option<f64>,
+}
+
+/// One checked expectation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExpectationResult {
+    /// The key of the `[expect]` table.
+    pub name: String,
+    /// Whether it holds.
+    pub ok: bool,
+    /// The measured value.
+    pub value: serde_json::Value,
+    /// The limit of the scenario file.
+    pub limit: serde_json::Value,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Height controller used.
+    pub controller: String,
+    /// The run ended by a fall or a simulator fault.
+    pub fell: bool,
+    /// Why the run ended early, if it did.
+    pub fall_reason: Option<String>,
+    /// Simulated time reached [s].
+    pub sim_time_s: f64,
+    /// Wall time of the loop [s].
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Forward distance of the CoM along the start heading [m].
+    pub distance_m: f64,
+    /// Average forward speed after the standing phase [m/s].
+    pub mean_speed_mps: f64,
+    /// Lateral offset of the CoM from the start line at the end, averaged over the last second [m].
+    pub lateral_drift_m: f64,
+    /// Change of the torso heading from start to end [rad].
+    pub heading_change_rad: f64,
+    /// Distance of the final CoM from the goal [m]; `null` without a goal.
+    pub goal_error_m: Option<f64>,
+    /// Number of completed steps (touchdowns ending a swing).
+    pub steps: usize,
+    /// Swing time of each step [s].
+    pub swing_times_s: Vec<f64>,
+    /// Mean and standard deviation of the swing times after the first two steps [s].
+    pub swing_time_mean_s: f64,
+    /// See `swing_time_mean_s`.
+    pub swing_time_std_s: f64,
+    /// Pushes and whether the robot recovered.
+    pub pushes: Vec<PushOutcome>,
+    /// Largest wall time of one tick (controller + plant) [µs].
+    pub max_tick_us: f64,
+    /// Mean wall time of one tick [µs].
+    pub mean_tick_us: f64,
+    /// Mean wall time of the controller part [µs].
+    pub mean_controller_us: f64,
+    /// Mean wall time of the plant step [µs].
+    pub mean_plant_us: f64,
+    /// Ticks whose low-level solve did not succeed (the last safe torques were kept).
+    pub controller_faults: usize,
+    /// The `[expect]` table, checked.
+    pub expectations: Vec<ExpectationResult>,
+}
+
+impl Summary {
+    /// True when every expectation holds.
+    pub fn all_ok(&self) -> bool {
+        self.expectations.iter().all(|e| e.ok)
+    }
+
+    /// Writes `summary.json`.
+    pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| RunError::Output {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(path, text + "\n").map_err(|e| RunError::Output {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+}
+
+/// What the loop hands over to build a summary.
+#[derive(Debug, Clone, Copy)]
+pub struct RunFacts<'a> {
+    /// Scenario.
+    pub scenario: &'a Scenario,
+    /// Height controller name.
+    pub controller: &'a str,
+    /// Why the run stopped early, if it did.
+    pub fall_reason: Option<&'a str>,
+    /// Per-tick rows.
+    pub rows: &'a [TickRow],
+    /// Completed steps.
+    pub steps: &'a [StepRecord],
+    /// Wall time of the loop [s].
+    pub wall_time_s: f64,
+    /// Low-level ticks that failed.
+    pub controller_faults: usize,
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
+    (m, var.sqrt())
+}
+
+/// The time after the end of `push_end` [s] at which the lateral state at touchdown came back near its
+/// pre-push value for two consecutive steps of the same walk: |Δ(y − y_CoP)| ≤ 0.03 m and |Δẏ| ≤ 0.15 m/s
+/// against the mean of the touchdowns of the same stance side in the 2 s before the push. `None` if it
+/// never did (or there were no touchdowns before the push to compare with).
+pub fn recovery_time(
+    rows: &[TickRow],
+    steps: &[StepRecord],
+    push_t: f64,
+    push_end: f64,
+) -> Option<f64> {
+    // Lateral state just after each touchdown, keyed by the new stance side.
+    let state_at = |t: f64| -> Option<(f64, f64)> {
+        let k = rows.partition_point(|r| r.t < t);
+        rows.get(k).map(|r| (r.y_rel, r.v_world_com[1]))
+    };
+    let tagged: Vec<(f64, Support, f64, f64)> = steps
+        .iter()
+        .filter_map(|s| {
+            let stance = if s.swing == Support::Left {
+                Support::Left
+            } else {
+                Support::Right
+            };
+            let (y, v) = state_at(s.t_end + 0.005)?;
+            Some((s.t_end, stance, y, v))
+        })
+        .collect();
+    let reference = |side: Support| -> Option<(f64, f64)> {
+        let pre: Vec<_> = tagged
+            .iter()
+            .filter(|x| x.1 == side && x.0 < push_t && x.0 > push_t - 2.0)
+            .collect();
+        if pre.is_empty() {
+            return None;
+        }
+        let n = pre.len() as f64;
+        Some((
+            pre.iter().map(|x| x.2).sum::<f64>() / n,
+            pre.iter().map(|x| x.3).sum::<f64>() / n,
+        ))
+    };
+    let (rl, rr) = (reference(Support::Left)?, reference(Support::Right)?);
+    let near = |x: &(f64, Support, f64, f64)| {
+        let r = if x.1 == Support::Left { rl } else { rr };
+        (x.2 - r.0).abs() <= 0.03 && (x.3 - r.1).abs() <= 0.15
+    };
+    let post: Vec<_> = tagged.iter().filter(|x| x.0 > push_end).collect();
+    post.windows(2)
+        .find(|w| near(w[0]) && near(w[1]))
+        .map(|w| w[1].0 - push_end)
+}
+
+/// Builds the summary and checks the expectations.
+pub fn summarize(f: RunFacts<'_>) -> Summary {
+    let s = f.scenario;
+    let rows = f.rows;
+    let fell = f.fall_reason.is_some();
+    let sim_time_s = rows.last().map_or(0.0, |r| r.t);
+    let [_, _, yaw0] = s.route.start_pose();
+    let (c, sn) = (yaw0.cos(), yaw0.sin());
+    let first = rows.first().map_or([0.0; 3], |r| r.p_world_com);
+    // Positions averaged over the last second remove the lateral sway of stepping.
+    let tail_start = rows.partition_point(|r| r.t < sim_time_s - 1.0);
+    let tail = &rows[tail_start.min(rows.len())..];
+    let mut end = [0.0; 2];
+    for r in tail {
+        end[0] += r.p_world_com[0] / tail.len() as f64;
+        end[1] += r.p_world_com[1] / tail.len() as f64;
+    }
+    let last = rows.last().map_or(first, |r| r.p_world_com);
+    let (dx, dy) = (last[0] - first[0], last[1] - first[1]);
+    let distance_m = dx * c + dy * sn;
+    let lateral_drift_m = if tail.is_empty() {
+        0.0
+    } else {
+        -(end[0] - first[0]) * sn + (end[1] - first[1]) * c
+    };
+    let walking_time = (sim_time_s - s.walking.stand_s).max(1e-9);
+    let mean_speed_mps = if sim_time_s > s.walking.stand_s {
+        distance_m / walking_time
+    } else {
+        0.0
+    };
+    let heading_change_rad = match (rows.first(), rows.last()) {
+        (Some(a), Some(b)) => b.rpy_torso[2] - a.rpy_torso[2],
+        _ => 0.0,
+    };
+    let goal_error_m = s
+        .route
+        .goal
+        .map(|g| ((last[0] - g[0]).powi(2) + (last[1] - g[1]).powi(2)).sqrt());
+    let swing_times_s: Vec<f64> = f.steps.iter().map(StepRecord::swing_time).collect();
+    let (swing_time_mean_s, swing_time_std_s) = mean_std(swing_times_s.get(2..).unwrap_or(&[]));
+    let pushes: Vec<PushOutcome> = s
+        .pushes
+        .iter()
+        .map(|p| {
+            let rt = if fell {
+                None
+            } else {
+                recovery_time(rows, f.steps, p.t_s, p.t_s + p.duration_s)
+            };
+            PushOutcome {
+                t: p.t_s,
+                impulse_ns: p.impulse_ns(),
+                recovered: rt.is_some(),
+                recovery_time_s: rt,
+            }
+        })
+        .collect();
+    let n = rows.len().max(1) as f64;
+    let mean_controller_us = rows.iter().map(|r| r.controller_us).sum::<f64>() / n;
+    let mean_plant_us = rows.iter().map(|r| r.plant_us).sum::<f64>() / n;
+    let max_tick_us = rows
+        .iter()
+        .map(|r| r.controller_us + r.plant_us)
+        .fold(0.0, f64::max);
+    let mut summary = Summary {
+        scenario: s.name.clone(),
+        controller: f.controller.to_owned(),
+        fell,
+        fall_reason: f.fall_reason.map(str::to_owned),
+        sim_time_s,
+        wall_time_s: f.wall_time_s,
+        realtime_factor: if f.wall_time_s > 0.0 {
+            sim_time_s / f.wall_time_s
+        } else {
+            0.0
+        },
+        distance_m,
+        mean_speed_mps,
+        lateral_drift_m,
+        heading_change_rad,
+        goal_error_m,
+        steps: f.steps.len(),
+        swing_times_s,
+        swing_time_mean_s,
+        swing_time_std_s,
+        pushes,
+        max_tick_us,
+        mean_tick_us: mean_controller_us + mean_plant_us,
+        mean_controller_us,
+        mean_plant_us,
+        controller_faults: f.controller_faults,
+        expectations: Vec::new(),
+    };
+    summary.expectations = check_expectations(s, &summary);
+    summary
+}
+
+/// Checks each key of the `[expect]` table against the summary. A run that ended early fails every
+/// expectation that needs the full duration (distance, speed, steps, goal, recovery).
+pub fn check_expectations(s: &Scenario, m: &Summary) -> Vec<ExpectationResult> {
+    use serde_json::json;
+    let e = &s.expect;
+    let complete = m.sim_time_s + 1e-6 >= s.duration_s;
+    let mut out = Vec::new();
+    let mut push = |name: &str, ok: bool, value: serde_json::Value, limit: serde_json::Value| {
+        out.push(ExpectationResult {
+            name: name.to_owned(),
+            ok,
+            value,
+            limit,
+        });
+    };
+    if let Some(want) = e.no_fall {
+        push("no_fall", !want || !m.fell, json!(!m.fell), json!(want));
+    }
+    if let Some(lim) = e.min_distance_m {
+        push(
+            "min_distance_m",
+            m.distance_m >= lim,
+            json!(m.distance_m),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.min_speed_mps {
+        push(
+            "min_speed_mps",
+            complete && m.mean_speed_mps >= lim,
+            json!(m.mean_speed_mps),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.max_lateral_drift_m {
+        push(
+            "max_lateral_drift_m",
+            complete && m.lateral_drift_m.abs() <= lim,
+            json!(m.lateral_drift_m),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.min_steps {
+        push(
+            "min_steps",
+            m.steps >= lim as usize,
+            json!(m.steps),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.max_swing_time_std_s {
+        let enough = m.swing_times_s.len() >= 4;
+        push(
+            "max_swing_time_std_s",
+            complete && enough && m.swing_time_std_s <= lim,
+            json!(m.swing_time_std_s),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.goal_tolerance_m {
+        let v = m.goal_error_m.unwrap_or(f64::INFINITY);
+        push(
+            "goal_tolerance_m",
+            !m.fell && v <= lim,
+            json!(m.goal_error_m),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.recover_within_s {
+        let worst = m
+            .pushes
+            .iter()
+            .map(|p| p.recovery_time_s.unwrap_or(f64::INFINITY))
+            .fold(0.0, f64::max);
+        let ok = !m.fell && m.pushes.iter().all(|p| p.recovered) && worst <= lim;
+        push(
+            "recover_within_s",
+            ok,
+            if worst.is_finite() {
+                json!(worst)
+            } else {
+                json!(null)
+            },
+            json!(lim),
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scenario(extra: &str) -> Scenario {
+        let text = format!(
+            "robot = \"robots/biped.urdf\"\nduration_s = 4.0\n[walking]\nstand_s = 1.0\n{extra}"
+        );
+        Scenario::from_toml_str(&text, Path::new("t.toml")).expect("test scenario parses")
+    }
+
+    /// A CoM moving straight at `speed` after 1 s of standing, one row per ms, until `t_end`.
+    fn straight_rows(speed: f64, t_end: f64) -> Vec<TickRow> {
+        (0..=(t_end * 1000.0).round() as usize)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let x = speed * (t - 1.0).max(0.0);
+                TickRow {
+                    t,
+                    p_world_com: [x, 0.01, 0.78],
+                    controller_us: 5.0,
+                    plant_us: 20.0,
+                    ..TickRow::default()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn straight_walk_gives_distance_speed_and_timing() {
+        let s = scenario(
+            "[expect]\nno_fall = true\nmin_distance_m = 0.8\nmin_speed_mps = 0.3\nmax_lateral_drift_m = 0.05\n",
+        );
+        let rows = straight_rows(0.3, 4.0);
+        let m = summarize(RunFacts {
+            scenario: &s,
+            controller: "constant",
+            fall_reason: None,
+            rows: &rows,
+            steps: &[],
+            wall_time_s: 0.1,
+            controller_faults: 0,
+        });
+        // 3 s at 0.3 m/s; rounding of the sample times only.
+        assert!(
+            (m.distance_m - 0.9).abs() < 1e-9,
+            "distance {} expected 0.9",
+            m.distance_m
+        );
+        assert!(
+            (m.mean_speed_mps - 0.3).abs() < 1e-9,
+            "speed {} expected 0.3",
+            m.mean_speed_mps
+        );
+        assert!(
+            (m.mean_tick_us - 25.0).abs() < 1e-9 && (m.max_tick_us - 25.0).abs() < 1e-9,
+            "{m:?}"
+        );
+        assert!(
+            (m.realtime_factor - 40.0).abs() < 1e-9,
+            "4 s simulated in 0.1 s: {}",
+            m.realtime_factor
+        );
+        assert!(m.all_ok(), "{:?}", m.expectations);
+        assert_eq!(m.goal_error_m, None);
+    }
+
+    #[test]
+    fn a_fall_fails_no_fall_and_the_distance_it_did_not_walk() {
+        let s = scenario("[expect]\nno_fall = true\nmin_distance_m = 0.8\n");
+        let rows = straight_rows(0.3, 2.0);
+        let m = summarize(RunFacts {
+            scenario: &s,
+            controller: "constant",
+            fall_reason: Some("torso too low"),
+            rows: &rows,
+            steps: &[],
+            wall_time_s: 0.1,
+            controller_faults: 0,
+        });
+        assert!(m.fell);
+        let by_name = |n: &str| m.expectations.iter().find(|e| e.name == n).map(|e| e.ok);
+        assert_eq!(by_name("no_fall"), Some(false));
+        assert_eq!(
+            by_name("min_distance_m"),
+            Some(false),
+            "0.3 m walked < 0.8 m"
+        );
+        assert!(!m.all_ok());
+    }
+
+    #[test]
+    fn swing_time_spread_ignores_the_first_two_steps() {
+        let s = scenario("[expect]\nmax_swing_time_std_s = 0.01\n");
+        let rows = straight_rows(0.0, 4.0);
+        let mk = |t0: f64, dt: f64| StepRecord {
+            swing: Support::Left,
+            t_start: t0,
+            t_end: t0 + dt,
+            p_world_touchdown: [0.0; 2],
+            p_world_target: [0.0; 2],
+            p_world_planned: [0.0; 2],
+        };
+        let steps = [
+            mk(1.0, 0.5),
+            mk(1.5, 0.2),
+            mk(2.0, 0.33),
+            mk(2.4, 0.33),
+            mk(2.8, 0.33),
+            mk(3.2, 0.33),
+        ];
+        let m = summarize(RunFacts {
+            scenario: &s,
+            controller: "constant",
+            fall_reason: None,
+            rows: &rows,
+            steps: &steps,
+            wall_time_s: 1.0,
+            controller_faults: 0,
+        });
+        assert_eq!(m.steps, 6);
+        assert!(
+            (m.swing_time_mean_s - 0.33).abs() < 1e-12 && m.swing_time_std_s < 1e-12,
+            "{} ± {}",
+            m.swing_time_mean_s,
+            m.swing_time_std_s
+        );
+        assert!(m.all_ok(), "{:?}", m.expectations);
+    }
+
+    #[test]
+    fn goal_error_is_the_distance_to_the_goal() {
+        let s = scenario("[route]\ngoal = [0.9, 0.41]\n[expect]\ngoal_tolerance_m = 0.5\n");
+        let rows = straight_rows(0.3, 4.0);
+        let m = summarize(RunFacts {
+            scenario: &s,
+            controller: "constant",
+            fall_reason: None,
+            rows: &rows,
+            steps: &[],
+            wall_time_s: 1.0,
+            controller_faults: 0,
+        });
+        // The run ends at (0.9, 0.01): 0.4 m from the goal.
+        let err = m.goal_error_m.expect("goal given");
+        assert!((err - 0.4).abs() < 1e-9, "goal error {err} expected 0.4");
+        assert!(m.all_ok());
+    }
+}
