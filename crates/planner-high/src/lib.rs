@@ -1,31 +1,33 @@
 //! # planner-high — the high level of the hierarchy (paper, Section 3)
 //!
-//! Turns a known indoor occupancy map (ROS `map_server` YAML + image), a start and a goal into a
-//! [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4), footholds
-//! (CoPs) and their midpoints (Eq. 5), optimised turning footholds (Eq. 6), and the CoM reference of the
-//! LIPM jerk MPC (Eq. 1–4).
-//!
-//! Status: skeleton. The public trait below is the contract; its implementation is tracked in the
-//! planner-high issue.
+//! Turns a known indoor occupancy map (ROS `map_server` YAML + image, [`OccupancyGrid`]), a start and a goal
+//! into a [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4b), footholds
+//! (CoPs) alternating left and right and their midpoints (Eq. 5), optimised turning footholds (Eq. 6, a convex
+//! QP), and the CoM reference of the LIPM jerk MPC (Eq. 1–4; [`LipmMpc`] closed form, [`ConstrainedMpc`]
+//! with clarabel). The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
+//! The formulation of each step is written out in `docs/planner.md`.
 #![deny(missing_docs)]
+// Numeric loops index several parallel arrays at once; iterator chains would hide the equations.
+#![allow(clippy::needless_range_loop)]
+
+pub mod astar;
+pub mod com_ref;
+pub mod footsteps;
+pub mod inflate;
+pub mod map;
+pub mod mpc;
+pub mod path;
+mod planner;
+mod settings;
+mod walkplan;
 
 /// A planar point in the world frame `[m]` (x forward, y left).
 pub type Point2 = [f64; 2];
 
-/// Immutable result of planning: path, footholds, midpoints and CoM reference.
-///
-/// Skeleton: the fields are defined by the planner-high issue.
-#[derive(Debug, Clone, Default)]
-pub struct WalkPlan {
-    /// Path polyline in the world frame `[m]`.
-    pub path_world: Vec<Point2>,
-}
-
-/// A planner from a start to a goal on a map it owns.
-pub trait FootstepPlanner {
-    /// The error type of planning (start or goal off the map, in an obstacle, unreachable, …).
-    type Error: std::error::Error;
-
-    /// Plans a walk from `start_world` to `goal_world` `[m]`.
-    fn plan(&self, start_world: Point2, goal_world: Point2) -> Result<WalkPlan, Self::Error>;
-}
+pub use inflate::InflatedGrid;
+pub use map::{Cell, MapError, MapMeta, MapMode, OccupancyGrid};
+pub use mpc::{AxisState, ConstrainedMpc, LipmMpc, MpcBounds, MpcSettings, MpcStatus};
+pub use path::{Path, PathElement};
+pub use planner::{FootstepPlanner, PlanError, PlanStart, Planner};
+pub use settings::{PlannerSettings, SettingsError};
+pub use walkplan::{ComSample, Foothold, Side, TurnWindow, WalkPlan};
