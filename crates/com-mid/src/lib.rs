@@ -2,36 +2,40 @@
 //!
 //! CoM-height control of a variable-height point mass (Eq. 7–17) so that the lateral CoM motion returns to
 //! its nominal orbit: the orbital-energy manifold s (Eq. 18–21), the oscillation controller (Eq. 23–32,
-//! Algorithm 1), the smoothing controller (Eq. 33–37, Algorithm 2) and their hybrid (Eq. 38–39).
+//! Algorithm 1), the smoothing controller (Eq. 33–37, Algorithm 2) and their hybrid (Eq. 38–39), all behind
+//! the [`HeightController`] trait, plus a constant-height (LIPM) baseline. [`simulate`] runs the multi-step
+//! lateral model that defines a "cycle"; [`n_region`] maps the N-regions of Fig. 10 in parallel.
 //!
-//! Status: skeleton. The public trait below is the contract; its implementation is tracked in the com-mid
-//! issue.
+//! The crate depends on no other level: a user can take it alone (see `examples/`). See `docs/com-mid.md`.
 #![deny(missing_docs)]
 
-/// The lateral phase state relative to the stance CoP.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LateralState {
-    /// y − y_CoP `[m]`.
-    pub y_rel: f64,
-    /// ẏ `[m/s]`.
-    pub ydot: f64,
-}
+mod any;
+mod constant;
+mod controller;
+mod error;
+mod height;
+mod hybrid;
+mod manifold;
+mod model;
+mod nregion;
+mod orbit;
+mod oscillation;
+mod sim;
+mod smoothing;
 
-/// The desired CoM height and its derivatives, and the equivalent λ = (z̈ + g)/z (Eq. 13).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HeightCommand {
-    /// z `[m]`.
-    pub z: f64,
-    /// ż `[m/s]`.
-    pub zdot: f64,
-    /// z̈ `[m/s²]`.
-    pub zddot: f64,
-    /// λ `[1/s²]`.
-    pub lambda: f64,
-}
-
-/// A CoM-height controller.
-pub trait HeightController {
-    /// Returns the height command for the current lateral state at time `t` `[s]`.
-    fn update(&mut self, state: LateralState, t: f64) -> HeightCommand;
-}
+pub use any::{AnyController, ControllerKind, ControllerSet};
+pub use constant::ConstantHeight;
+pub use controller::{Diagnostics, HeightCommand, HeightController, TickStatus};
+pub use error::SettingsError;
+pub use height::HeightSettings;
+pub use hybrid::{HybridController, HybridSettings};
+pub use manifold::{
+    distance_to_nominal, lyapunov_v, lyapunov_v_dot, lyapunov_v_sigma, lyapunov_v_sigma_dot,
+    manifold_s, manifold_s_dot, manifold_sigma, manifold_sigma_dot,
+};
+pub use model::{STANDARD_GRAVITY, is_unilateral, lambda_of, lipm_closed_form, lipm_invariant};
+pub use nregion::{Grid, NRegionMap, NRegionSettings, n_region};
+pub use orbit::{LateralState, NominalOrbit, StanceSide};
+pub use oscillation::{OscillationController, OscillationSettings};
+pub use sim::{LateralSimSettings, Recorder, Sample, SimSummary, chattering_definition, simulate};
+pub use smoothing::{SmoothingController, SmoothingSettings};
