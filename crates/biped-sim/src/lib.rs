@@ -1,27 +1,52 @@
 //! # biped-sim — the plant
 //!
-//! The paper's point-foot biped as one torque-driven rapier3d multibody built from `robots/biped.urdf`,
-//! on a ground plane with obstacles the controller is not told about, and with pushes.
+//! The paper's point-foot biped as one torque-driven rapier3d-f64 multibody built from
+//! `robots/biped.urdf`, on a ground plane with box obstacles the controller is not told about, and
+//! with pushes. [`Plant`] is the narrow interface a controller loop sees; [`RapierBiped`] implements
+//! it. The model of the plant and its choices are described in `docs/biped-sim.md`.
 //!
-//! Status: skeleton. The public trait below is the contract; its implementation is tracked in the
-//! biped-sim issue.
+//! Joint order everywhere: the moving joints in depth-first pre-order of the URDF tree from the
+//! root, children in the order their joints appear in the URDF. Torques are given for the actuated
+//! joints (URDF effort > 0) only, in that same order.
 #![deny(missing_docs)]
+
+mod error;
+mod glam_na;
+mod initial;
+mod push;
+mod rapier_biped;
+mod robot;
+mod sensing;
+mod settings;
+mod step;
+mod world;
+
+pub use error::{BuildError, SimError};
+pub use initial::InitialState;
+pub use push::Push;
+pub use rapier_biped::RapierBiped;
+pub use robot::{CollisionSpec, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
+pub use sensing::{FootContact, IndexMask, JointInfo, Sensed, StepEvents};
+pub use settings::{AnkleSpring, SimSettings};
+pub use world::{BoxObstacle, World};
 
 /// A simulated robot driven only by joint torques.
 pub trait Plant {
-    /// What the plant senses (base pose and twist, joint positions and velocities, contacts, time).
-    type Sensed;
-    /// Events of one step (contacts made or broken, clamped joints).
-    type Events;
-    /// A simulation fault.
+    /// A simulation fault or a rejected input.
     type Error: std::error::Error;
 
-    /// The sensed state.
-    fn sense(&self) -> Self::Sensed;
-    /// Sets the actuated joint torques `[N·m]` for the next step.
-    fn set_torques(&mut self, tau: &[f64]) -> Result<(), Self::Error>;
-    /// Advances one time step.
-    fn step(&mut self) -> Result<Self::Events, Self::Error>;
+    /// The sensed state after the last step (the last good state after a fault).
+    fn sensed(&self) -> &Sensed;
+    /// The moving joints, in the order of the sensed joint vectors; `actuated` marks those that
+    /// take a torque in [`Plant::set_torques`].
+    fn joint_info(&self) -> &[JointInfo];
+    /// Sets the actuated joint torques `[N·m]` (one per actuated joint, in joint order) held during
+    /// the following steps; each is clamped to its effort limit. Returns the clamped joints.
+    fn set_torques(&mut self, tau: &[f64]) -> Result<IndexMask, Self::Error>;
+    /// Advances one time step and returns its events.
+    fn step(&mut self) -> Result<StepEvents, Self::Error>;
+    /// Starts a push: a force at a point of a link for a duration.
+    fn push(&mut self, push: &Push) -> Result<(), Self::Error>;
     /// Simulated time `[s]`.
     fn time(&self) -> f64;
 }

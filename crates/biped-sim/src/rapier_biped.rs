@@ -1,0 +1,525 @@
+//! [`RapierBiped`]: the robot of a URDF as one rapier3d-f64 multibody, and its construction.
+//!
+//! Every rapier body frame sits at its link's centre of mass, with the link's axes. (rapier
+//! integrates the free root joint's position with the root body's centre-of-mass velocity, so a
+//! root whose frame is not at its centre of mass would move inconsistently.) Link frames are
+//! recovered as `iso_world_body · T(−p_link_com)`.
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use rapier3d_f64::dynamics::{
+    GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MultibodyIndex,
+    RigidBodyBuilder, RigidBodyHandle,
+};
+use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, Group, InteractionGroups};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::pipeline::PhysicsWorld;
+
+use crate::error::BuildError;
+use crate::glam_na::{iso_to_glam, iso_to_na, mat_to_glam};
+use crate::initial::InitialState;
+use crate::push::ActivePush;
+use crate::robot::{RobotSpec, ShapeSpec};
+use crate::sensing::{IndexMask, JointInfo, Sensed};
+use crate::settings::SimSettings;
+use crate::world::World;
+
+/// The robot's colliders are in group 1 and meet only group 2 (the world): no self-collision.
+const ROBOT_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_1,
+    Group::GROUP_2,
+    rapier3d_f64::geometry::InteractionTestMode::And,
+);
+const WORLD_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_2,
+    Group::GROUP_1,
+    rapier3d_f64::geometry::InteractionTestMode::And,
+);
+
+/// The biped (any URDF tree of revolute joints) in rapier3d-f64, driven only by joint torques.
+pub struct RapierBiped {
+    pub(crate) spec: RobotSpec,
+    pub(crate) settings: SimSettings,
+    pub(crate) world: PhysicsWorld,
+    /// Per link: its rigid body.
+    pub(crate) body: Vec<RigidBodyHandle>,
+    /// Per link: its rapier multibody link id.
+    pub(crate) link_id: Vec<usize>,
+    /// Per moving joint: its index in rapier's generalized velocity.
+    pub(crate) dof: Vec<usize>,
+    pub(crate) mb: MultibodyIndex,
+    /// Number of base DoFs in rapier's generalized velocity (6 floating, 0 fixed).
+    pub(crate) base_dofs: usize,
+    /// Per foot: link index.
+    pub(crate) feet: Vec<usize>,
+    /// Per foot: its colliders.
+    pub(crate) foot_colliders: Vec<Vec<ColliderHandle>>,
+    /// Robot colliders that are not on a foot.
+    pub(crate) body_colliders: Vec<ColliderHandle>,
+    /// Per actuated joint (torque-vector index): moving-joint index.
+    pub(crate) actuated: Vec<usize>,
+    /// Passive joints carrying the swing spring: (moving-joint index, foot index).
+    pub(crate) spring_joints: Vec<(usize, usize)>,
+    /// Per moving joint: torque for the next step `[N·m]` (clamped command; springs added at step).
+    pub(crate) tau: Vec<f64>,
+    /// Per moving joint: torque applied during the last step `[N·m]`.
+    pub(crate) tau_applied: Vec<f64>,
+    pub(crate) clamped: IndexMask,
+    pub(crate) pushes: Vec<ActivePush>,
+    pub(crate) truth: Sensed,
+    pub(crate) sensed: Sensed,
+    pub(crate) joint_info: Vec<JointInfo>,
+    pub(crate) fault: Option<crate::SimError>,
+    pub(crate) step_count: u64,
+}
+
+impl std::fmt::Debug for RapierBiped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RapierBiped")
+            .field("robot", &self.spec.name)
+            .field("time", &self.truth.time)
+            .field("settings", &self.settings)
+            .field("fault", &self.fault)
+            .finish_non_exhaustive()
+    }
+}
+
+fn link_pose_fk(
+    spec: &RobotSpec,
+    iso_world_root: &Isometry3<f64>,
+    q: &[f64],
+) -> Vec<Isometry3<f64>> {
+    let mut poses = vec![*iso_world_root; spec.links.len()];
+    for (j, joint) in spec.joints.iter().enumerate() {
+        let rot = UnitQuaternion::from_axis_angle(&joint.axis, q[j]);
+        poses[joint.child] = poses[joint.parent] * joint.iso_parent_child0 * rot;
+    }
+    poses
+}
+
+/// Rotation taking x̂ to `axis` (rapier's revolute multibody joints turn about their frame's x).
+fn x_to_axis(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
+        // axis = −x: any half-turn about an axis orthogonal to x.
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    })
+}
+
+fn t(v: Vector3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::from(v), UnitQuaternion::identity())
+}
+
+impl RapierBiped {
+    /// Builds the plant from a URDF file.
+    pub fn from_urdf_path(
+        path: &std::path::Path,
+        settings: SimSettings,
+        world: &World,
+        initial: &InitialState,
+    ) -> Result<Self, BuildError> {
+        Self::new(RobotSpec::from_urdf_path(path)?, settings, world, initial)
+    }
+
+    /// Builds the plant from a URDF string.
+    pub fn from_urdf_str(
+        urdf: &str,
+        settings: SimSettings,
+        world: &World,
+        initial: &InitialState,
+    ) -> Result<Self, BuildError> {
+        Self::new(RobotSpec::from_urdf_str(urdf)?, settings, world, initial)
+    }
+
+    /// Builds the plant from an already validated robot description.
+    pub fn new(
+        spec: RobotSpec,
+        settings: SimSettings,
+        world_desc: &World,
+        initial: &InitialState,
+    ) -> Result<Self, BuildError> {
+        settings.validate()?;
+        world_desc.validate()?;
+        let n_joints = spec.joints.len();
+        let feet: Vec<usize> = settings
+            .foot_links
+            .iter()
+            .map(|name| {
+                spec.link_index(name)
+                    .ok_or_else(|| BuildError::UnknownLink { name: name.clone() })
+            })
+            .collect::<Result<_, _>>()?;
+        for &f in &feet {
+            if spec.links[f].collisions.is_empty() {
+                return Err(BuildError::FootWithoutCollision {
+                    link: spec.links[f].name.clone(),
+                });
+            }
+        }
+        let actuated: Vec<usize> = (0..n_joints)
+            .filter(|&j| spec.joints[j].is_actuated())
+            .collect();
+        if actuated.len() > 64 {
+            return Err(BuildError::TooMany {
+                what: "actuated joints",
+                count: actuated.len(),
+            });
+        }
+        if feet.len() > 64 {
+            return Err(BuildError::TooMany {
+                what: "feet",
+                count: feet.len(),
+            });
+        }
+        validate_initial(&spec, initial)?;
+
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, settings.gravity_z);
+        world.integration_parameters.dt = settings.dt;
+        world.integration_parameters.num_solver_iterations = settings.solver_iterations;
+
+        // Bodies at their initial forward-kinematics poses (the multibody re-derives them anyway).
+        let link_poses = link_pose_fk(&spec, &initial.iso_world_torso, &initial.joint_positions);
+        let mut body = Vec::with_capacity(spec.links.len());
+        let mut body_colliders = Vec::new();
+        let mut foot_colliders = vec![Vec::new(); feet.len()];
+        for (i, link) in spec.links.iter().enumerate() {
+            let iso_world_body = link_poses[i] * t(link.p_link_com);
+            let builder = if i == 0 && initial.fixed_base {
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic()
+            };
+            let rb = builder
+                .pose(iso_to_glam(&iso_world_body))
+                .additional_mass_properties(MassProperties::with_inertia_matrix(
+                    Vector::ZERO,
+                    link.mass,
+                    mat_to_glam(&link.inertia_link),
+                ))
+                .can_sleep(false)
+                .linear_damping(0.0)
+                .angular_damping(0.0)
+                .ccd_enabled(false);
+            let h = world.insert_body(rb);
+            body.push(h);
+            let foot_index = feet.iter().position(|&f| f == i);
+            if foot_index.is_none() && !settings.body_collisions {
+                continue;
+            }
+            for c in &link.collisions {
+                let (builder, iso_shape_rapier) = match c.shape {
+                    ShapeSpec::Box { size } => (
+                        ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                        Isometry3::identity(),
+                    ),
+                    ShapeSpec::Sphere { radius } => {
+                        (ColliderBuilder::ball(radius), Isometry3::identity())
+                    }
+                    // rapier's cylinders run along y, URDF's along z: a quarter turn about x.
+                    ShapeSpec::Cylinder { radius, length } => (
+                        ColliderBuilder::cylinder(length / 2.0, radius),
+                        Isometry3::from_parts(
+                            Translation3::identity(),
+                            UnitQuaternion::from_axis_angle(
+                                &Vector3::x_axis(),
+                                std::f64::consts::FRAC_PI_2,
+                            ),
+                        ),
+                    ),
+                };
+                let iso_body_shape = t(-link.p_link_com) * c.iso_link_shape * iso_shape_rapier;
+                let collider = builder
+                    .position(iso_to_glam(&iso_body_shape))
+                    .density(0.0)
+                    .friction(1.0)
+                    .restitution(0.0)
+                    .collision_groups(ROBOT_GROUPS)
+                    .solver_groups(ROBOT_GROUPS);
+                let ch = world.insert_collider(collider, Some(h));
+                match foot_index {
+                    Some(f) => foot_colliders[f].push(ch),
+                    None => body_colliders.push(ch),
+                }
+            }
+        }
+
+        if let Some(h) = world_desc.ground_height {
+            let ground = ColliderBuilder::halfspace(Unit::new_unchecked(Vector::Z))
+                .translation(Vector::new(0.0, 0.0, h))
+                .friction(settings.ground_friction)
+                .collision_groups(WORLD_GROUPS)
+                .solver_groups(WORLD_GROUPS);
+            world.insert_collider(ground, None);
+        }
+        for o in &world_desc.obstacles {
+            let b = ColliderBuilder::cuboid(o.size.x / 2.0, o.size.y / 2.0, o.size.z / 2.0)
+                .position(iso_to_glam(&o.iso_world_box))
+                .friction(settings.ground_friction)
+                .collision_groups(WORLD_GROUPS)
+                .solver_groups(WORLD_GROUPS);
+            world.insert_collider(b, None);
+        }
+
+        // Multibody joints, inserted in depth-first pre-order so rapier's link order is ours.
+        for joint in &spec.joints {
+            let a = x_to_axis(&joint.axis);
+            let c_parent = spec.links[joint.parent].p_link_com;
+            let c_child = spec.links[joint.child].p_link_com;
+            let frame1 = t(-c_parent) * joint.iso_parent_child0 * a;
+            let frame2 = t(-c_child) * a;
+            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(iso_to_glam(&frame1))
+                .local_frame2(iso_to_glam(&frame2))
+                .contacts_enabled(false);
+            if let Some((lo, hi)) = joint.limits {
+                builder = builder.limits(JointAxis::AngX, [lo, hi]);
+            }
+            world
+                .multibody_joints
+                .insert(body[joint.parent], body[joint.child], builder.build(), true)
+                .ok_or_else(|| BuildError::RapierJoint {
+                    joint: joint.name.clone(),
+                })?;
+        }
+
+        let root_link = world
+            .multibody_joints
+            .rigid_body_link(body[0])
+            .copied()
+            .ok_or_else(|| BuildError::RapierJoint {
+                joint: spec
+                    .joints
+                    .first()
+                    .map_or_else(|| "<none>".into(), |j| j.name.clone()),
+            })?;
+        let mb = root_link.multibody;
+        let mut link_id = Vec::with_capacity(body.len());
+        for (i, h) in body.iter().enumerate() {
+            let l = world.multibody_joints.rigid_body_link(*h).copied();
+            match l {
+                Some(l) if l.multibody == mb => link_id.push(l.id),
+                _ => {
+                    return Err(BuildError::RapierJoint {
+                        joint: spec.links[i].name.clone(),
+                    });
+                }
+            }
+        }
+
+        let base_dofs = if initial.fixed_base { 0 } else { 6 };
+        let mut dof = Vec::with_capacity(n_joints);
+        {
+            let multibody = world
+                .multibody_joints
+                .get_multibody_mut(mb)
+                .ok_or_else(|| BuildError::RapierJoint {
+                    joint: "<root>".into(),
+                })?;
+            // Resolve the root type (free or fixed) so the DoF layout is final.
+            multibody.forward_kinematics(&world.bodies, true);
+            multibody.set_self_contacts_enabled(false);
+            for joint in &spec.joints {
+                let l = multibody.link(link_id[joint.child]).ok_or_else(|| {
+                    BuildError::RapierJoint {
+                        joint: joint.name.clone(),
+                    }
+                })?;
+                dof.push(l.assembly_id());
+            }
+            let ndofs = multibody.ndofs();
+            if ndofs != base_dofs + n_joints {
+                return Err(BuildError::RapierJoint {
+                    joint: format!(
+                        "<multibody has {ndofs} DoFs, expected {}>",
+                        base_dofs + n_joints
+                    ),
+                });
+            }
+            // Replace rapier's hidden default damping (0.1 on every free angular DoF, base
+            // included): the base gets 0, each joint its URDF damping plus the extra setting.
+            multibody.damping_mut().fill(0.0);
+            multibody.frictions_mut().fill(0.0);
+            for (j, joint) in spec.joints.iter().enumerate() {
+                multibody.damping_mut()[dof[j]] = joint.damping + settings.extra_joint_damping;
+                multibody.frictions_mut()[dof[j]] = joint.friction;
+            }
+            let mut disp = vec![0.0; ndofs];
+            for (j, &q) in initial.joint_positions.iter().enumerate() {
+                disp[dof[j]] = q;
+            }
+            multibody.apply_displacements(&disp);
+            multibody.forward_kinematics(&world.bodies, true);
+            multibody.update_rigid_bodies(&mut world.bodies, true);
+        }
+
+        let spring_joints: Vec<(usize, usize)> = (0..n_joints)
+            .filter(|&j| !spec.joints[j].is_actuated())
+            .filter_map(|j| {
+                feet.iter()
+                    .position(|&f| f == spec.joints[j].child)
+                    .map(|f| (j, f))
+            })
+            .collect();
+        let joint_info = spec
+            .joints
+            .iter()
+            .map(|j| JointInfo {
+                name: j.name.clone(),
+                actuated: j.is_actuated(),
+                effort: j.effort,
+                limits: j.limits,
+            })
+            .collect();
+        let n_feet = feet.len();
+        let mut plant = Self {
+            spec,
+            settings,
+            world,
+            body,
+            link_id,
+            dof,
+            mb,
+            base_dofs,
+            feet,
+            foot_colliders,
+            body_colliders,
+            actuated,
+            spring_joints,
+            tau: vec![0.0; n_joints],
+            tau_applied: vec![0.0; n_joints],
+            clamped: IndexMask::default(),
+            pushes: Vec::with_capacity(4),
+            truth: Sensed::zeroed(n_joints, n_feet),
+            sensed: Sensed::zeroed(n_joints, n_feet),
+            joint_info,
+            fault: None,
+            step_count: 0,
+        };
+        if initial.feet_on_ground
+            && let Some(h) = world_desc.ground_height
+        {
+            let dz = h - plant.lowest_foot_point();
+            plant.shift_base(dz);
+        }
+        plant.update_truth();
+        crate::sensing::measure(&plant.truth, &mut plant.sensed);
+        Ok(plant)
+    }
+
+    /// Lowest z of any foot collision shape `[m]`.
+    fn lowest_foot_point(&self) -> f64 {
+        let mut z_min = f64::INFINITY;
+        for &link in &self.feet {
+            let iso_world_link = self.iso_world_link(link);
+            for c in &self.spec.links[link].collisions {
+                let iso = iso_world_link * c.iso_link_shape;
+                let z = match c.shape {
+                    ShapeSpec::Box { size } => {
+                        let mut z = f64::INFINITY;
+                        for sx in [-0.5, 0.5] {
+                            for sy in [-0.5, 0.5] {
+                                for sz in [-0.5, 0.5] {
+                                    let p = iso
+                                        * nalgebra::Point3::new(
+                                            sx * size.x,
+                                            sy * size.y,
+                                            sz * size.z,
+                                        );
+                                    z = z.min(p.z);
+                                }
+                            }
+                        }
+                        z
+                    }
+                    ShapeSpec::Sphere { radius } => iso.translation.vector.z - radius,
+                    ShapeSpec::Cylinder { radius, length } => {
+                        // Lowest point of each end disc: centre z − r·|horizontal part of the axis|.
+                        let axis = iso.rotation * Vector3::z();
+                        let rim = radius * (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                        let c0 = iso.translation.vector.z;
+                        (c0 - 0.5 * length * axis.z).min(c0 + 0.5 * length * axis.z) - rim
+                    }
+                };
+                z_min = z_min.min(z);
+            }
+        }
+        z_min
+    }
+
+    /// Moves the whole robot up by `dz` `[m]`.
+    fn shift_base(&mut self, dz: f64) {
+        let h = self.body[0];
+        if let Some(rb) = self.world.bodies.get_mut(h) {
+            let mut pose = *rb.position();
+            pose.translation.z += dz;
+            rb.set_position(pose, true);
+        }
+        if let Some(multibody) = self.world.multibody_joints.get_multibody_mut(self.mb) {
+            multibody.forward_kinematics(&self.world.bodies, true);
+            multibody.update_rigid_bodies(&mut self.world.bodies, true);
+        }
+    }
+
+    /// Pose of link `i`'s URDF frame in the world (from the multibody's current kinematics).
+    pub(crate) fn iso_world_link(&self, i: usize) -> Isometry3<f64> {
+        let multibody = &self.world.multibody_joints[self.mb];
+        let pose = multibody
+            .link(self.link_id[i])
+            .map(|l| *l.local_to_world())
+            .unwrap_or_default();
+        iso_to_na(&pose) * t(-self.spec.links[i].p_link_com)
+    }
+
+    /// The robot description the plant was built from.
+    pub fn robot(&self) -> &RobotSpec {
+        &self.spec
+    }
+
+    /// The settings the plant was built with.
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// Total mass of the robot `[kg]`.
+    pub fn total_mass(&self) -> f64 {
+        self.spec.total_mass()
+    }
+
+    /// Torque applied on each moving joint during the last step (actuator command after clamping,
+    /// plus the ankle swing spring), plant joint order `[N·m]`.
+    pub fn applied_joint_torques(&self) -> &[f64] {
+        &self.tau_applied
+    }
+}
+
+fn validate_initial(spec: &RobotSpec, initial: &InitialState) -> Result<(), BuildError> {
+    let n = spec.joints.len();
+    if initial.joint_positions.len() != n {
+        return Err(BuildError::InitialLength {
+            expected: n,
+            got: initial.joint_positions.len(),
+        });
+    }
+    let t = initial.iso_world_torso.translation.vector;
+    let q = initial.iso_world_torso.rotation.coords;
+    if !t.iter().chain(q.iter()).all(|v| v.is_finite()) {
+        return Err(BuildError::BadInitial {
+            problem: format!("non-finite torso pose {t:?}"),
+        });
+    }
+    for (j, &qj) in initial.joint_positions.iter().enumerate() {
+        let joint = &spec.joints[j];
+        if !qj.is_finite() {
+            return Err(BuildError::BadInitial {
+                problem: format!("joint '{}' position {qj} is not finite", joint.name),
+            });
+        }
+        if let Some((lo, hi)) = joint.limits
+            && !(lo..=hi).contains(&qj)
+        {
+            return Err(BuildError::BadInitial {
+                problem: format!("joint '{}' position {qj} outside [{lo}, {hi}]", joint.name),
+            });
+        }
+    }
+    Ok(())
+}

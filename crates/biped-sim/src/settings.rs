@@ -1,0 +1,206 @@
+//! [`SimSettings`]: every tunable of the plant, with units, ranges and defaults.
+
+use crate::error::BuildError;
+
+/// The passive ankle's swing spring-damper: while its foot has no contact, the ankle gets the
+/// torque `τ = −g·(k·h + d·ḣ)` with `h = x̂_foot · ẑ_world` (how far the foot's x axis points up),
+/// `g = â·(x̂_foot × ẑ_world)` (how much rotating about the ankle axis `â` changes `h`, ≈ −1 for a
+/// level foot), which keeps the foot level in swing. In stance (foot in contact at the end of the
+/// previous step) it applies nothing. It acts on every passive joint whose child is a foot link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnkleSpring {
+    /// Stiffness `k` `[N·m/rad]`, ≥ 0 (0 disables the spring). Default 1.0: with the foot's
+    /// 6.7·10⁻⁵ kg·m² about the ankle, a 19 Hz swing-foot mode.
+    pub stiffness: f64,
+    /// Damping `d` `[N·m·s/rad]`, ≥ 0. Default 0.016 (about critical for the default stiffness).
+    pub damping: f64,
+}
+
+impl Default for AnkleSpring {
+    fn default() -> Self {
+        Self {
+            stiffness: 1.0,
+            damping: 0.016,
+        }
+    }
+}
+
+/// Settings of the rapier plant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSettings {
+    /// Time step `[s]`, in (0, 0.01]. Default 0.001 (1 kHz, the control rate).
+    pub dt: f64,
+    /// rapier solver iterations per step (each one is a substep of `dt / n`), in 1..=64.
+    /// Default 2: the leanest setting that keeps standing contact forces and the model-vs-simulator
+    /// check within their tolerances (see docs/biped-sim.md).
+    pub solver_iterations: usize,
+    /// Gravity along world z `[m/s²]`, finite. Default −9.81.
+    pub gravity_z: f64,
+    /// Coulomb friction coefficient of the ground and obstacles (combined with the feet's
+    /// coefficient 1 by rapier's default rule, the average), ≥ 0. Default 1.0.
+    pub ground_friction: f64,
+    /// The passive ankles' swing spring-damper.
+    pub ankle_spring: AnkleSpring,
+    /// Viscous damping added to every moving joint on top of the URDF's `<dynamics damping>`
+    /// `[N·m·s/rad]`, ≥ 0. Default 0. (rapier's hidden default of 0.1 on free angular DoFs, the
+    /// floating base's included, is always replaced: the base gets exactly 0.)
+    pub extra_joint_damping: f64,
+    /// Names of the foot links, whose contacts are sensed (in this order). Default
+    /// `["left_foot", "right_foot"]`.
+    pub foot_links: Vec<String>,
+    /// A foot is "in contact" when its summed normal contact force exceeds this `[N]`, ≥ 0.
+    /// Default 1.0 (below the weight of the foot itself, 2 N).
+    pub contact_force_threshold: f64,
+    /// Whether links other than the feet (the torso, if it has collision geometry) collide with
+    /// the world, so that falls look like falls. Default true.
+    pub body_collisions: bool,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            solver_iterations: 2,
+            gravity_z: -9.81,
+            ground_friction: 1.0,
+            ankle_spring: AnkleSpring::default(),
+            extra_joint_damping: 0.0,
+            foot_links: vec!["left_foot".into(), "right_foot".into()],
+            contact_force_threshold: 1.0,
+            body_collisions: true,
+        }
+    }
+}
+
+fn check(
+    ok: bool,
+    field: &'static str,
+    value: f64,
+    expected: &'static str,
+) -> Result<(), BuildError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(BuildError::BadSetting {
+            field,
+            value,
+            expected,
+        })
+    }
+}
+
+impl SimSettings {
+    /// Checks every field against its documented range.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        check(
+            self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.01,
+            "dt",
+            self.dt,
+            "0 < dt <= 0.01 s",
+        )?;
+        check(
+            (1..=64).contains(&self.solver_iterations),
+            "solver_iterations",
+            self.solver_iterations as f64,
+            "1..=64",
+        )?;
+        check(
+            self.gravity_z.is_finite(),
+            "gravity_z",
+            self.gravity_z,
+            "finite",
+        )?;
+        check(
+            self.ground_friction.is_finite() && self.ground_friction >= 0.0,
+            "ground_friction",
+            self.ground_friction,
+            ">= 0",
+        )?;
+        let s = self.ankle_spring;
+        check(
+            s.stiffness.is_finite() && s.stiffness >= 0.0,
+            "ankle_spring.stiffness",
+            s.stiffness,
+            ">= 0",
+        )?;
+        check(
+            s.damping.is_finite() && s.damping >= 0.0,
+            "ankle_spring.damping",
+            s.damping,
+            ">= 0",
+        )?;
+        check(
+            self.extra_joint_damping.is_finite() && self.extra_joint_damping >= 0.0,
+            "extra_joint_damping",
+            self.extra_joint_damping,
+            ">= 0",
+        )?;
+        check(
+            self.contact_force_threshold.is_finite() && self.contact_force_threshold >= 0.0,
+            "contact_force_threshold",
+            self.contact_force_threshold,
+            ">= 0",
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_settings_are_valid() {
+        SimSettings::default().validate().expect("defaults valid");
+    }
+
+    #[test]
+    fn out_of_range_settings_are_rejected_by_name() {
+        let cases: [(&str, SimSettings); 5] = [
+            (
+                "dt",
+                SimSettings {
+                    dt: 0.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "dt",
+                SimSettings {
+                    dt: f64::NAN,
+                    ..Default::default()
+                },
+            ),
+            (
+                "solver_iterations",
+                SimSettings {
+                    solver_iterations: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "ground_friction",
+                SimSettings {
+                    ground_friction: -1.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "ankle_spring.stiffness",
+                SimSettings {
+                    ankle_spring: AnkleSpring {
+                        stiffness: -1.0,
+                        damping: 0.0,
+                    },
+                    ..Default::default()
+                },
+            ),
+        ];
+        for (name, s) in cases {
+            match s.validate() {
+                Err(BuildError::BadSetting { field, .. }) => assert_eq!(field, name),
+                other => panic!("{name}: expected BadSetting, got {other:?}"),
+            }
+        }
+    }
+}

@@ -1,0 +1,419 @@
+//! Stepping [`RapierBiped`]: exact joint torques, the ankle swing spring, pushes, contact forces,
+//! fault detection, and the [`Plant`] implementation.
+
+use nalgebra::Vector3;
+use rapier3d_f64::utils::OrthonormalBasis;
+
+use crate::Plant;
+use crate::error::SimError;
+use crate::glam_na::{vec_to_glam, vec_to_na};
+use crate::push::{ActivePush, Push};
+use crate::rapier_biped::RapierBiped;
+use crate::sensing::{IndexMask, JointInfo, Sensed, StepEvents};
+
+impl RapierBiped {
+    /// Generalized velocity entry `k` of rapier's multibody.
+    fn gen_vel(&self, k: usize) -> f64 {
+        self.world.multibody_joints[self.mb].generalized_velocity()[k]
+    }
+
+    /// Angular velocity of link `i`, world axes `[rad/s]`, from its body Jacobian (rows 3..6) and
+    /// the generalized velocity.
+    pub(crate) fn w_world_link(&self, i: usize) -> Vector3<f64> {
+        let multibody = &self.world.multibody_joints[self.mb];
+        let j = multibody.body_jacobian(self.link_id[i]);
+        let v = multibody.generalized_velocity();
+        let w = j.fixed_rows::<3>(3) * v;
+        Vector3::new(w[0], w[1], w[2])
+    }
+
+    /// Linear velocity of link `i`'s centre of mass, world axes `[m/s]`.
+    fn v_world_link_com(&self, i: usize) -> Vector3<f64> {
+        let multibody = &self.world.multibody_joints[self.mb];
+        let j = multibody.body_jacobian(self.link_id[i]);
+        let v = multibody.generalized_velocity();
+        let l = j.fixed_rows::<3>(0) * v;
+        Vector3::new(l[0], l[1], l[2])
+    }
+
+    /// Linear momentum of the whole robot, world axes `[N·s]` (ground truth, for tests and logs).
+    pub fn linear_momentum(&self) -> Vector3<f64> {
+        (0..self.spec.links.len())
+            .map(|i| self.spec.links[i].mass * self.v_world_link_com(i))
+            .sum()
+    }
+
+    /// Centre of mass of the whole robot in the world `[m]` (ground truth).
+    pub fn p_world_com(&self) -> Vector3<f64> {
+        let m = self.total_mass();
+        (0..self.spec.links.len())
+            .map(|i| {
+                let c =
+                    self.iso_world_link(i) * nalgebra::Point3::from(self.spec.links[i].p_link_com);
+                self.spec.links[i].mass * c.coords
+            })
+            .sum::<Vector3<f64>>()
+            / m
+    }
+
+    /// Pose of link `name`'s URDF frame in the world, or `None` for an unknown link.
+    pub fn iso_world_link_named(&self, name: &str) -> Option<nalgebra::Isometry3<f64>> {
+        self.spec.link_index(name).map(|i| self.iso_world_link(i))
+    }
+
+    /// rapier's generalized velocity: `[v_torso_com (world, 3), ω_torso (world, 3)]` for a
+    /// floating base, then the moving joints in plant order `[m/s, rad/s]`.
+    pub fn rapier_generalized_velocity(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.base_dofs];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.gen_vel(k);
+        }
+        out.extend(self.dof.iter().map(|&k| self.gen_vel(k)));
+        out
+    }
+
+    /// Recomputes the ground-truth state from rapier (no allocation).
+    pub(crate) fn update_truth(&mut self) {
+        let iso_torso = self.iso_world_link(0);
+        let w = self.w_world_link(0);
+        let v_com = self.v_world_link_com(0);
+        let r_origin = iso_torso.rotation * (-self.spec.links[0].p_link_com);
+        let truth = &mut self.truth;
+        truth.p_world_torso = iso_torso.translation.vector;
+        truth.q_world_torso = iso_torso.rotation;
+        // Origin velocity from the centre-of-mass velocity: v_o = v_c + ω × (p_o − p_c).
+        truth.v_world_torso = v_com + w.cross(&r_origin);
+        truth.w_world_torso = w;
+        let multibody = &self.world.multibody_joints[self.mb];
+        for (j, &k) in self.dof.iter().enumerate() {
+            let link = multibody.link(self.link_id[self.spec.joints[j].child]);
+            truth.joint_positions[j] = link.map_or(f64::NAN, |l| l.joint().coords()[3]);
+            truth.joint_velocities[j] = multibody.generalized_velocity()[k];
+        }
+    }
+
+    /// First link whose pose or velocity is not finite.
+    fn non_finite_link(&self) -> Option<usize> {
+        let multibody = &self.world.multibody_joints[self.mb];
+        if !multibody
+            .generalized_velocity()
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            // Name the first link whose joint velocity is bad (the root for base DoFs).
+            for (j, &k) in self.dof.iter().enumerate() {
+                if !multibody.generalized_velocity()[k].is_finite() {
+                    return Some(self.spec.joints[j].child);
+                }
+            }
+            return Some(0);
+        }
+        (0..self.spec.links.len()).find(|&i| {
+            multibody
+                .link(self.link_id[i])
+                .is_none_or(|l| !l.local_to_world().is_finite())
+        })
+    }
+
+    /// Contact forces per foot and whether any other robot collider touches the world.
+    fn update_contacts(&mut self) {
+        let inv_dt = 1.0 / self.settings.dt;
+        let narrow = &self.world.narrow_phase;
+        for (f, colliders) in self.foot_colliders.iter().enumerate() {
+            let mut force = Vector3::zeros();
+            let mut normal = 0.0;
+            for &c in colliders {
+                for pair in narrow.contact_pairs_with(c) {
+                    // Impulses are those applied to collider 1's body.
+                    let sign = if pair.collider1 == c { 1.0 } else { -1.0 };
+                    for m in pair.solver_manifolds() {
+                        let dir1 = -m.data.normal;
+                        let t1 = dir1.orthonormal_vector();
+                        let t2 = dir1.cross(t1);
+                        for p in &m.points {
+                            let d = &p.data;
+                            normal += d.impulse * inv_dt;
+                            let imp = dir1 * d.impulse
+                                + t1 * d.tangent_impulse[0]
+                                + t2 * d.tangent_impulse[1];
+                            force += sign * vec_to_na(imp) * inv_dt;
+                        }
+                    }
+                }
+            }
+            let foot = &mut self.truth.feet[f];
+            foot.f_world = force;
+            foot.normal_force = normal;
+            foot.in_contact = normal > self.settings.contact_force_threshold;
+        }
+        let mut body_contact = false;
+        for &c in &self.body_colliders {
+            body_contact |= narrow
+                .contact_pairs_with(c)
+                .any(|p| p.has_any_active_contact());
+        }
+        self.truth.body_contact = body_contact;
+    }
+
+    /// Ankle swing spring torque for each spring joint, added to `tau_applied`.
+    fn add_ankle_springs(&mut self) {
+        let s = self.settings.ankle_spring;
+        if s.stiffness == 0.0 && s.damping == 0.0 {
+            return;
+        }
+        for k in 0..self.spring_joints.len() {
+            let (j, f) = self.spring_joints[k];
+            if self.truth.feet[f].in_contact {
+                continue; // Stance: the passive ankle gets nothing.
+            }
+            let foot = self.spec.joints[j].child;
+            let iso = self.iso_world_link(foot);
+            let x_f = iso.rotation * Vector3::x();
+            let a = iso.rotation * self.spec.joints[j].axis.into_inner();
+            let lever = x_f.cross(&Vector3::z());
+            let h = x_f.z;
+            let h_dot = self.w_world_link(foot).dot(&lever);
+            let g = a.dot(&lever);
+            self.tau_applied[j] += -g * (s.stiffness * h + s.damping * h_dot);
+        }
+    }
+
+    /// Applies `tau_applied` as equal and opposite torques on each joint's child and parent.
+    fn apply_joint_torques(&mut self) {
+        for h in &self.body {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.reset_forces(false);
+                rb.reset_torques(false);
+            }
+        }
+        for j in 0..self.spec.joints.len() {
+            let tau = self.tau_applied[j];
+            if tau == 0.0 {
+                continue;
+            }
+            let joint = &self.spec.joints[j];
+            let axis_world = self.iso_world_link(joint.child).rotation * joint.axis.into_inner();
+            let torque = vec_to_glam(&(tau * axis_world));
+            if let Some(rb) = self.world.bodies.get_mut(self.body[joint.child]) {
+                rb.add_torque(torque, false);
+            }
+            if let Some(rb) = self.world.bodies.get_mut(self.body[joint.parent]) {
+                rb.add_torque(-torque, false);
+            }
+        }
+    }
+
+    /// Adds the active pushes' forces (at their points) and ages them.
+    fn apply_pushes(&mut self) {
+        let dt = self.settings.dt;
+        for k in 0..self.pushes.len() {
+            let p = self.pushes[k].clone();
+            let fraction = (p.remaining.min(dt) / dt).clamp(0.0, 1.0);
+            let iso_link = self.iso_world_link(p.link);
+            let point = iso_link * nalgebra::Point3::from(p.p_link_point);
+            let com = iso_link * nalgebra::Point3::from(self.spec.links[p.link].p_link_com);
+            let force = fraction * p.f_world;
+            let torque = (point - com).cross(&force);
+            if let Some(rb) = self.world.bodies.get_mut(self.body[p.link]) {
+                rb.add_force(vec_to_glam(&force), false);
+                rb.add_torque(vec_to_glam(&torque), false);
+            }
+            self.pushes[k].remaining -= dt;
+        }
+        // A push whose remaining time is below a nanosecond is done (rounding of dt sums).
+        self.pushes.retain(|p| p.remaining > 1e-9);
+    }
+
+    fn fail(&mut self, err: SimError) -> SimError {
+        self.fault = Some(err.clone());
+        err
+    }
+
+    fn body_name(&self, h: rapier3d_f64::dynamics::RigidBodyHandle) -> String {
+        self.body.iter().position(|b| *b == h).map_or_else(
+            || format!("<rapier body {h:?}>"),
+            |i| self.spec.links[i].name.clone(),
+        )
+    }
+
+    /// The rapier world (read-only), for diagnostics.
+    pub fn rapier_world(&self) -> &rapier3d_f64::pipeline::PhysicsWorld {
+        &self.world
+    }
+
+    /// Number of steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step_count
+    }
+
+    /// Pose of the torso frame, from the sensed state.
+    pub fn iso_world_torso(&self) -> nalgebra::Isometry3<f64> {
+        nalgebra::Isometry3::from_parts(self.sensed.p_world_torso.into(), self.sensed.q_world_torso)
+    }
+
+    #[cfg(test)]
+    pub(crate) fn corrupt_velocity_for_test(&mut self) {
+        if let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.mb) {
+            mb.generalized_velocity_mut()[self.dof[0]] = f64::NAN;
+        }
+    }
+}
+
+impl Plant for RapierBiped {
+    type Error = SimError;
+
+    fn sensed(&self) -> &Sensed {
+        &self.sensed
+    }
+
+    fn joint_info(&self) -> &[JointInfo] {
+        &self.joint_info
+    }
+
+    fn set_torques(&mut self, tau: &[f64]) -> Result<IndexMask, SimError> {
+        if tau.len() != self.actuated.len() {
+            return Err(SimError::TorqueLength {
+                expected: self.actuated.len(),
+                got: tau.len(),
+            });
+        }
+        for (k, &t) in tau.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(SimError::NonFiniteTorque {
+                    joint: self.spec.joints[self.actuated[k]].name.clone(),
+                    value: t,
+                });
+            }
+        }
+        let mut clamped = IndexMask::default();
+        for (k, &t) in tau.iter().enumerate() {
+            let j = self.actuated[k];
+            let e = self.spec.joints[j].effort;
+            let c = t.clamp(-e, e);
+            if c != t {
+                clamped.insert(k);
+            }
+            self.tau[j] = c;
+        }
+        self.clamped = clamped;
+        Ok(clamped)
+    }
+
+    fn step(&mut self) -> Result<StepEvents, SimError> {
+        if let Some(first) = &self.fault {
+            return Err(SimError::Stopped {
+                first: Box::new(first.clone()),
+            });
+        }
+        let time = self.truth.time;
+        self.tau_applied.copy_from_slice(&self.tau);
+        self.add_ankle_springs();
+        self.apply_joint_torques();
+        self.apply_pushes();
+        let was_in_contact = {
+            let mut m = IndexMask::default();
+            for (f, c) in self.truth.feet.iter().enumerate() {
+                if c.in_contact {
+                    m.insert(f);
+                }
+            }
+            m
+        };
+
+        self.world.step();
+        self.step_count += 1;
+
+        if let Some(&h) = self.world.quarantine().bodies().first() {
+            let body = self.body_name(h);
+            return Err(self.fail(SimError::Quarantined { body, time }));
+        }
+        if let Some(i) = self.non_finite_link() {
+            let body = self.spec.links[i].name.clone();
+            return Err(self.fail(SimError::NonFinite { body, time }));
+        }
+        self.truth.time = time + self.settings.dt;
+        self.update_truth();
+        self.update_contacts();
+        crate::sensing::measure(&self.truth, &mut self.sensed);
+
+        let mut events = StepEvents {
+            clamped: self.clamped,
+            ..Default::default()
+        };
+        for (f, c) in self.truth.feet.iter().enumerate() {
+            match (was_in_contact.contains(f), c.in_contact) {
+                (false, true) => events.touchdown.insert(f),
+                (true, false) => events.liftoff.insert(f),
+                _ => {}
+            }
+        }
+        Ok(events)
+    }
+
+    fn push(&mut self, push: &Push) -> Result<(), SimError> {
+        let link = self
+            .spec
+            .link_index(&push.link)
+            .ok_or_else(|| SimError::UnknownLink {
+                name: push.link.clone(),
+            })?;
+        let finite = push
+            .f_world
+            .iter()
+            .chain(push.p_link_point.iter())
+            .all(|v| v.is_finite());
+        if !(finite && push.duration.is_finite() && push.duration > 0.0) {
+            return Err(SimError::BadPush {
+                link: push.link.clone(),
+                problem: format!(
+                    "force {:?}, point {:?}, duration {} s: need finite values and duration > 0",
+                    push.f_world, push.p_link_point, push.duration
+                ),
+            });
+        }
+        self.pushes.push(ActivePush {
+            link,
+            p_link_point: push.p_link_point,
+            f_world: push.f_world,
+            remaining: push.duration,
+        });
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.truth.time
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{InitialState, SimSettings, World};
+
+    #[test]
+    fn non_finite_state_stops_the_plant_naming_the_body_and_keeps_the_last_good_state() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf");
+        let mut p = RapierBiped::from_urdf_path(
+            &path,
+            SimSettings::default(),
+            &World::default(),
+            &InitialState::biped_standing(),
+        )
+        .expect("builds");
+        p.step().expect("first step is fine");
+        let good = p.sensed().clone();
+        p.corrupt_velocity_for_test();
+        let err = p.step().expect_err("a NaN velocity must fail the step");
+        match &err {
+            SimError::Quarantined { body, .. } | SimError::NonFinite { body, .. } => {
+                assert!(
+                    p.robot().link_index(body).is_some(),
+                    "error names '{body}', not a link"
+                )
+            }
+            other => panic!("expected a fault naming a body, got {other:?}"),
+        }
+        assert_eq!(p.sensed(), &good, "the last good state must stay readable");
+        assert!(matches!(p.step(), Err(SimError::Stopped { .. })));
+    }
+}
