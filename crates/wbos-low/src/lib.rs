@@ -1,11 +1,46 @@
 //! # wbos-low — the low level of the hierarchy (paper, Section 5)
 //!
-//! Floating-base rigid-body dynamics of a robot loaded from URDF, and the whole-body operational-space
-//! (WBOS) controller of Eq. 40–44 with the foot-placement rule of Eq. 45.
+//! Floating-base rigid-body dynamics of a robot loaded from URDF ([`RobotModel`], [`DynamicsData`]), and the
+//! whole-body operational-space (WBOS) controller of Eq. 40–44 with the foot-placement rule of Eq. 45.
 //!
-//! Status: skeleton. The public trait below is the contract; its implementation is tracked in the
-//! foundation and wbos-low issues.
+//! ## Generalized coordinates (the one convention of the workspace)
+//!
+//! - `q = [p_world_base (3) [m], quaternion world ← base as (x, y, z, w) (4), joint positions (n)]`,
+//!   `nq = 7 + n`.
+//! - `v = [v_base_lin (3) [m/s], ω_base (3) [rad/s], joint velocities (n)]`, `nv = 6 + n`, where `v_base_lin` is
+//!   the velocity of the base origin and `ω_base` the angular velocity of the base, **both expressed in the
+//!   base frame** (Pinocchio's "local" convention). `a = v̇`: the time derivatives of those components
+//!   (so the world acceleration of the base origin is `R (a_lin + ω × v_lin)`).
+//! - Joints are the moving (revolute, continuous, prismatic) joints in depth-first pre-order from the root,
+//!   children in the order their joints appear in the URDF; fixed joints are merged.
+//! - [`integrate`] is `q ⊕ v·dt` on SE(3); [`q_from_world`] and [`v_from_world`] build `q` and `v` from the
+//!   world-frame base pose and twist that a simulator reports.
+//! - Jacobians are world-aligned: `[ṗ_world_point; ω_world_link] = J v` (see [`dynamics`]).
 #![deny(missing_docs)]
+// Index loops are the clearest form of the small matrix kernels and recursions here.
+#![allow(clippy::needless_range_loop)]
+
+pub mod config;
+pub mod controller;
+pub mod dynamics;
+pub mod error;
+pub mod linalg;
+pub mod model;
+pub mod projection;
+pub mod spatial;
+pub mod tasks;
+
+pub use config::{
+    base_pose, integrate, integrate_into, q_from_world, set_base_acceleration_from_world,
+    v_from_world, world_acceleration_of_base, world_twist_of_base,
+};
+pub use dynamics::{
+    DynamicsData, bias_forces, center_of_mass, com_jacobian, compute_all_terms, crba,
+    forward_kinematics, gravity_forces, kinematics, link_rotation, point_jacobian,
+    point_jacobian_dot_v, point_jacobian_in_data, point_position, point_velocity, rnea,
+};
+pub use error::{DynamicsError, ModelError};
+pub use model::{Joint, JointKind, LinkId, RobotModel};
 
 /// A whole-body controller: robot state, contact state and task targets in; joint torques out.
 pub trait WholeBodyController {

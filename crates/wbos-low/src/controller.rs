@@ -1,0 +1,482 @@
+//! [`WbosController`]: one WBOS tick — dynamics, contact projection (Eq. 40–42), the stacked tasks of Eq. 43–44
+//! with their feedback, and the torques of the actuated joints.
+//!
+//! **Contact point.** The stance contact is the point on the stance foot link at the ankle axis (the foot
+//! link origin, 1 cm above the sole in biped.urdf), with 3 constraints (6 in double support). With the small
+//! foot resting flat on the ground (as the simulator's box foot does), that point is stationary, and because it
+//! lies on the passive ankle's axis the rest of the robot sees exactly a pin at the ankle: the stance foot's
+//! own rotation about the ankle decouples (a 0.2 kg pendulum hanging 5 mm below the axis) and no task needs
+//! it. Taking the sole point instead would make the foot a 1 cm inverted pendulum between the ground point and
+//! the ankle — unstable in the model though not in reality. The swing-foot task uses the same point on the
+//! swing foot, whose position does not depend on the swing ankle's angle. Settings allow another point.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use thiserror::Error;
+
+use crate::dynamics::{
+    DynamicsData, compute_all_terms, point_jacobian, point_jacobian_dot_v, point_position,
+};
+use crate::model::{LinkId, RobotModel};
+use crate::projection::{FailReason, Projection, ProjectionInput, ProjectionSettings, SolveStatus};
+use crate::tasks::{TaskGains, TaskTargets, roll_pitch_yaw, torso_orientation_error, yaw_rotation};
+
+/// Which feet are in contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Stance {
+    /// Single support on the left foot (the right foot swings).
+    Left,
+    /// Single support on the right foot (the left foot swings).
+    Right,
+    /// Both feet in contact.
+    Double,
+}
+
+/// Settings of the WBOS controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WbosSettings {
+    /// Task gains (Eq. 44 feedback).
+    pub gains: TaskGains,
+    /// Numerical treatment of the projection.
+    pub projection: ProjectionSettings,
+    /// Link of the left foot. Default `left_foot`.
+    pub left_foot_link: String,
+    /// Link of the right foot. Default `right_foot`.
+    pub right_foot_link: String,
+    /// Contact point in the foot link frame [m]. Default (0, 0, 0): the ankle axis (see the module docs).
+    pub contact_point: Vector3<f64>,
+    /// Clamp torques to the URDF effort limits (reported in the status). Default true.
+    pub clamp_to_effort: bool,
+}
+
+impl Default for WbosSettings {
+    fn default() -> Self {
+        Self {
+            gains: TaskGains::default(),
+            projection: ProjectionSettings::default(),
+            left_foot_link: "left_foot".into(),
+            right_foot_link: "right_foot".into(),
+            contact_point: Vector3::zeros(),
+            clamp_to_effort: true,
+        }
+    }
+}
+
+impl WbosSettings {
+    /// Checks gains, numerical settings and the contact point.
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        self.gains.validate().map_err(ControllerError::Settings)?;
+        self.projection
+            .validate()
+            .map_err(ControllerError::Settings)?;
+        if !self.contact_point.iter().all(|x| x.is_finite()) {
+            return Err(ControllerError::Settings(
+                "contact_point is not finite".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Setup errors of the controller.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControllerError {
+    /// A link named in the settings is not in the model.
+    #[error("link `{name}` is not in the model")]
+    UnknownLink {
+        /// The name.
+        name: String,
+    },
+    /// The model has fewer actuated joints than the six single-support tasks.
+    #[error("the model has {got} actuated joints; the six walking tasks need at least 6")]
+    NotEnoughActuators {
+        /// Actuated joints found.
+        got: usize,
+    },
+    /// A setting is out of range.
+    #[error("invalid setting: {0}")]
+    Settings(String),
+}
+
+/// Status of one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WbosStatus {
+    /// How the projection was solved; on `Failed` the torques are those of the last successful tick.
+    pub solve: SolveStatus,
+    /// Some torque hit its effort limit and was clamped.
+    pub torque_clamped: bool,
+}
+
+/// Result of one tick.
+#[derive(Debug, Clone)]
+pub struct WbosOutput {
+    /// Torques of the actuated joints, in joint order (`RobotModel::actuated_joints`) [N·m].
+    pub tau: DVector<f64>,
+    /// Torques of all moving joints in joint order, zero on passive joints [N·m].
+    pub joint_torques: DVector<f64>,
+    /// Status.
+    pub status: WbosStatus,
+    /// The stance this tick was computed for.
+    pub stance: Stance,
+    /// Number of tasks used (6 in single support, 5 in double support).
+    pub n_tasks: usize,
+    /// Task errors `x_des − x` (first `n_tasks`, order of Eq. 44 / module docs of `tasks`) [m or rad].
+    pub task_error: [f64; 6],
+    /// Task rate errors `ẋ_des − ẋ` [m/s or rad/s].
+    pub task_error_rate: [f64; 6],
+    /// Commanded task accelerations `u` [m/s² or rad/s²].
+    pub u: [f64; 6],
+    /// Contact force implied on the robot, world axes (left foot first in double support) [N]; first 3 or 6.
+    pub contact_force: [f64; 6],
+    /// Generalized acceleration predicted by the constrained model (nv).
+    pub qdd: DVector<f64>,
+}
+
+/// The whole-body operational-space controller for a point-foot biped.
+#[derive(Debug, Clone)]
+pub struct WbosController {
+    model: RobotModel,
+    settings: WbosSettings,
+    data: DynamicsData,
+    projection: Projection,
+    left: LinkId,
+    right: LinkId,
+    actuated_dofs: Vec<usize>,
+    effort: Vec<f64>,
+    jfoot: DMatrix<f64>,
+    jc: DMatrix<f64>,
+    jc_dot_v: DVector<f64>,
+    jt: DMatrix<f64>,
+    jt_dot_v: DVector<f64>,
+    u: DVector<f64>,
+    out: WbosOutput,
+}
+
+impl WbosController {
+    /// Builds the controller for `model` (cloned: the model is immutable).
+    pub fn new(model: &RobotModel, settings: WbosSettings) -> Result<Self, ControllerError> {
+        settings.validate()?;
+        let link = |name: &str| {
+            model
+                .link_id(name)
+                .ok_or_else(|| ControllerError::UnknownLink { name: name.into() })
+        };
+        let left = link(&settings.left_foot_link)?;
+        let right = link(&settings.right_foot_link)?;
+        let act = model.actuated_joints();
+        if act.len() < 6 {
+            return Err(ControllerError::NotEnoughActuators { got: act.len() });
+        }
+        let actuated_dofs: Vec<usize> = act.iter().map(|j| 6 + j).collect();
+        let nv = model.nv();
+        let projection = Projection::new(nv, &actuated_dofs, 6, 6, settings.projection);
+        let na = act.len();
+        Ok(Self {
+            data: DynamicsData::new(model),
+            projection,
+            left,
+            right,
+            effort: act.iter().map(|&j| model.joint(j).effort).collect(),
+            actuated_dofs,
+            jfoot: DMatrix::zeros(6, nv),
+            jc: DMatrix::zeros(6, nv),
+            jc_dot_v: DVector::zeros(6),
+            jt: DMatrix::zeros(6, nv),
+            jt_dot_v: DVector::zeros(6),
+            u: DVector::zeros(6),
+            out: WbosOutput {
+                tau: DVector::zeros(na),
+                joint_torques: DVector::zeros(model.n_joints()),
+                status: WbosStatus {
+                    solve: SolveStatus::Exact,
+                    torque_clamped: false,
+                },
+                stance: Stance::Double,
+                n_tasks: 0,
+                task_error: [0.0; 6],
+                task_error_rate: [0.0; 6],
+                u: [0.0; 6],
+                contact_force: [0.0; 6],
+                qdd: DVector::zeros(nv),
+            },
+            model: model.clone(),
+            settings,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &WbosSettings {
+        &self.settings
+    }
+
+    /// The dynamics of the last tick (A, b + g, CoM, poses…).
+    pub fn dynamics(&self) -> &DynamicsData {
+        &self.data
+    }
+
+    /// The projection workspace of the last tick (Λ_c, Φ, J*, Λ*, μ*, p*, F).
+    pub fn projection(&self) -> &Projection {
+        &self.projection
+    }
+
+    /// The last output.
+    pub fn output(&self) -> &WbosOutput {
+        &self.out
+    }
+
+    /// Link id of a foot.
+    pub fn foot_link(&self, left: bool) -> LinkId {
+        if left { self.left } else { self.right }
+    }
+
+    /// World position of a foot's contact point at the state of the last tick [m].
+    pub fn foot_position(&self, left: bool) -> Vector3<f64> {
+        point_position(
+            &self.model,
+            &self.data,
+            self.foot_link(left),
+            &self.settings.contact_point,
+        )
+        .unwrap_or_else(|_| Vector3::zeros())
+    }
+
+    /// `J_task[m] · v`.
+    fn row_dot_v(&self, m: usize, v: &DVector<f64>) -> f64 {
+        (0..v.len()).map(|c| self.jt[(m, c)] * v[c]).sum()
+    }
+
+    /// Stores task `m`'s drift, errors and feedback `u = ẍ_des + K_p e + K_d ė` (Eq. 44).
+    fn set_task(&mut self, m: usize, jdv: f64, e: f64, e_dot: f64, acc: f64, pd: crate::tasks::Pd) {
+        self.jt_dot_v[m] = jdv;
+        let u = acc + pd.feedback(e, e_dot);
+        self.u[m] = u;
+        self.out.task_error[m] = e;
+        self.out.task_error_rate[m] = e_dot;
+        self.out.u[m] = u;
+    }
+
+    fn fail(&mut self, reason: FailReason, stance: Stance) -> &WbosOutput {
+        self.out.status = WbosStatus {
+            solve: SolveStatus::Failed(reason),
+            torque_clamped: false,
+        };
+        self.out.stance = stance;
+        &self.out
+    }
+
+    /// One tick: torques for the actuated joints that realise the task accelerations `u` (Eq. 41–44) under
+    /// the contact constraints of `stance`. Never panics; on failure keeps the last torques and says why.
+    pub fn compute(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        stance: Stance,
+        targets: &TaskTargets,
+    ) -> &WbosOutput {
+        if q.len() != self.model.nq()
+            || v.len() != self.model.nv()
+            || !q.iter().chain(v.iter()).all(|x| x.is_finite())
+        {
+            return self.fail(FailReason::NonFinite, stance);
+        }
+        if compute_all_terms(&self.model, &mut self.data, q, v).is_err() {
+            return self.fail(FailReason::NonFinite, stance);
+        }
+        let nv = self.model.nv();
+        let cp = self.settings.contact_point;
+        // Contact Jacobian J_c: linear rows of the stance feet's contact points (world axes).
+        let feet: &[LinkId] = match stance {
+            Stance::Left => &[self.left],
+            Stance::Right => &[self.right],
+            Stance::Double => &[self.left, self.right],
+        };
+        let (fl, fr) = (self.left, self.right);
+        let feet_arr = [
+            feet.first().copied().unwrap_or(fl),
+            feet.get(1).copied().unwrap_or(fr),
+        ];
+        let k = 3 * feet.len();
+        for (n, &foot) in feet_arr.iter().take(feet.len()).enumerate() {
+            if point_jacobian(&self.model, &self.data, foot, &cp, &mut self.jfoot).is_err() {
+                return self.fail(FailReason::NonFinite, stance);
+            }
+            let jdv = point_jacobian_dot_v(&self.model, &self.data, foot, &cp).unwrap_or_default();
+            for r in 0..3 {
+                for c in 0..nv {
+                    self.jc[(3 * n + r, c)] = self.jfoot[(r, c)];
+                }
+                self.jc_dot_v[3 * n + r] = jdv[r];
+            }
+        }
+        // Tasks (Eq. 43–44).
+        let gains = self.settings.gains;
+        let r_torso = self.data.base_pose().rot;
+        let (_, _, yaw) = roll_pitch_yaw(&r_torso);
+        let rz = yaw_rotation(yaw);
+        let r_h = rz.transpose() * r_torso; // heading-frame rows of the torso angular Jacobian (columns 3..6)
+        let omega_w = r_torso * Vector3::new(v[3], v[4], v[5]);
+        let omega_h = rz.transpose() * omega_w;
+        let e_h = rz.transpose()
+            * torso_orientation_error(&r_torso, targets.torso_roll.pos, targets.torso_pitch.pos);
+        let com = self.data.com();
+        let mut m = 0;
+        // CoM height: row z of the CoM Jacobian.
+        for c in 0..nv {
+            self.jt[(m, c)] = self.data.com_jacobian()[(2, c)];
+        }
+        let zdot = self.row_dot_v(m, v);
+        let t = targets.com_height;
+        self.set_task(
+            m,
+            self.data.com_drift().z,
+            t.pos - com.z,
+            t.vel - zdot,
+            t.acc,
+            gains.com_height,
+        );
+        m += 1;
+        // Torso pitch (heading y) and roll (heading x): heading-frame rows of the torso's angular Jacobian.
+        for (axis, t, pd) in [
+            (1usize, targets.torso_pitch, gains.torso_pitch),
+            (0, targets.torso_roll, gains.torso_roll),
+        ] {
+            for c in 0..nv {
+                self.jt[(m, c)] = if (3..6).contains(&c) {
+                    r_h[(axis, c - 3)]
+                } else {
+                    0.0
+                };
+            }
+            self.set_task(m, 0.0, e_h[axis], t.vel - omega_h[axis], t.acc, pd);
+            m += 1;
+        }
+        match stance {
+            Stance::Left | Stance::Right => {
+                // Swing-foot position x, y, z.
+                let swing = if stance == Stance::Left {
+                    self.right
+                } else {
+                    self.left
+                };
+                if point_jacobian(&self.model, &self.data, swing, &cp, &mut self.jfoot).is_err() {
+                    return self.fail(FailReason::NonFinite, stance);
+                }
+                let jdv =
+                    point_jacobian_dot_v(&self.model, &self.data, swing, &cp).unwrap_or_default();
+                let p = point_position(&self.model, &self.data, swing, &cp).unwrap_or_default();
+                let t = targets.swing_foot;
+                for i in 0..3 {
+                    for c in 0..nv {
+                        self.jt[(m, c)] = self.jfoot[(i, c)];
+                    }
+                    let pv = self.row_dot_v(m, v);
+                    self.set_task(
+                        m,
+                        jdv[i],
+                        t.pos[i] - p[i],
+                        t.vel[i] - pv,
+                        t.acc[i],
+                        gains.swing_foot,
+                    );
+                    m += 1;
+                }
+            }
+            Stance::Double => {
+                // Torso yaw: world z angular velocity.
+                for c in 0..nv {
+                    self.jt[(m, c)] = if (3..6).contains(&c) {
+                        r_torso[(2, c - 3)]
+                    } else {
+                        0.0
+                    };
+                }
+                let t = targets.torso_yaw;
+                self.set_task(
+                    m,
+                    0.0,
+                    wrap_angle(t.pos - yaw),
+                    t.vel - omega_w.z,
+                    t.acc,
+                    gains.torso_yaw,
+                );
+                m += 1;
+                // CoM lateral: heading-frame y row of the CoM Jacobian.
+                for c in 0..nv {
+                    let jcom = self.data.com_jacobian();
+                    self.jt[(m, c)] = rz[(0, 1)] * jcom[(0, c)]
+                        + rz[(1, 1)] * jcom[(1, c)]
+                        + rz[(2, 1)] * jcom[(2, c)];
+                }
+                let y_h = (rz.transpose() * com).y;
+                let yd = self.row_dot_v(m, v);
+                let drift = (rz.transpose() * self.data.com_drift()).y;
+                let t = targets.com_lateral;
+                self.set_task(m, drift, t.pos - y_h, t.vel - yd, t.acc, gains.com_lateral);
+                m += 1;
+            }
+        }
+        self.out.n_tasks = m;
+        let inp = ProjectionInput {
+            mass_matrix: self.data.mass_matrix(),
+            bias: self.data.bias(),
+            gravity: self.data.gravity(),
+            jc: &self.jc,
+            jc_dot_v: &self.jc_dot_v,
+            k,
+            jt: &self.jt,
+            jt_dot_v: &self.jt_dot_v,
+            u: &self.u,
+            m,
+        };
+        let status = self.projection.solve(&inp);
+        self.out.stance = stance;
+        if let SolveStatus::Failed(_) = status {
+            self.out.status = WbosStatus {
+                solve: status,
+                torque_clamped: false,
+            };
+            return &self.out;
+        }
+        let mut clamped = false;
+        for (i, &t) in self.projection.tau.iter().enumerate() {
+            let lim = self.effort[i];
+            let t2 = if self.settings.clamp_to_effort {
+                t.clamp(-lim, lim)
+            } else {
+                t
+            };
+            clamped |= t2 != t;
+            self.out.tau[i] = t2;
+        }
+        self.out.joint_torques.fill(0.0);
+        for (i, &dof) in self.actuated_dofs.iter().enumerate() {
+            self.out.joint_torques[dof - 6] = self.out.tau[i];
+        }
+        self.out.contact_force = [0.0; 6];
+        for i in 0..k {
+            self.out.contact_force[i] = self.projection.contact_force[i];
+        }
+        self.out.qdd.copy_from(&self.projection.qdd);
+        self.out.status = WbosStatus {
+            solve: status,
+            torque_clamped: clamped,
+        };
+        &self.out
+    }
+}
+
+/// Wraps an angle into (−π, π] [rad].
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut x = a % two_pi;
+    if x > std::f64::consts::PI {
+        x -= two_pi;
+    } else if x <= -std::f64::consts::PI {
+        x += two_pi;
+    }
+    x
+}

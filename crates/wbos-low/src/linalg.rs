@@ -1,0 +1,242 @@
+//! Small dense kernels that work in place on preallocated `DMatrix` buffers (no allocation): Cholesky
+//! `A = L Lᵀ`, triangular solves, and a cyclic Jacobi eigen-decomposition for symmetric pseudo-inverses.
+//!
+//! At the controller's sizes (14 × 14 and below) these beat calling faer or nalgebra's decompositions, which
+//! allocate or carry dispatch overhead per call; `benches/dynamics.rs` measures all three.
+
+use nalgebra::DMatrix;
+
+/// In-place Cholesky of the leading `n × n` block of `a` (lower triangle read and overwritten with `L`; the
+/// strict upper triangle is left untouched). Returns the smallest and largest pivot `L_ii`, or `None` if a
+/// pivot is not positive and finite.
+pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
+    let mut min_p = f64::INFINITY;
+    let mut max_p = 0.0f64;
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            let l = a[(j, k)];
+            d -= l * l;
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let ljj = d.sqrt();
+        a[(j, j)] = ljj;
+        min_p = min_p.min(ljj);
+        max_p = max_p.max(ljj);
+        let inv = 1.0 / ljj;
+        for i in (j + 1)..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s * inv;
+        }
+    }
+    Some((min_p, max_p))
+}
+
+/// Solves `L Lᵀ x = b` in place for columns `0..ncols` of `b` (first `n` rows), `L` from
+/// [`cholesky_in_place`].
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, n: usize, b: &mut DMatrix<f64>, ncols: usize) {
+    for c in 0..ncols {
+        // Forward: L y = b.
+        for i in 0..n {
+            let mut s = b[(i, c)];
+            for k in 0..i {
+                s -= l[(i, k)] * b[(k, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+        // Backward: Lᵀ x = y.
+        for i in (0..n).rev() {
+            let mut s = b[(i, c)];
+            for k in (i + 1)..n {
+                s -= l[(k, i)] * b[(k, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+    }
+}
+
+/// Solves `L Lᵀ x = b` in place for a vector stored as a slice of length `n`.
+pub fn cholesky_solve_vec(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Writes the inverse of `L Lᵀ` (leading `n × n`) into `out`.
+pub fn cholesky_inverse(l: &DMatrix<f64>, n: usize, out: &mut DMatrix<f64>) {
+    for c in 0..n {
+        for r in 0..n {
+            out[(r, c)] = if r == c { 1.0 } else { 0.0 };
+        }
+    }
+    cholesky_solve_in_place(l, n, out, n);
+    symmetrize(out, n);
+}
+
+/// Copies the lower triangle's mirror: `a_ij = a_ji = (a_ij + a_ji)/2` on the leading `n × n` block.
+pub fn symmetrize(a: &mut DMatrix<f64>, n: usize) {
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let m = 0.5 * (a[(i, j)] + a[(j, i)]);
+            a[(i, j)] = m;
+            a[(j, i)] = m;
+        }
+    }
+}
+
+/// Cyclic Jacobi eigen-decomposition of the symmetric leading `n × n` block of `a`: on return the diagonal of
+/// `a` holds the eigenvalues and the columns of `vecs` the eigenvectors. Converges quadratically; stops when
+/// the off-diagonal norm is below `1e-15` of the matrix norm or after 30 sweeps.
+pub fn jacobi_eigen(a: &mut DMatrix<f64>, n: usize, vecs: &mut DMatrix<f64>) {
+    for i in 0..n {
+        for j in 0..n {
+            vecs[(i, j)] = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    let mut norm = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            norm += a[(i, j)] * a[(i, j)];
+        }
+    }
+    let tol = 1e-30 * norm.max(f64::MIN_POSITIVE);
+    for _sweep in 0..30 {
+        let mut off = 0.0;
+        for i in 0..n {
+            for j in (i + 1)..n {
+                off += a[(i, j)] * a[(i, j)];
+            }
+        }
+        if off <= tol {
+            break;
+        }
+        for p in 0..n {
+            for q in (p + 1)..n {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let akp = a[(k, p)];
+                    let akq = a[(k, q)];
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let apk = a[(p, k)];
+                    let aqk = a[(q, k)];
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                for k in 0..n {
+                    let vkp = vecs[(k, p)];
+                    let vkq = vecs[(k, q)];
+                    vecs[(k, p)] = c * vkp - s * vkq;
+                    vecs[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+}
+
+/// Pseudo-inverse of the symmetric positive semi-definite leading `n × n` block of `a` into `out`:
+/// eigenvalues below `rel_tol · λ_max` are treated as zero. `a` is destroyed; `vecs` is scratch. Returns the
+/// rank kept.
+pub fn symmetric_pinv(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    rel_tol: f64,
+    vecs: &mut DMatrix<f64>,
+    out: &mut DMatrix<f64>,
+) -> usize {
+    jacobi_eigen(a, n, vecs);
+    let mut lmax = 0.0f64;
+    for i in 0..n {
+        lmax = lmax.max(a[(i, i)].abs());
+    }
+    let mut rank = 0;
+    for r in 0..n {
+        for c in 0..n {
+            out[(r, c)] = 0.0;
+        }
+    }
+    for k in 0..n {
+        let l = a[(k, k)];
+        if l > rel_tol * lmax && l > 0.0 {
+            rank += 1;
+            let inv = 1.0 / l;
+            for r in 0..n {
+                let vr = vecs[(r, k)] * inv;
+                for c in 0..n {
+                    out[(r, c)] += vr * vecs[(c, k)];
+                }
+            }
+        }
+    }
+    rank
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spd(n: usize) -> DMatrix<f64> {
+        let b = DMatrix::from_fn(n, n, |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 / 5.0 - 1.0 + if i == j { 0.5 } else { 0.0 }
+        });
+        &b * b.transpose() + DMatrix::identity(n, n) * 0.1
+    }
+
+    #[test]
+    fn cholesky_solve_matches_nalgebra_lu() {
+        let a = spd(7);
+        let mut l = a.clone();
+        assert!(cholesky_in_place(&mut l, 7).is_some());
+        let mut x = DMatrix::from_fn(7, 2, |i, j| (i + 2 * j) as f64);
+        let b = x.clone();
+        cholesky_solve_in_place(&l, 7, &mut x, 2);
+        let x2 = a.clone().lu().solve(&b).expect("invertible");
+        assert!((&x - &x2).amax() < 1e-10, "{} vs {}", x, x2);
+    }
+
+    #[test]
+    fn cholesky_rejects_indefinite() {
+        let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(cholesky_in_place(&mut a, 2).is_none());
+    }
+
+    #[test]
+    fn pinv_of_rank_deficient_matrix_is_moore_penrose() {
+        // A = B Bᵀ with B 5 × 3 has rank 3: check A A⁺ A = A and A⁺ A A⁺ = A⁺.
+        let b = DMatrix::from_fn(5, 3, |i, j| (i as f64 + 1.0).powi(j as i32 + 1) / 10.0);
+        let a = &b * b.transpose();
+        let mut work = a.clone();
+        let mut vecs = DMatrix::zeros(5, 5);
+        let mut p = DMatrix::zeros(5, 5);
+        let rank = symmetric_pinv(&mut work, 5, 1e-10, &mut vecs, &mut p);
+        assert_eq!(rank, 3);
+        assert!((&a * &p * &a - &a).amax() < 1e-9 * a.amax(), "A A⁺ A ≠ A");
+        assert!((&p * &a * &p - &p).amax() < 1e-9 * p.amax(), "A⁺ A A⁺ ≠ A⁺");
+    }
+}

@@ -1,0 +1,495 @@
+//! The contact-consistent projection and the task torques of the WBOS framework (Eq. 40–42), for any number
+//! of contact constraints `k` and tasks `m ≤ n_a`, without allocation after [`Projection::new`].
+//!
+//! With `A` the mass matrix, `h = b + g`, the contact Jacobian `J_c` (k × nv) and `S` the selection of the
+//! `n_a` actuated velocities:
+//!
+//! - `Λ_c = (J_c A⁻¹ J_cᵀ)⁻¹`, `J̄_c = A⁻¹ J_cᵀ Λ_c`, `N_c = I − J̄_c J_c` (Eq. 40);
+//! - the constrained dynamics `A q̈ + N_cᵀ h + J_cᵀ Λ_c J̇_c q̇ = (S N_c)ᵀ τ` (Eq. 40), so
+//!   `q̈ = W τ + q̈₀` with `W = A⁻¹ (S N_c)ᵀ = N_c A⁻¹ Sᵀ` and `q̈₀ = −N_c A⁻¹ h − A⁻¹ J_cᵀ Λ_c J̇_c q̇`;
+//! - `Φ = (S N_c) A⁻¹ (S N_c)ᵀ = S W` (Eq. 42), the dynamically consistent inverse
+//!   `(S N_c)‾ = A⁻¹ (S N_c)ᵀ Φ⁺ = W Φ⁺`, and `J* = J (S N_c)‾` (Eq. 42);
+//! - `Λ* = (J* Φ J*ᵀ)⁻¹`, `p* = Λ* J N_c A⁻¹ g`, `μ* = Λ* (J N_c A⁻¹ b + J A⁻¹ J_cᵀ Λ_c J̇_c q̇ − J̇ q̇)`
+//!   (Eq. 42, written out: the paper's `J* Φ b` is this term mapped through the actuated space);
+//! - `F = Λ* u + μ* + p*` (Eq. 41) and `τ = J*ᵀ F`.
+//!
+//! Then `J q̈ + J̇ q̇ = u` exactly whenever `J*` has full row rank. `Φ` is rank-deficient in double support
+//! (one internal-force direction between the feet): its Moore–Penrose pseudo-inverse (Jacobi eigen-
+//! decomposition, relative threshold) keeps the result exact. When `J* Φ J*ᵀ` is near singular (a straight knee
+//! makes the CoM-height task singular) `Λ*` is the damped inverse `(J* Φ J*ᵀ + δ² I)⁻¹` with
+//! `δ² = damping · max diag(J* Φ J*ᵀ)`, and the status says so.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::linalg::{
+    cholesky_in_place, cholesky_inverse, cholesky_solve_in_place, cholesky_solve_vec,
+    symmetric_pinv, symmetrize,
+};
+
+/// How the last projection was solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolveStatus {
+    /// Every inverse was a regular inverse: tasks are met exactly.
+    Exact,
+    /// `Φ` was rank-deficient and its pseudo-inverse was used (expected in double support): still exact.
+    PseudoInverse {
+        /// Rank of `Φ` kept.
+        rank: usize,
+    },
+    /// `J* Φ J*ᵀ` was near singular: `Λ*` is the damped inverse; tasks are met only approximately.
+    Damped {
+        /// Smallest / largest Cholesky pivot ratio squared of `J* Φ J*ᵀ` (0 when the factorisation failed).
+        conditioning: f64,
+    },
+    /// The computation failed (mass matrix or contact space not positive definite, non-finite input).
+    Failed(FailReason),
+}
+
+/// Why a projection failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailReason {
+    /// `A` is not positive definite (or has non-finite entries).
+    MassMatrix,
+    /// `J_c A⁻¹ J_cᵀ` is singular: the contact constraints are redundant.
+    ContactSpace,
+    /// `Φ` is zero: no actuator acts on the constrained system.
+    NoActuation,
+    /// A non-finite number in an input or a result.
+    NonFinite,
+}
+
+/// Settings of the numerical treatment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProjectionSettings {
+    /// Eigenvalues of `Φ` below this fraction of the largest are treated as zero [-]. Range (0, 1e-3];
+    /// default 1e-9.
+    pub phi_rank_tol: f64,
+    /// If (min pivot / max pivot)² of `J* Φ J*ᵀ` is below this, `Λ*` is damped [-]. Range (0, 1e-2];
+    /// default 1e-10.
+    pub singular_threshold: f64,
+    /// Damping `δ² / max diag(J* Φ J*ᵀ)` of the damped inverse [-]. Range (0, 1]; default 1e-6.
+    pub damping: f64,
+}
+
+impl Default for ProjectionSettings {
+    fn default() -> Self {
+        Self {
+            phi_rank_tol: 1e-9,
+            singular_threshold: 1e-10,
+            damping: 1e-6,
+        }
+    }
+}
+
+impl ProjectionSettings {
+    /// Checks the ranges documented on the fields.
+    pub fn validate(&self) -> Result<(), String> {
+        let ok = |x: f64, hi: f64| x > 0.0 && x <= hi && x.is_finite();
+        if !ok(self.phi_rank_tol, 1e-3) {
+            return Err(format!(
+                "phi_rank_tol {} outside (0, 1e-3]",
+                self.phi_rank_tol
+            ));
+        }
+        if !ok(self.singular_threshold, 1e-2) {
+            return Err(format!(
+                "singular_threshold {} outside (0, 1e-2]",
+                self.singular_threshold
+            ));
+        }
+        if !ok(self.damping, 1.0) {
+            return Err(format!("damping {} outside (0, 1]", self.damping));
+        }
+        Ok(())
+    }
+}
+
+/// Inputs of one projection (all from the dynamics at the current state).
+#[derive(Debug, Clone, Copy)]
+pub struct ProjectionInput<'a> {
+    /// Mass matrix `A` (nv × nv).
+    pub mass_matrix: &'a DMatrix<f64>,
+    /// `b + g` (nv).
+    pub bias: &'a DVector<f64>,
+    /// `g` (nv).
+    pub gravity: &'a DVector<f64>,
+    /// Contact Jacobian, first `k` rows used (≥ k × nv).
+    pub jc: &'a DMatrix<f64>,
+    /// `J̇_c v`, first `k` entries.
+    pub jc_dot_v: &'a DVector<f64>,
+    /// Number of contact constraints `k`.
+    pub k: usize,
+    /// Task Jacobian, first `m` rows used.
+    pub jt: &'a DMatrix<f64>,
+    /// `J̇ v` of the tasks, first `m` entries.
+    pub jt_dot_v: &'a DVector<f64>,
+    /// Commanded task accelerations `u`, first `m` entries.
+    pub u: &'a DVector<f64>,
+    /// Number of tasks `m`.
+    pub m: usize,
+}
+
+/// Workspace and results of the projection. Results are valid for the first `k`, `m` rows of the last call.
+#[derive(Debug, Clone)]
+pub struct Projection {
+    nv: usize,
+    actuated: Vec<usize>,
+    settings: ProjectionSettings,
+    l_a: DMatrix<f64>,
+    y: DMatrix<f64>,
+    g_c: DMatrix<f64>,
+    /// `Λ_c` (k × k) [kg].
+    pub lambda_c: DMatrix<f64>,
+    w: DMatrix<f64>,
+    /// `Φ` (n_a × n_a).
+    pub phi: DMatrix<f64>,
+    /// `Φ⁺` (n_a × n_a).
+    pub phi_pinv: DMatrix<f64>,
+    scratch: DMatrix<f64>,
+    vecs: DMatrix<f64>,
+    jw: DMatrix<f64>,
+    /// `J*` (m × n_a).
+    pub j_star: DMatrix<f64>,
+    omega: DMatrix<f64>,
+    /// `Λ*` (m × m).
+    pub lambda_star: DMatrix<f64>,
+    /// `μ*` (m).
+    pub mu_star: DVector<f64>,
+    /// `p*` (m).
+    pub p_star: DVector<f64>,
+    /// `F = Λ* u + μ* + p*` (m).
+    pub force: DVector<f64>,
+    /// Torques of the actuated joints (n_a) [N·m].
+    pub tau: DVector<f64>,
+    /// Predicted generalized acceleration `q̈` of the constrained dynamics (nv).
+    pub qdd: DVector<f64>,
+    /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` [N].
+    pub contact_force: DVector<f64>,
+    z: Vec<f64>,
+    zg: Vec<f64>,
+    qdd0: DVector<f64>,
+    qddg: DVector<f64>,
+    xdd0: DVector<f64>,
+    tmpk: DVector<f64>,
+    tmpm: DVector<f64>,
+    /// Status of the last call.
+    pub status: SolveStatus,
+}
+
+impl Projection {
+    /// Workspace for `nv` velocities, the actuated velocity indices `actuated` (into v), and at most
+    /// `max_contacts` constraints and `max_tasks` tasks.
+    pub fn new(
+        nv: usize,
+        actuated: &[usize],
+        max_contacts: usize,
+        max_tasks: usize,
+        settings: ProjectionSettings,
+    ) -> Self {
+        let na = actuated.len();
+        let (kk, mm) = (max_contacts.max(1), max_tasks.max(1));
+        Self {
+            nv,
+            actuated: actuated.to_vec(),
+            settings,
+            l_a: DMatrix::zeros(nv, nv),
+            y: DMatrix::zeros(nv, kk),
+            g_c: DMatrix::zeros(kk, kk),
+            lambda_c: DMatrix::zeros(kk, kk),
+            w: DMatrix::zeros(nv, na),
+            phi: DMatrix::zeros(na, na),
+            phi_pinv: DMatrix::zeros(na, na),
+            scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
+            vecs: DMatrix::zeros(na, na),
+            jw: DMatrix::zeros(mm, na),
+            j_star: DMatrix::zeros(mm, na),
+            omega: DMatrix::zeros(mm, mm),
+            lambda_star: DMatrix::zeros(mm, mm),
+            mu_star: DVector::zeros(mm),
+            p_star: DVector::zeros(mm),
+            force: DVector::zeros(mm),
+            tau: DVector::zeros(na),
+            qdd: DVector::zeros(nv),
+            contact_force: DVector::zeros(kk),
+            z: vec![0.0; nv],
+            zg: vec![0.0; nv],
+            qdd0: DVector::zeros(nv),
+            qddg: DVector::zeros(nv),
+            xdd0: DVector::zeros(mm),
+            tmpk: DVector::zeros(kk),
+            tmpm: DVector::zeros(mm),
+            status: SolveStatus::Exact,
+        }
+    }
+
+    /// Number of actuated velocities `n_a`.
+    pub fn n_actuated(&self) -> usize {
+        self.actuated.len()
+    }
+
+    /// Runs Eq. 40–42 and the torque law; returns the status (also stored in `self.status`). On failure the
+    /// torques are left as they were.
+    pub fn solve(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
+        self.status = self.solve_inner(inp);
+        self.status
+    }
+
+    fn solve_inner(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
+        let nv = self.nv;
+        let na = self.actuated.len();
+        let (k, m) = (inp.k, inp.m);
+        // A = L Lᵀ.
+        for c in 0..nv {
+            for r in c..nv {
+                self.l_a[(r, c)] = inp.mass_matrix[(r, c)];
+            }
+        }
+        if cholesky_in_place(&mut self.l_a, nv).is_none() {
+            return SolveStatus::Failed(FailReason::MassMatrix);
+        }
+        // Y = A⁻¹ J_cᵀ (nv × k); G = J_c Y; Λ_c = G⁻¹ (Eq. 40).
+        for c in 0..k {
+            for r in 0..nv {
+                self.y[(r, c)] = inp.jc[(c, r)];
+            }
+        }
+        cholesky_solve_in_place(&self.l_a, nv, &mut self.y, k);
+        for i in 0..k {
+            for j in 0..k {
+                let mut s = 0.0;
+                for r in 0..nv {
+                    s += inp.jc[(i, r)] * self.y[(r, j)];
+                }
+                self.g_c[(i, j)] = s;
+            }
+        }
+        if k > 0 {
+            if cholesky_in_place(&mut self.g_c, k).is_none() {
+                return SolveStatus::Failed(FailReason::ContactSpace);
+            }
+            cholesky_inverse(&self.g_c, k, &mut self.lambda_c);
+        }
+        // W = N_c A⁻¹ Sᵀ = A⁻¹ Sᵀ − Y Λ_c (S Y)ᵀ (nv × n_a).
+        for (c, &dof) in self.actuated.iter().enumerate() {
+            for r in 0..nv {
+                self.w[(r, c)] = if r == dof { 1.0 } else { 0.0 };
+            }
+        }
+        cholesky_solve_in_place(&self.l_a, nv, &mut self.w, na);
+        for (c, &dof) in self.actuated.iter().enumerate() {
+            // tmpk = Λ_c (row `dof` of Y)ᵀ
+            for i in 0..k {
+                let mut s = 0.0;
+                for j in 0..k {
+                    s += self.lambda_c[(i, j)] * self.y[(dof, j)];
+                }
+                self.tmpk[i] = s;
+            }
+            for r in 0..nv {
+                let mut s = 0.0;
+                for i in 0..k {
+                    s += self.y[(r, i)] * self.tmpk[i];
+                }
+                self.w[(r, c)] -= s;
+            }
+        }
+        // Φ = S W (Eq. 42): rows of W at the actuated dofs.
+        for (i, &dof) in self.actuated.iter().enumerate() {
+            for j in 0..na {
+                self.phi[(i, j)] = self.w[(dof, j)];
+            }
+        }
+        symmetrize(&mut self.phi, na);
+        if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
+            return SolveStatus::Failed(FailReason::NonFinite);
+        }
+        // Φ⁺: Cholesky when well conditioned, else the eigen-decomposition pseudo-inverse.
+        let mut phi_rank = na;
+        for c in 0..na {
+            for r in 0..na {
+                self.scratch[(r, c)] = self.phi[(r, c)];
+            }
+        }
+        let chol = cholesky_in_place(&mut self.scratch, na);
+        let well =
+            matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
+        if well {
+            cholesky_inverse(&self.scratch, na, &mut self.phi_pinv);
+        } else {
+            for c in 0..na {
+                for r in 0..na {
+                    self.scratch[(r, c)] = self.phi[(r, c)];
+                }
+            }
+            phi_rank = symmetric_pinv(
+                &mut self.scratch,
+                na,
+                self.settings.phi_rank_tol,
+                &mut self.vecs,
+                &mut self.phi_pinv,
+            );
+            if phi_rank == 0 {
+                return SolveStatus::Failed(FailReason::NoActuation);
+            }
+        }
+        // JW = J W (m × n_a); J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ.
+        for i in 0..m {
+            for c in 0..na {
+                let mut s = 0.0;
+                for r in 0..nv {
+                    s += inp.jt[(i, r)] * self.w[(r, c)];
+                }
+                self.jw[(i, c)] = s;
+            }
+        }
+        for i in 0..m {
+            for c in 0..na {
+                let mut s = 0.0;
+                for j in 0..na {
+                    s += self.jw[(i, j)] * self.phi_pinv[(j, c)];
+                }
+                self.j_star[(i, c)] = s;
+            }
+        }
+        for i in 0..m {
+            for j in 0..m {
+                let mut s = 0.0;
+                for c in 0..na {
+                    s += self.j_star[(i, c)] * self.jw[(j, c)];
+                }
+                self.omega[(i, j)] = s;
+            }
+        }
+        symmetrize(&mut self.omega, m);
+        // Λ* = Ω⁻¹, damped when near singular.
+        for c in 0..m {
+            for r in 0..m {
+                self.scratch[(r, c)] = self.omega[(r, c)];
+            }
+        }
+        let mut status = if phi_rank < na {
+            SolveStatus::PseudoInverse { rank: phi_rank }
+        } else {
+            SolveStatus::Exact
+        };
+        let chol = cholesky_in_place(&mut self.scratch, m);
+        let cond = chol.map(|(lo, hi)| (lo / hi) * (lo / hi)).unwrap_or(0.0);
+        if m > 0 && cond <= self.settings.singular_threshold {
+            let mut dmax = 0.0f64;
+            for i in 0..m {
+                dmax = dmax.max(self.omega[(i, i)]);
+            }
+            let delta2 = self.settings.damping * dmax.max(f64::MIN_POSITIVE);
+            for c in 0..m {
+                for r in 0..m {
+                    self.scratch[(r, c)] = self.omega[(r, c)] + if r == c { delta2 } else { 0.0 };
+                }
+            }
+            if cholesky_in_place(&mut self.scratch, m).is_none() {
+                return SolveStatus::Failed(FailReason::NonFinite);
+            }
+            status = SolveStatus::Damped { conditioning: cond };
+        }
+        cholesky_inverse(&self.scratch, m, &mut self.lambda_star);
+        // Drift: q̈₀ = −A⁻¹h + Y Λ_c (J_c A⁻¹ h − J̇_c v); gravity part q̈_g = −A⁻¹g + Y Λ_c J_c A⁻¹ g.
+        for r in 0..nv {
+            self.z[r] = inp.bias[r];
+            self.zg[r] = inp.gravity[r];
+        }
+        cholesky_solve_vec(&self.l_a, nv, &mut self.z);
+        cholesky_solve_vec(&self.l_a, nv, &mut self.zg);
+        self.constrained_drift(inp, false);
+        self.constrained_drift(inp, true);
+        // ẍ₀ = J q̈₀ + J̇ v; p* = −Λ* J q̈_g; μ* = −Λ* ẍ₀ − p*; F = Λ* u + μ* + p* (Eq. 41–42).
+        for i in 0..m {
+            let mut s0 = inp.jt_dot_v[i];
+            let mut sg = 0.0;
+            for r in 0..nv {
+                s0 += inp.jt[(i, r)] * self.qdd0[r];
+                sg += inp.jt[(i, r)] * self.qddg[r];
+            }
+            self.xdd0[i] = s0;
+            self.tmpm[i] = sg;
+        }
+        for i in 0..m {
+            let (mut p, mut x0, mut lu) = (0.0, 0.0, 0.0);
+            for j in 0..m {
+                let l = self.lambda_star[(i, j)];
+                p -= l * self.tmpm[j];
+                x0 -= l * self.xdd0[j];
+                lu += l * inp.u[j];
+            }
+            self.p_star[i] = p;
+            self.mu_star[i] = x0 - p;
+            self.force[i] = lu + x0;
+        }
+        // τ = J*ᵀ F.
+        for c in 0..na {
+            let mut s = 0.0;
+            for i in 0..m {
+                s += self.j_star[(i, c)] * self.force[i];
+            }
+            self.tau[c] = s;
+        }
+        // Predictions: q̈ = W τ + q̈₀; f = −Λ_c ((S Y)ᵀ τ − J_c A⁻¹ h + J̇_c v).
+        for r in 0..nv {
+            let mut s = self.qdd0[r];
+            for c in 0..na {
+                s += self.w[(r, c)] * self.tau[c];
+            }
+            self.qdd[r] = s;
+        }
+        for i in 0..k {
+            let mut s = inp.jc_dot_v[i];
+            for (c, &dof) in self.actuated.iter().enumerate() {
+                s += self.y[(dof, i)] * self.tau[c];
+            }
+            for r in 0..nv {
+                s -= inp.jc[(i, r)] * self.z[r];
+            }
+            self.tmpk[i] = s;
+        }
+        for i in 0..k {
+            let mut s = 0.0;
+            for j in 0..k {
+                s -= self.lambda_c[(i, j)] * self.tmpk[j];
+            }
+            self.contact_force[i] = s;
+        }
+        if !self.tau.iter().all(|x| x.is_finite()) {
+            return SolveStatus::Failed(FailReason::NonFinite);
+        }
+        status
+    }
+
+    /// `q̈₀` (velocity and gravity terms) or `q̈_g` (gravity only) of the constrained dynamics at `τ = 0`.
+    fn constrained_drift(&mut self, inp: &ProjectionInput<'_>, gravity_only: bool) {
+        let nv = self.nv;
+        let k = inp.k;
+        let src = if gravity_only { &self.zg } else { &self.z };
+        for i in 0..k {
+            let mut s = if gravity_only { 0.0 } else { -inp.jc_dot_v[i] };
+            for r in 0..nv {
+                s += inp.jc[(i, r)] * src[r];
+            }
+            self.tmpk[i] = s;
+        }
+        let out = if gravity_only {
+            &mut self.qddg
+        } else {
+            &mut self.qdd0
+        };
+        for r in 0..nv {
+            out[r] = -src[r];
+        }
+        for i in 0..k {
+            let mut e = 0.0;
+            for j in 0..k {
+                e += self.lambda_c[(i, j)] * self.tmpk[j];
+            }
+            for r in 0..nv {
+                out[r] += self.y[(r, i)] * e;
+            }
+        }
+    }
+}
