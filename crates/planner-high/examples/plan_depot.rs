@@ -1,5 +1,5 @@
 //! Plans a walk across the depot map and prints a summary: run with
-//! `cargo run -p planner-high --example plan_depot [-- X0,Y0 X1,Y1]`.
+//! `cargo run -p planner-high --example plan_depot [-- X0,Y0 X1,Y1 [MAP.yaml]]` (default: maps/depot.yaml).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -19,7 +19,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let start = parse(args.next(), [2.0, 7.5]);
     let goal = parse(args.next(), [27.0, 2.5]);
-    let map = match OccupancyGrid::load_yaml(&maps.join("depot.yaml")) {
+    let map_file = args
+        .next()
+        .map_or_else(|| maps.join("depot.yaml"), PathBuf::from);
+    let map = match OccupancyGrid::load_yaml(&map_file) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("error: {e}");
@@ -40,7 +43,8 @@ fn main() {
         Ok(plan) => {
             let t2 = Instant::now();
             println!(
-                "depot {start:?} -> {goal:?}: path {:.2} m, {} vertices, {} arcs, {} footholds, {} turn windows ({} solved), {:.1} s of walking",
+                "{} {start:?} -> {goal:?}: path {:.2} m, {} vertices, {} arcs, {} footholds, {} turn windows ({} solved), {:.1} s of walking",
+                map_file.display(),
                 plan.path_length,
                 plan.path.len(),
                 plan.arcs().count(),

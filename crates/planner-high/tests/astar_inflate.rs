@@ -1,0 +1,218 @@
+//! A* optimality (against an independent Dijkstra), the distance transform (against brute force), line of
+//! sight and the path errors.
+
+use planner_high::astar::{MOVES, astar, move_allowed};
+use planner_high::{Cell, InflatedGrid, OccupancyGrid, PlanError, Planner, PlannerSettings};
+use proptest::prelude::*;
+
+/// Plain Dijkstra over the same move set (no heuristic), an independent route to the optimal cost.
+fn dijkstra(
+    blocked: &[bool],
+    w: usize,
+    h: usize,
+    s: (usize, usize),
+    g: (usize, usize),
+) -> Option<f64> {
+    let n = w * h;
+    let mut dist = vec![f64::INFINITY; n];
+    let mut done = vec![false; n];
+    dist[s.1 * w + s.0] = 0.0;
+    loop {
+        // O(n²) selection: slow but obviously right.
+        let mut best = None;
+        for i in 0..n {
+            if !done[i] && dist[i].is_finite() && best.is_none_or(|b: usize| dist[i] < dist[b]) {
+                best = Some(i);
+            }
+        }
+        let i = best?;
+        if i == g.1 * w + g.0 {
+            return Some(dist[i]);
+        }
+        done[i] = true;
+        let (c, r) = ((i % w) as i64, (i / w) as i64);
+        for &(dc, dr, cost) in &MOVES {
+            if move_allowed(blocked, w, h, c, r, dc, dr) {
+                let j = (r + dr) as usize * w + (c + dc) as usize;
+                dist[j] = dist[j].min(dist[i] + cost);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn astar_cost_equals_dijkstra(
+        w in 3usize..14, h in 3usize..14, density in 0.0f64..0.45, seed in any::<u64>(),
+    ) {
+        // Random obstacles from a small LCG (reproducible from the seed).
+        let mut state = seed | 1;
+        let mut blocked: Vec<bool> = (0..w * h).map(|_| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 33) as f64 / (1u64 << 31) as f64) < density
+        }).collect();
+        let s = (0, 0);
+        let g = (w - 1, h - 1);
+        blocked[0] = false;
+        blocked[w * h - 1] = false;
+        let a = astar(&blocked, w, h, s, g);
+        let d = dijkstra(&blocked, w, h, s, g);
+        match (a, d) {
+            (None, None) => {}
+            (Some(p), Some(c)) => {
+                // Both sum the same 1/√2 terms; only the summation order differs.
+                prop_assert!((p.cost - c).abs() < 1e-9, "A* cost {} vs Dijkstra {}", p.cost, c);
+                // The returned path is connected by allowed moves and its length is its cost.
+                let mut len = 0.0;
+                for k in 1..p.cells.len() {
+                    let (c0, r0) = p.cells[k - 1];
+                    let (c1, r1) = p.cells[k];
+                    let (dc, dr) = (c1 as i64 - c0 as i64, r1 as i64 - r0 as i64);
+                    prop_assert!(move_allowed(&blocked, w, h, c0 as i64, r0 as i64, dc, dr), "illegal move at {k}");
+                    len += if dc != 0 && dr != 0 { std::f64::consts::SQRT_2 } else { 1.0 };
+                }
+                prop_assert!((len - p.cost).abs() < 1e-9);
+            }
+            (a, d) => prop_assert!(false, "A* {:?} vs Dijkstra {:?}", a.map(|p| p.cost), d),
+        }
+    }
+
+    #[test]
+    fn distance_transform_equals_brute_force(w in 1usize..12, h in 1usize..12, seed in any::<u64>()) {
+        let mut state = seed | 1;
+        let cells: Vec<Cell> = (0..w * h).map(|_| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            match (state >> 60) % 8 { 0 => Cell::Occupied, 1 => Cell::Unknown, _ => Cell::Free }
+        }).collect();
+        let g = OccupancyGrid::new(w, h, 0.1, [0.0; 3], cells.clone()).unwrap();
+        let inf = InflatedGrid::new(&g, 0.15, true);
+        for r in 0..h {
+            for c in 0..w {
+                let mut best = f64::INFINITY;
+                for r2 in 0..h {
+                    for c2 in 0..w {
+                        if cells[r2 * w + c2] != Cell::Free {
+                            best = best.min(0.1 * ((c as f64 - c2 as f64).powi(2) + (r as f64 - r2 as f64).powi(2)).sqrt());
+                        }
+                    }
+                }
+                let got = inf.clearance(c, r);
+                prop_assert!(got == best || (got - best).abs() < 1e-12, "cell ({c},{r}): EDT {got}, brute {best}");
+                prop_assert_eq!(inf.is_blocked(c as i64, r as i64), best <= 0.15);
+            }
+        }
+    }
+}
+
+#[test]
+fn no_corner_cutting() {
+    // Two diagonal obstacles: the diagonal move between them is not allowed.
+    let blocked = vec![false, true, true, false];
+    assert!(!move_allowed(&blocked, 2, 2, 0, 0, 1, 1));
+    assert!(
+        astar(&blocked, 2, 2, (0, 0), (1, 1)).is_none(),
+        "the only route cuts a corner"
+    );
+}
+
+#[test]
+fn segment_free_rejects_a_wall_and_accepts_open_space() {
+    let g = OccupancyGrid::from_text(".....\n..#..\n.....\n", 1.0, [0.0; 3]).unwrap();
+    let inf = InflatedGrid::new(&g, 0.0, true);
+    assert!(
+        !inf.segment_free([0.5, 1.5], [4.5, 1.5]),
+        "through the wall"
+    );
+    assert!(inf.segment_free([0.5, 0.5], [4.5, 0.5]), "below the wall");
+    assert!(
+        !inf.segment_free([1.5, 0.5], [3.5, 2.5]),
+        "diagonal through the corner cells of the wall"
+    );
+}
+
+fn corridor_planner() -> Planner {
+    // 12 m × 6 m room (0.1 m cells) with a wall at x = 6 m from the floor up to y = 3.5 m.
+    let mut text = String::new();
+    for row in 0..60 {
+        for col in 0..120 {
+            let wall = col == 0 || col == 119 || row == 0 || row == 59 || (col == 60 && row > 24);
+            text.push(if wall { '#' } else { '.' });
+        }
+        text.push('\n');
+    }
+    let g = OccupancyGrid::from_text(&text, 0.1, [0.0; 3]).unwrap();
+    Planner::new(&g, PlannerSettings::default()).unwrap()
+}
+
+#[test]
+fn path_errors_are_distinct() {
+    let p = corridor_planner();
+    assert!(matches!(
+        p.plan_path([-1.0, 1.0], [3.0, 1.0]),
+        Err(PlanError::StartOffMap { .. })
+    ));
+    assert!(matches!(
+        p.plan_path([3.0, 1.0], [3.0, 100.0]),
+        Err(PlanError::GoalOffMap { .. })
+    ));
+    assert!(matches!(
+        p.plan_path([6.05, 3.0], [3.0, 1.0]),
+        Err(PlanError::StartInObstacle { .. })
+    ));
+    assert!(matches!(
+        p.plan_path([3.0, 1.0], [0.1, 1.0]),
+        Err(PlanError::GoalInObstacle { .. })
+    ));
+    assert!(matches!(
+        p.plan_path([f64::NAN, 1.0], [3.0, 1.0]),
+        Err(PlanError::NotFinite { .. })
+    ));
+    // A closed room is unreachable.
+    let mut text = String::from("");
+    for row in 0..30 {
+        for col in 0..60 {
+            text.push(
+                if col == 30 || row == 0 || row == 29 || col == 0 || col == 59 {
+                    '#'
+                } else {
+                    '.'
+                },
+            );
+        }
+        text.push('\n');
+    }
+    let g = OccupancyGrid::from_text(&text, 0.1, [0.0; 3]).unwrap();
+    let p2 = Planner::new(&g, PlannerSettings::default()).unwrap();
+    assert!(matches!(
+        p2.plan_path([1.5, 1.5], [4.5, 1.5]),
+        Err(PlanError::Unreachable { .. })
+    ));
+}
+
+#[test]
+fn path_goes_around_the_wall_in_free_space() {
+    let p = corridor_planner();
+    let (poly, path) = p.plan_path([3.0, 1.0], [9.0, 1.0]).unwrap();
+    assert!(poly.len() >= 3, "must turn around the wall, got {poly:?}");
+    assert!(
+        path.length > 6.0 + 2.0 * 1.0,
+        "length {} must exceed the straight 6 m by the detour",
+        path.length
+    );
+    let top = path
+        .sample(0.01)
+        .iter()
+        .map(|q| q[1])
+        .fold(f64::MIN, f64::max);
+    assert!(
+        top > 3.5,
+        "the path climbs above the wall end (y = 3.5 m): max y {top}"
+    );
+    for q in path.sample(0.01) {
+        assert!(
+            p.path_grid().is_free_world(q),
+            "path point {q:?} not in free space"
+        );
+    }
+}
