@@ -20,19 +20,28 @@
 // Index loops are the clearest form of the small matrix kernels and recursions here.
 #![allow(clippy::needless_range_loop)]
 
+use nalgebra::DVector;
+
 pub mod config;
 pub mod controller;
 pub mod dynamics;
 pub mod error;
+pub mod foot_placement;
 pub mod linalg;
 pub mod model;
 pub mod projection;
 pub mod spatial;
+pub mod swing;
 pub mod tasks;
+pub mod walking;
+pub mod walking_fsm;
 
 pub use config::{
     base_pose, integrate, integrate_into, q_from_world, set_base_acceleration_from_world,
     v_from_world, world_acceleration_of_base, world_twist_of_base,
+};
+pub use controller::{
+    ControllerError, Stance, WbosController, WbosOutput, WbosSettings, WbosStatus,
 };
 pub use dynamics::{
     DynamicsData, bias_forces, center_of_mass, com_jacobian, compute_all_terms, crba,
@@ -40,17 +49,33 @@ pub use dynamics::{
     point_jacobian_dot_v, point_jacobian_in_data, point_position, point_velocity, rnea,
 };
 pub use error::{DynamicsError, ModelError};
+pub use foot_placement::{
+    FootPlacement, FootPlacementInput, FootPlacementSettings, Side, place_foot,
+};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
+pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
+pub use swing::{SwingSettings, swing_target};
+pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
+pub use walking::{WalkingCommand, WalkingController, WalkingSettings};
+pub use walking_fsm::{FootContacts, FsmEvent, FsmSettings, Phase, WalkingStateMachine};
 
-/// A whole-body controller: robot state, contact state and task targets in; joint torques out.
+/// A whole-body controller: robot state `(q, v)`, contact state and task targets in; joint torques, a status
+/// and diagnostics (task errors, implied contact force) out, as a reference into the controller.
 pub trait WholeBodyController {
-    /// Robot state (generalized positions and velocities).
-    type State;
-    /// Task targets (CoM height, torso posture, swing foot).
+    /// Contact state: a [`Stance`] for the bare WBOS controller, sensed [`FootContacts`] for walking.
+    type Contact;
+    /// Task targets.
     type Targets;
     /// Output: torques, status and diagnostics.
     type Output;
 
-    /// One control tick.
-    fn compute(&mut self, state: &Self::State, targets: &Self::Targets) -> Self::Output;
+    /// One control tick. Never panics on bad input or numerical failure: the output's status says what
+    /// happened.
+    fn compute(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        contact: &Self::Contact,
+        targets: &Self::Targets,
+    ) -> &Self::Output;
 }

@@ -1,0 +1,80 @@
+//! A controller tick allocates nothing after warm-up (counting global allocator).
+
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::{DVector, Vector3};
+use wbos_low::RobotModel;
+use wbos_low::controller::{Stance, WbosController, WbosSettings};
+use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn controller_tick_does_not_allocate_after_warm_up() {
+    let model = RobotModel::from_urdf_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf"),
+    )
+    .expect("loads");
+    let mut c = WbosController::new(&model, WbosSettings::default()).expect("controller");
+    let mut q = model.neutral_q();
+    q[2] = 0.78;
+    for (i, x) in [0.05, -0.35, 0.7, -0.35, -0.05, -0.3, 0.65, -0.35]
+        .iter()
+        .enumerate()
+    {
+        q[7 + i] = *x;
+    }
+    let v = DVector::from_fn(model.nv(), |i, _| 0.05 * (i as f64 - 7.0));
+    let targets = TaskTargets {
+        com_height: ScalarTarget::hold(0.8),
+        swing_foot: PointTarget {
+            pos: Vector3::new(0.1, -0.1, 0.05),
+            ..PointTarget::default()
+        },
+        ..TaskTargets::default()
+    };
+    for stance in [Stance::Left, Stance::Right, Stance::Double] {
+        let _ = c.compute(&q, &v, stance, &targets);
+    }
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut sum = 0.0;
+    for _ in 0..50 {
+        for stance in [Stance::Left, Stance::Right, Stance::Double] {
+            sum += c.compute(&q, &v, stance, &targets).tau[0];
+        }
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(sum.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 150 ticks",
+        after - before
+    );
+}
