@@ -1,17 +1,66 @@
-//! `cargo xtask run-scenario`. Not implemented yet: tracked in the runner issue.
+//! `cargo xtask run-scenario <name | path> [--out DIR]`: runs one closed-loop scenario through
+//! [`runner::run_scenario`] and writes `summary.json`, `log.csv`, the plots and `report.html`.
+//!
+//! Exit code 0 when every expectation of the scenario holds, 1 when one fails, 2 for bad input.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Arguments (to be defined with the command).
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Arguments of `cargo xtask run-scenario`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Arguments of the command, unused until it is implemented.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// Scenario name (`scenarios/<name>.toml`) or path to a scenario file.
+    scenario: String,
+    /// Output folder (default: `runs/<scenario>/` under the repository root).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar (for logs and CI).
+    #[arg(long)]
+    quiet: bool,
 }
 
-/// Runs the command.
+/// Runs the scenario, prints the summary as a short table and maps the outcome to the exit code.
 pub fn run(args: Args) -> ExitCode {
-    let _ = args.rest;
-    crate::bad_input("`run-scenario` is not implemented yet (the runner issue)")
+    let path = match runner::scenario::locate(&args.scenario) {
+        Ok(p) => p,
+        Err(e) => return crate::bad_input(e),
+    };
+    let scenario = match runner::Scenario::load(&path) {
+        Ok(s) => s,
+        Err(e) => return crate::bad_input(e),
+    };
+    let out = args
+        .out
+        .unwrap_or_else(|| runner::workspace_root().join("runs").join(&scenario.name));
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {msg} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(scenario.name.clone());
+    let duration = scenario.duration_s;
+    let mut progress = |t: f64| {
+        bar.set_position(((t / duration).clamp(0.0, 1.0) * 1000.0) as u64);
+        bar.set_message(format!("t = {t:.1} / {duration:.1} s"));
+    };
+    let result = runner::run_scenario(&path, &scenario, &out, &mut progress);
+    bar.finish_and_clear();
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => return crate::bad_input(e),
+    };
+    print!("{}", runner::summary_table(&report.summary));
+    println!("outputs: {}", out.display());
+    if report.summary.all_ok() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
 }

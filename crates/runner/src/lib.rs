@@ -4,17 +4,23 @@
 //! at 1 kHz; writes `summary.json`, `log.csv`, PNG plots and an offline `report.html` for each run.
 #![deny(missing_docs)]
 
+pub mod closed_loop;
 pub mod error;
+pub mod gait;
+pub mod height;
 pub mod outputs;
+pub mod plan;
 pub mod plots;
 pub mod record;
 pub mod report;
+pub mod run;
 pub mod scenario;
 pub mod summary;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
 pub use record::{StepRecord, Support, TickRow};
+pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, HeightControllerKind, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};
 

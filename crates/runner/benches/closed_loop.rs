@@ -1,0 +1,51 @@
+//! Real-time factor of the closed loop (controller + plant), and where the time goes.
+//!
+//! `cargo bench -p runner --bench closed_loop -- --warm-up-time 1 --measurement-time 3`
+//! One iteration = 100 ticks (0.1 s simulated) of `stepping_in_place` from a fresh start after 0.5 s of
+//! stepping; the real-time factor is 0.1 s divided by the time per iteration. The controller / plant split
+//! is printed from the loop's own per-tick timing.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use runner::closed_loop::ClosedLoop;
+
+fn scenario_path() -> PathBuf {
+    runner::workspace_root().join("scenarios/stepping_in_place.toml")
+}
+
+fn bench(c: &mut Criterion) {
+    let path = scenario_path();
+    let scenario = runner::Scenario::load(&path).expect("scenario");
+    let fresh = || {
+        let mut l = ClosedLoop::new(&scenario, &path).expect("setup");
+        l.run_ticks(500);
+        l
+    };
+    let mut group = c.benchmark_group("closed_loop");
+    group.sample_size(10);
+    group.bench_function("100 ticks (0.1 s simulated)", |b| {
+        b.iter_batched_ref(
+            fresh,
+            |l| black_box(l.run_ticks(100)),
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+    // The split, from the loop's own timers over 2 s of stepping.
+    let mut l = ClosedLoop::new(&scenario, &path).expect("setup");
+    l.run_ticks(2000);
+    let n = l.rows.len().max(1) as f64;
+    let ctrl = l.rows.iter().map(|r| r.controller_us).sum::<f64>() / n;
+    let plant = l.rows.iter().map(|r| r.plant_us).sum::<f64>() / n;
+    eprintln!(
+        "closed loop over {} ticks: controller {ctrl:.1} µs, plant {plant:.1} µs per tick, real-time factor {:.1} (stopped: {:?})",
+        l.rows.len(),
+        1000.0 / (ctrl + plant),
+        l.stop
+    );
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,545 @@
+//! The closed loop: the plan once, then every 1 ms: sense → stance logic from contact events → height
+//! command (com-mid) from the lateral state relative to the stance CoP → foot placement and swing target →
+//! WBOS torques (wbos-low) → plant step (biped-sim). Ends cleanly on a fall or a simulator fault.
+
+use std::path::Path;
+use std::time::Instant;
+
+use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
+use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, StanceSide};
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use wbos_low::controller::{Stance, WbosController, WbosSettings};
+use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
+use wbos_low::{DynamicsData, LinkId, RobotModel};
+
+use crate::error::RunError;
+use crate::gait::{ANKLE_HEIGHT, Foot, GaitSettings, place_foot, swing_reference};
+use crate::plan::{StepPlan, make_plan};
+use crate::record::{StepRecord, Support, TickRow};
+use crate::scenario::Scenario;
+
+/// Walking phase (a state machine whose transitions are contact events and the standing timer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    /// Double support until `until` [s], shifting the CoM over the first stance foot.
+    Stand { until: f64 },
+    /// Single support on `stance`; the swing started at `t0` [s] with nominal duration `duration` [s];
+    /// `t_offset` is added to the step time given to com-mid (the first step starts at mid-stance).
+    Single {
+        stance: Foot,
+        t0: f64,
+        duration: f64,
+        t_offset: f64,
+        k: usize,
+    },
+}
+
+/// Why a run ended before its duration.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stop {
+    /// The torso fell below the limit.
+    TooLow(f64),
+    /// The torso tilted beyond the limit [rad].
+    Tilted(f64),
+    /// A link other than a foot touched the world.
+    BodyContact,
+    /// The simulator reported a fault.
+    SimFault(String),
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TooLow(z) => write!(f, "torso too low (z = {z:.3} m)"),
+            Self::Tilted(a) => write!(f, "torso tilted {a:.3} rad"),
+            Self::BodyContact => write!(f, "a link other than a foot touched the ground"),
+            Self::SimFault(m) => write!(f, "simulator fault: {m}"),
+        }
+    }
+}
+
+/// Everything the loop owns.
+#[derive(Debug)]
+pub struct ClosedLoop {
+    scenario: Scenario,
+    /// The plan being followed.
+    pub plan: StepPlan,
+    plant: RapierBiped,
+    model: RobotModel,
+    data: DynamicsData,
+    wbos: WbosController,
+    height: AnyController,
+    gait: GaitSettings,
+    feet: [LinkId; 2],
+    q: DVector<f64>,
+    v: DVector<f64>,
+    tau: [f64; 6],
+    phase: Phase,
+    orbit: NominalOrbit,
+    swing_start: Vector3<f64>,
+    land: Vector3<f64>,
+    pushes_done: Vec<bool>,
+    /// Per-tick rows.
+    pub rows: Vec<TickRow>,
+    /// Completed steps.
+    pub steps: Vec<StepRecord>,
+    /// Ticks whose WBOS solve failed.
+    pub controller_faults: usize,
+    /// Why the run stopped early.
+    pub stop: Option<Stop>,
+    /// Wall time spent in `run` [s].
+    pub wall_time_s: f64,
+}
+
+fn setup(level: &'static str, e: impl std::fmt::Display) -> RunError {
+    RunError::Setup {
+        level,
+        message: e.to_string(),
+    }
+}
+
+impl ClosedLoop {
+    /// Sets up the plan, the plant, the model, the controllers.
+    pub fn new(s: &Scenario, scenario_path: &Path) -> Result<Self, RunError> {
+        let robot = s.resolve(scenario_path, "robot", &s.robot)?;
+        let plan = make_plan(s, scenario_path)?;
+        let model = RobotModel::from_urdf_path(&robot).map_err(|e| setup("wbos-low", e))?;
+        let [x, y, yaw] = s.route.start_pose();
+        let mut initial = InitialState::biped_standing();
+        initial.iso_world_torso = Isometry3::from_parts(
+            Translation3::new(x, y, 0.8),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        );
+        let world = World {
+            ground_height: Some(0.0),
+            obstacles: s
+                .obstacles
+                .iter()
+                .map(|o| biped_sim::BoxObstacle {
+                    iso_world_box: Isometry3::from_parts(
+                        Translation3::new(o.position_m[0], o.position_m[1], 0.5 * o.size_m[2]),
+                        UnitQuaternion::from_euler_angles(0.0, 0.0, o.yaw_rad),
+                    ),
+                    size: Vector3::from(o.size_m),
+                })
+                .collect(),
+        };
+        let plant = RapierBiped::from_urdf_path(&robot, SimSettings::default(), &world, &initial)
+            .map_err(|e| setup("biped-sim", e))?;
+        let plant_names: Vec<&str> = plant.joint_info().iter().map(|j| j.name.as_str()).collect();
+        let model_names: Vec<&str> = model.joint_names().iter().map(String::as_str).collect();
+        if plant_names != model_names {
+            return Err(setup(
+                "runner",
+                format!("joint order differs: plant {plant_names:?}, model {model_names:?}"),
+            ));
+        }
+        let g = &s.gains;
+        let mut ws = WbosSettings::default();
+        ws.gains.com_height = wbos_low::tasks::Pd::new(g.com_kp, g.com_kd);
+        ws.gains.torso_pitch = wbos_low::tasks::Pd::new(g.torso_kp, g.torso_kd);
+        ws.gains.torso_roll = wbos_low::tasks::Pd::new(g.torso_kp, g.torso_kd);
+        ws.gains.swing_foot = wbos_low::tasks::Pd::new(g.swing_kp, g.swing_kd);
+        let wbos = WbosController::new(&model, ws).map_err(|e| setup("wbos-low", e))?;
+        let height = crate::height::build(s, scenario_path)?;
+        let link = |n: &str| {
+            model
+                .link_id(n)
+                .ok_or_else(|| setup("wbos-low", format!("no link {n}")))
+        };
+        let feet = [link("left_foot")?, link("right_foot")?];
+        let w = &s.walking;
+        let gait = GaitSettings {
+            step_time: w.step_time_s,
+            half_width: 0.5 * w.step_width_m,
+            swing_height: w.swing_height_m,
+            touchdown_depth: w.touchdown_depth_m,
+            com_height: w.com_height_m,
+            gravity: 9.81,
+            reach: 0.85,
+            min_width: 0.08,
+            max_width: 0.45,
+            max_step: 0.4,
+            min_swing_fraction: 0.4,
+            freeze_fraction: 0.85,
+        };
+        let orbit = NominalOrbit::periodic(
+            gait.gravity,
+            gait.com_height,
+            gait.step_time,
+            gait.half_width,
+            StanceSide::Left,
+        )
+        .map_err(|e| setup("com-mid", e))?;
+        let n = (s.duration_s / 1e-3).ceil() as usize + 1;
+        Ok(Self {
+            scenario: s.clone(),
+            plan,
+            data: DynamicsData::new(&model),
+            q: DVector::zeros(model.nq()),
+            v: DVector::zeros(model.nv()),
+            model,
+            plant,
+            wbos,
+            height,
+            gait,
+            feet,
+            tau: [0.0; 6],
+            phase: Phase::Stand { until: w.stand_s },
+            orbit,
+            swing_start: Vector3::zeros(),
+            land: Vector3::zeros(),
+            pushes_done: vec![false; s.pushes.len()],
+            rows: Vec::with_capacity(n),
+            steps: Vec::new(),
+            controller_faults: 0,
+            stop: None,
+            wall_time_s: 0.0,
+        })
+    }
+
+    /// Name of the height controller.
+    pub fn controller_name(&self) -> &'static str {
+        self.height.name()
+    }
+
+    /// Sensed state → wbos-low's (q, v): base pose and twist from world to the base frame (no allocation).
+    fn sense_into_q_v(&mut self) {
+        let s = self.plant.sensed();
+        let r = s.q_world_torso;
+        let qc = r.quaternion().coords; // (x, y, z, w)
+        for i in 0..3 {
+            self.q[i] = s.p_world_torso[i];
+        }
+        for i in 0..4 {
+            self.q[3 + i] = qc[i];
+        }
+        let v_lin = r.inverse_transform_vector(&s.v_world_torso);
+        let w_ang = r.inverse_transform_vector(&s.w_world_torso);
+        for i in 0..3 {
+            self.v[i] = v_lin[i];
+            self.v[3 + i] = w_ang[i];
+        }
+        for (j, (p, w)) in s
+            .joint_positions
+            .iter()
+            .zip(&s.joint_velocities)
+            .enumerate()
+        {
+            self.q[7 + j] = *p;
+            self.v[6 + j] = *w;
+        }
+    }
+
+    /// Checks the fall criteria on the sensed state.
+    fn fall_check(&self) -> Option<Stop> {
+        let s = self.plant.sensed();
+        let lim = &self.scenario.fall;
+        let z = s.p_world_torso.z;
+        if !z.is_finite() || z < lim.min_torso_height_m {
+            return Some(Stop::TooLow(z));
+        }
+        let up = s.q_world_torso * Vector3::z();
+        let tilt = up.z.clamp(-1.0, 1.0).acos();
+        if tilt > lim.max_tilt_rad {
+            return Some(Stop::Tilted(tilt));
+        }
+        if s.body_contact {
+            return Some(Stop::BodyContact);
+        }
+        None
+    }
+
+    fn start_step(
+        &mut self,
+        stance: Foot,
+        t: f64,
+        duration: f64,
+        t_offset: f64,
+        k: usize,
+        p_feet: &[Vector3<f64>; 2],
+    ) {
+        self.phase = Phase::Single {
+            stance,
+            t0: t,
+            duration,
+            t_offset,
+            k,
+        };
+        let side = if stance == Foot::Left {
+            StanceSide::Left
+        } else {
+            StanceSide::Right
+        };
+        if let Ok(o) = NominalOrbit::periodic(
+            self.gait.gravity,
+            self.gait.com_height,
+            self.gait.step_time,
+            self.gait.half_width,
+            side,
+        ) {
+            self.orbit = o;
+        }
+        self.height.start_step(&self.orbit);
+        self.swing_start = p_feet[stance.other().index()];
+        self.land = self.swing_start;
+    }
+
+    /// One control tick and one plant step. Returns false when the run must stop.
+    fn tick(&mut self) -> bool {
+        let t_ctrl = Instant::now();
+        self.sense_into_q_v();
+        let t = self.plant.time();
+        // Kinematics of the sensed state: CoM, its velocity, the feet.
+        let (c, c_dot) = match wbos_low::com_jacobian(&self.model, &mut self.data, &self.q, &self.v)
+        {
+            Ok((j, _)) => {
+                let mut cd = Vector3::zeros();
+                for r in 0..3 {
+                    cd[r] = (0..self.v.len()).map(|k| j[(r, k)] * self.v[k]).sum();
+                }
+                (self.data.com(), cd)
+            }
+            Err(e) => {
+                self.stop = Some(Stop::SimFault(format!("kinematics: {e}")));
+                return false;
+            }
+        };
+        let zero = Vector3::zeros();
+        let pf = |l: LinkId, d: &DynamicsData, m: &RobotModel| {
+            wbos_low::point_position(m, d, l, &zero).unwrap_or(zero)
+        };
+        let p_feet = [
+            pf(self.feet[0], &self.data, &self.model),
+            pf(self.feet[1], &self.data, &self.model),
+        ];
+        let contact = [
+            self.plant.sensed().feet[0].in_contact,
+            self.plant.sensed().feet[1].in_contact,
+        ];
+        let p_torso = self.plant.sensed().p_world_torso;
+        let (roll, pitch, yaw) = self.plant.sensed().q_world_torso.euler_angles();
+
+        // Phase transitions (contact events, standing timer).
+        match self.phase {
+            Phase::Stand { until } if t >= until => {
+                let half = 0.5 * self.gait.step_time;
+                self.start_step(Foot::Left, t, half, half, 0, &p_feet);
+            }
+            Phase::Single {
+                stance,
+                t0,
+                duration,
+                k,
+                ..
+            } => {
+                let swing = stance.other();
+                if contact[swing.index()] && t - t0 > self.gait.min_swing_fraction * duration {
+                    let planned = self
+                        .plan
+                        .footholds
+                        .get(k + 1)
+                        .copied()
+                        .unwrap_or([f64::NAN; 2]);
+                    self.steps.push(StepRecord {
+                        swing: if swing == Foot::Left {
+                            Support::Left
+                        } else {
+                            Support::Right
+                        },
+                        t_start: t0,
+                        t_end: t,
+                        p_world_touchdown: [p_feet[swing.index()].x, p_feet[swing.index()].y],
+                        p_world_target: [self.land.x, self.land.y],
+                        p_world_planned: planned,
+                    });
+                    self.start_step(swing, t, self.gait.step_time, 0.0, k + 1, &p_feet);
+                }
+            }
+            Phase::Stand { .. } => {}
+        }
+
+        // Targets.
+        let mut targets = TaskTargets {
+            torso_pitch: ScalarTarget::hold(0.0),
+            torso_roll: ScalarTarget::hold(0.0),
+            ..TaskTargets::default()
+        };
+        let z_n = self.gait.com_height;
+        let mut row = TickRow {
+            t,
+            ..TickRow::default()
+        };
+        let stance_mode;
+        match self.phase {
+            Phase::Stand { until } => {
+                stance_mode = Stance::Double;
+                let ground = 0.5 * (p_feet[0].z + p_feet[1].z) - ANKLE_HEIGHT;
+                targets.com_height = ScalarTarget::hold(ground + z_n);
+                targets.torso_yaw = ScalarTarget::hold(self.plan.start_heading);
+                // Shift the CoM toward the first stance (left) foot to the mid-stance point of the periodic
+                // orbit, d / cosh(ωT/2) from the foot, with a smooth (min-jerk) ramp.
+                let h = self.plan.start_heading;
+                let (ch, sh) = (h.cos(), h.sin());
+                let lat = |p: &Vector3<f64>| -sh * p.x + ch * p.y;
+                let mid = 0.5 * (lat(&p_feet[0]) + lat(&p_feet[1]));
+                let w = self.gait.omega();
+                let goal =
+                    lat(&p_feet[0]) - self.gait.half_width / (0.5 * w * self.gait.step_time).cosh();
+                let phi = (t / until.max(1e-3)).clamp(0.0, 1.0);
+                let s = phi * phi * phi * (10.0 - 15.0 * phi + 6.0 * phi * phi);
+                targets.com_lateral = ScalarTarget::hold(mid + (goal - mid) * s);
+                row.z_des = ground + z_n;
+                row.p_world_cop = [
+                    0.5 * (p_feet[0].x + p_feet[1].x),
+                    0.5 * (p_feet[0].y + p_feet[1].y),
+                ];
+            }
+            Phase::Single {
+                stance,
+                t0,
+                duration,
+                t_offset,
+                k,
+            } => {
+                stance_mode = if stance == Foot::Left {
+                    Stance::Left
+                } else {
+                    Stance::Right
+                };
+                let swing = stance.other();
+                let ps = p_feet[stance.index()];
+                let cop_z = ps.z - ANKLE_HEIGHT;
+                let heading = self.plan.heading(k);
+                let (ch, sh) = (heading.cos(), heading.sin());
+                // Lateral state relative to the stance CoP, heading frame.
+                let y_rel = -sh * (c.x - ps.x) + ch * (c.y - ps.y);
+                let ydot = -sh * c_dot.x + ch * c_dot.y;
+                let t_in = t - t0;
+                let cmd = self.height.update(
+                    LateralState::new(y_rel, ydot),
+                    &self.orbit,
+                    t_in + t_offset,
+                );
+                targets.com_height = ScalarTarget {
+                    pos: cop_z + cmd.z,
+                    vel: cmd.zdot,
+                    acc: cmd.zddot,
+                };
+                let d = self.height.diagnostics();
+                row.z_des = cop_z + cmd.z;
+                row.lambda = cmd.lambda;
+                row.s = d.s;
+                row.v_lyap = d.v;
+                row.y_rel = y_rel;
+                row.p_world_cop = [ps.x, ps.y];
+                if t_in < self.gait.freeze_fraction * duration {
+                    let next_len = self.plan.step_length(k + 1);
+                    let p = place_foot(
+                        &self.gait,
+                        swing,
+                        &Vector2::new(ps.x, ps.y),
+                        &p_torso,
+                        &Vector2::new(c.x, c.y),
+                        &Vector2::new(c_dot.x, c_dot.y),
+                        duration - t_in,
+                        heading,
+                        next_len,
+                    );
+                    self.land = Vector3::new(p.x, p.y, cop_z);
+                }
+                let sw = swing_reference(&self.gait, &self.swing_start, &self.land, t_in, duration);
+                targets.swing_foot = PointTarget {
+                    pos: sw.pos,
+                    vel: sw.vel,
+                    acc: sw.acc,
+                };
+                row.p_world_swing_target = [sw.pos.x, sw.pos.y, sw.pos.z];
+            }
+        }
+        let out = self.wbos.compute(&self.q, &self.v, stance_mode, &targets);
+        if matches!(
+            out.status.solve,
+            wbos_low::projection::SolveStatus::Failed(_)
+        ) {
+            self.controller_faults += 1;
+        } else {
+            for (i, tq) in out.tau.iter().take(6).enumerate() {
+                self.tau[i] = *tq;
+            }
+        }
+        row.task_err = out.task_error;
+        let controller_us = t_ctrl.elapsed().as_secs_f64() * 1e6;
+
+        // Pushes that start now.
+        let t_plant = Instant::now();
+        for (i, p) in self.scenario.pushes.iter().enumerate() {
+            if !self.pushes_done[i] && t + 1e-9 >= p.t_s {
+                self.pushes_done[i] = true;
+                let push = biped_sim::Push {
+                    link: p.link.clone(),
+                    p_link_point: Vector3::from(p.point_m),
+                    f_world: Vector3::from(p.force_n),
+                    duration: p.duration_s,
+                };
+                if let Err(e) = self.plant.push(&push) {
+                    self.stop = Some(Stop::SimFault(format!("push: {e}")));
+                }
+            }
+        }
+        let stepped = self
+            .plant
+            .set_torques(&self.tau)
+            .and_then(|_| self.plant.step());
+        let plant_us = t_plant.elapsed().as_secs_f64() * 1e6;
+
+        let sensed = self.plant.sensed();
+        row.p_world_com = [c.x, c.y, c.z];
+        row.v_world_com = [c_dot.x, c_dot.y, c_dot.z];
+        row.support = match stance_mode {
+            Stance::Double => Support::Double,
+            Stance::Left => Support::Left,
+            Stance::Right => Support::Right,
+        };
+        row.contact = contact;
+        row.f_normal = [sensed.feet[0].normal_force, sensed.feet[1].normal_force];
+        row.tau = self.tau;
+        row.rpy_torso = [roll, pitch, yaw];
+        row.controller_us = controller_us;
+        row.plant_us = plant_us;
+        self.rows.push(row);
+        if let Err(e) = stepped {
+            self.stop = Some(Stop::SimFault(e.to_string()));
+        }
+        if self.stop.is_none() {
+            self.stop = self.fall_check();
+        }
+        self.stop.is_none()
+    }
+
+    /// Runs at most `n` ticks (stops early on a fall); returns whether the run can go on.
+    pub fn run_ticks(&mut self, n: usize) -> bool {
+        for _ in 0..n {
+            if self.stop.is_some() || !self.tick() {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Runs until the scenario's duration or a fall; `progress` gets the simulated time every 0.1 s.
+    pub fn run(&mut self, progress: &mut dyn FnMut(f64)) {
+        let start = Instant::now();
+        let n = (self.scenario.duration_s / 1e-3).round() as usize;
+        for k in 0..n {
+            if !self.tick() {
+                break;
+            }
+            if k % 100 == 0 {
+                progress(self.plant.time());
+            }
+        }
+        progress(self.plant.time());
+        self.wall_time_s = start.elapsed().as_secs_f64();
+    }
+}

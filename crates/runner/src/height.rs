@@ -1,0 +1,143 @@
+//! The scenario's `[height_controller]` turned into a com-mid controller: com-mid's default settings of the
+//! chosen kind, the scenario's nominal CoM height, then the scenario's `settings` keys on top (unknown keys
+//! rejected, naming the key and the file).
+
+use std::path::Path;
+
+use com_mid::{AnyController, ControllerKind, ControllerSet};
+
+use crate::error::{RunError, ScenarioError};
+use crate::scenario::{HeightControllerKind, Scenario};
+
+fn kind_of(k: HeightControllerKind) -> ControllerKind {
+    match k {
+        HeightControllerKind::Constant => ControllerKind::Constant,
+        HeightControllerKind::Oscillation => ControllerKind::Oscillation,
+        HeightControllerKind::Smoothing => ControllerKind::Smoothing,
+        HeightControllerKind::Hybrid => ControllerKind::Hybrid,
+    }
+}
+
+/// Sets every `z_nominal` key in a settings tree.
+fn set_z_nominal(v: &mut toml::Value, z: f64) {
+    if let toml::Value::Table(t) = v {
+        for (k, x) in t.iter_mut() {
+            if k == "z_nominal" {
+                *x = toml::Value::Float(z);
+            } else {
+                set_z_nominal(x, z);
+            }
+        }
+    }
+}
+
+/// Overlays `user` on `base`, rejecting keys `base` does not have; `at` is the TOML path for errors.
+fn overlay(
+    base: &mut toml::Table,
+    user: &toml::Table,
+    at: &str,
+    path: &Path,
+) -> Result<(), ScenarioError> {
+    for (k, v) in user {
+        let field = format!("{at}.{k}");
+        match (base.get_mut(k), v) {
+            (None, _) => {
+                let known: Vec<&str> = base.keys().map(String::as_str).collect();
+                return Err(ScenarioError::Invalid {
+                    path: path.to_path_buf(),
+                    field,
+                    reason: format!("unknown setting; expected one of: {}", known.join(", ")),
+                });
+            }
+            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => overlay(b, u, &field, path)?,
+            (Some(slot), v) => {
+                // Integers are accepted where floats are expected.
+                *slot = match (&*slot, v) {
+                    (toml::Value::Float(_), toml::Value::Integer(i)) => {
+                        toml::Value::Float(*i as f64)
+                    }
+                    _ => v.clone(),
+                };
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Builds the scenario's height controller (validated by com-mid).
+pub fn build(s: &Scenario, path: &Path) -> Result<AnyController, RunError> {
+    let kind = kind_of(s.height_controller.kind);
+    let invalid = |reason: String| ScenarioError::Invalid {
+        path: path.to_path_buf(),
+        field: "height_controller.settings".into(),
+        reason,
+    };
+    let set = ControllerSet::default();
+    let mut all = toml::Value::try_from(set).map_err(|e| invalid(e.to_string()))?;
+    set_z_nominal(&mut all, s.walking.com_height_m);
+    let toml::Value::Table(mut all) = all else {
+        return Err(invalid("com-mid settings are not a table".into()).into());
+    };
+    let Some(toml::Value::Table(sub)) = all.get_mut(kind.name()) else {
+        return Err(invalid(format!("com-mid has no settings for `{}`", kind.name())).into());
+    };
+    overlay(
+        sub,
+        &s.height_controller.settings,
+        "height_controller.settings",
+        path,
+    )?;
+    let set: ControllerSet = toml::Value::Table(all)
+        .try_into()
+        .map_err(|e: toml::de::Error| invalid(e.to_string()))?;
+    kind.build(&set).map_err(|e| invalid(e.to_string()).into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use com_mid::HeightController;
+
+    fn scenario(extra: &str) -> Scenario {
+        Scenario::from_toml_str(
+            &format!("robot = \"robots/biped.urdf\"\nduration_s = 1.0\n{extra}"),
+            Path::new("h.toml"),
+        )
+        .expect("parses")
+    }
+
+    #[test]
+    fn each_kind_builds_with_defaults() {
+        for k in ["constant", "oscillation", "smoothing", "hybrid"] {
+            let c = build(
+                &scenario(&format!("[height_controller]\nkind = \"{k}\"\n")),
+                Path::new("h.toml"),
+            )
+            .expect("builds");
+            assert_eq!(c.name(), k);
+        }
+    }
+
+    #[test]
+    fn unknown_setting_is_named() {
+        let s = scenario(
+            "[height_controller]\nkind = \"oscillation\"\nsettings = { amplitude_typo = 0.01 }\n",
+        );
+        let msg = build(&s, Path::new("h.toml"))
+            .expect_err("unknown key")
+            .to_string();
+        assert!(
+            msg.contains("amplitude_typo") && msg.contains("h.toml"),
+            "message: {msg}"
+        );
+    }
+
+    #[test]
+    fn out_of_range_setting_is_rejected_by_com_mid() {
+        let s = scenario("[height_controller]\nkind = \"constant\"\nsettings = { band = -1.0 }\n");
+        let msg = build(&s, Path::new("h.toml"))
+            .expect_err("bad band")
+            .to_string();
+        assert!(msg.contains("band"), "message: {msg}");
+    }
+}
