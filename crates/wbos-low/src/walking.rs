@@ -133,8 +133,13 @@ impl WalkingController {
                 .wbos
                 .compute(q, v, self.fsm.stance(), &TaskTargets::default());
         };
-        let jcv = jc * v;
-        let com_vel = Vector3::new(jcv[0], jcv[1], jcv[2]);
+        // ċ = J_com v without a temporary vector.
+        let mut com_vel = Vector3::zeros();
+        for c in 0..v.len() {
+            for r in 0..3 {
+                com_vel[r] += jc[(r, c)] * v[c];
+            }
+        }
         let com = self.data.com();
         let foot = |data: &DynamicsData, side: Side| {
             let link = if side == Side::Left { lf } else { rf };

@@ -7,9 +7,9 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{DVector, Vector3};
-use wbos_low::RobotModel;
 use wbos_low::controller::{Stance, WbosController, WbosSettings};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
+use wbos_low::{FootContacts, RobotModel, WalkingCommand, WalkingController, WalkingSettings};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -75,6 +75,45 @@ fn controller_tick_does_not_allocate_after_warm_up() {
         after - before,
         0,
         "{} allocations in 150 ticks",
+        after - before
+    );
+
+    // The walking controller around it (state machine, foot placement, swing) — in the same test function,
+    // since the counter is global and tests of one binary run on parallel threads.
+    let mut w = WalkingController::new(&model, WalkingSettings::default(), 0.0)
+        .expect("walking controller");
+    let cmd = |t: f64| WalkingCommand {
+        time: t,
+        walking: true,
+        com_height: ScalarTarget::hold(0.79),
+        torso_roll: ScalarTarget::hold(0.0),
+        torso_pitch: ScalarTarget::hold(0.0),
+        heading: 0.0,
+        step_time: 0.35,
+        step_length: 0.1,
+        half_width: 0.1,
+        landing_z: 0.01,
+    };
+    let both = FootContacts {
+        left: true,
+        right: true,
+    };
+    let _ = w.step(&q, &v, both, &cmd(0.0));
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for i in 1..400 {
+        let t = 0.001 * i as f64;
+        let contacts = FootContacts {
+            left: i % 200 > 150,
+            right: true,
+        };
+        sum += w.step(&q, &v, contacts, &cmd(t)).tau[0];
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(sum.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 400 walking ticks",
         after - before
     );
 }
