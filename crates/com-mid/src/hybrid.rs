@@ -140,9 +140,9 @@ impl HeightController for HybridController {
         let d = distance_to_nominal(state, orbit);
         let eta = self.settings.eta(d);
         // λ_a: the oscillation controller's λ, Eq. (25), with the switching law of `oscillation`.
-        let cs = (osc.omega * t + osc.phase).cos();
+        let (sn, cs) = (osc.omega * t + osc.phase).sin_cos();
         self.sign = OscillationSettings::switch_sign(s, e, cs, self.sign);
-        let lambda_a = osc.command(self.sign, t).lambda;
+        let lambda_a = osc.command_at(self.sign, sn, cs).lambda;
         // λ_b: Eq. (39), the integral of Eq. (37) at the applied λ.
         let (lo, hi) = smo.lambda_bounds();
         let lb = self.lambda_b + smo.lambda_dot(s, -e, self.lambda_applied, orbit.lambda_n) * dt;

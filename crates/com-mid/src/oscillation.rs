@@ -65,8 +65,9 @@ impl OscillationSettings {
         self.command_at(sign, sn, cs)
     }
 
+    /// Eq. (23)–(25) from precomputed sin θ and cos θ.
     #[inline]
-    fn command_at(&self, sign: f64, sin_theta: f64, cos_theta: f64) -> HeightCommand {
+    pub(crate) fn command_at(&self, sign: f64, sin_theta: f64, cos_theta: f64) -> HeightCommand {
         let a = sign * self.amplitude;
         let z = self.height.z_nominal + a * sin_theta;
         let zdot = a * self.omega * cos_theta;
