@@ -1,6 +1,6 @@
 //! [`InitialState`]: where the robot starts.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// The initial configuration: torso pose, joint angles, and how the base is held.
 #[derive(Debug, Clone, PartialEq)]
@@ -14,6 +14,13 @@ pub struct InitialState {
     pub feet_on_ground: bool,
     /// Hold the torso fixed in the world (a fixed-base robot, e.g. hung from a stand).
     pub fixed_base: bool,
+    /// Initial linear velocity of the torso frame origin, world axes `[m/s]` (ignored with a
+    /// fixed base).
+    pub v_world_torso: Vector3<f64>,
+    /// Initial angular velocity of the torso, world axes `[rad/s]` (ignored with a fixed base).
+    pub w_world_torso: Vector3<f64>,
+    /// Initial joint velocities in joint order `[rad/s]`; empty means all zero.
+    pub joint_velocities: Vec<f64>,
 }
 
 impl InitialState {
@@ -27,6 +34,9 @@ impl InitialState {
             joint_positions: leg.iter().chain(leg.iter()).copied().collect(),
             feet_on_ground: true,
             fixed_base: false,
+            v_world_torso: Vector3::zeros(),
+            w_world_torso: Vector3::zeros(),
+            joint_velocities: Vec::new(),
         }
     }
 

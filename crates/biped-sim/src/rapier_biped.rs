@@ -349,6 +349,21 @@ impl RapierBiped {
             multibody.apply_displacements(&disp);
             multibody.forward_kinematics(&world.bodies, true);
             multibody.update_rigid_bodies(&mut world.bodies, true);
+            // Initial velocities. rapier's free root takes the root body's centre-of-mass
+            // velocity: v_com = v_origin + ω × (R·p_link_com).
+            let mut vel = multibody.generalized_velocity_mut();
+            if base_dofs == 6 {
+                let r_com = initial.iso_world_torso.rotation * spec.links[0].p_link_com;
+                let w = initial.w_world_torso;
+                let v_com = initial.v_world_torso + w.cross(&r_com);
+                for k in 0..3 {
+                    vel[k] = v_com[k];
+                    vel[3 + k] = w[k];
+                }
+            }
+            for (j, &qd) in initial.joint_velocities.iter().enumerate() {
+                vel[dof[j]] = qd;
+            }
         }
 
         let spring_joints: Vec<(usize, usize)> = (0..n_joints)
@@ -504,6 +519,26 @@ fn validate_initial(spec: &RobotSpec, initial: &InitialState) -> Result<(), Buil
     if !t.iter().chain(q.iter()).all(|v| v.is_finite()) {
         return Err(BuildError::BadInitial {
             problem: format!("non-finite torso pose {t:?}"),
+        });
+    }
+    if !initial.joint_velocities.is_empty() && initial.joint_velocities.len() != n {
+        return Err(BuildError::BadInitial {
+            problem: format!(
+                "{} joint velocities given, the robot has {n} moving joints",
+                initial.joint_velocities.len()
+            ),
+        });
+    }
+    let twist = initial
+        .v_world_torso
+        .iter()
+        .chain(initial.w_world_torso.iter());
+    if !twist
+        .chain(initial.joint_velocities.iter())
+        .all(|v| v.is_finite())
+    {
+        return Err(BuildError::BadInitial {
+            problem: "non-finite initial velocity".into(),
         });
     }
     for (j, &qj) in initial.joint_positions.iter().enumerate() {

@@ -32,6 +32,7 @@ fn pendulum_under_constant_torque_accelerates_at_tau_over_inertia() {
         joint_positions: vec![0.0],
         feet_on_ground: false,
         fixed_base: true,
+        ..InitialState::biped_standing()
     };
     let mut p =
         RapierBiped::from_urdf_str(PENDULUM, settings, &World::empty(), &initial).expect("builds");
@@ -444,4 +445,30 @@ fn ankle_spring_levels_the_swing_foot_and_is_off_without_stiffness() {
     let mut p = biped(off, &World::empty(), &init);
     p.step().expect("steps");
     assert_eq!(p.applied_joint_torques()[3], 0.0);
+}
+
+#[test]
+fn initial_velocities_are_sensed_back() {
+    let mut init = InitialState::biped_in_air(2.0);
+    init.iso_world_torso.rotation = nalgebra::UnitQuaternion::from_euler_angles(0.2, -0.1, 0.5);
+    init.v_world_torso = Vector3::new(0.3, -0.2, 0.1);
+    init.w_world_torso = Vector3::new(0.5, 1.0, -0.7);
+    init.joint_velocities = (0..8).map(|i| 0.1 * i as f64 - 0.3).collect();
+    let p = biped(SimSettings::default(), &World::empty(), &init);
+    let s = p.sensed();
+    // The plant stores the centre-of-mass velocity and converts back to the origin's.
+    assert!(
+        (s.v_world_torso - init.v_world_torso).norm() < 1e-12,
+        "{:?}",
+        s.v_world_torso
+    );
+    assert!(
+        (s.w_world_torso - init.w_world_torso).norm() < 1e-12,
+        "{:?}",
+        s.w_world_torso
+    );
+    for (a, b) in s.joint_velocities.iter().zip(&init.joint_velocities) {
+        assert!((a - b).abs() < 1e-12, "joint velocity {a}, set {b}");
+    }
+    assert!((s.q_world_torso.angle_to(&init.iso_world_torso.rotation)) < 1e-12);
 }

@@ -5,6 +5,7 @@
 #![deny(missing_docs)]
 
 pub mod closed_loop;
+pub mod convert;
 pub mod error;
 pub mod gait;
 pub mod height;

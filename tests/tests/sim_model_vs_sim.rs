@@ -1,0 +1,184 @@
+//! Model vs. simulator: the accelerations rapier produces for random torques match wbos-low's
+//! `A⁻¹ (Sᵀτ − b − g)` for random states of the robot in the air. This is the check that the URDF,
+//! the controller's model and the simulator agree (masses, inertias, axes, joint order, base
+//! velocity convention).
+
+use biped_sim::{AnkleSpring, InitialState, Plant, RapierBiped, SimSettings, World};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use proptest::strategy::ValueTree;
+use runner::convert::sensed_to_qv;
+use wbos_low::{DynamicsData, RobotModel};
+
+fn urdf() -> std::path::PathBuf {
+    runner::workspace_root().join("robots/biped.urdf")
+}
+
+/// A random state: base orientation, joint positions inside their limits (0.2 rad margin), base
+/// twist and joint velocities; and random actuated torques.
+#[derive(Debug, Clone)]
+struct Case {
+    rpy: [f64; 3],
+    q: Vec<f64>,
+    v_world: [f64; 3],
+    w_world: [f64; 3],
+    qd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    let limits = [(-0.6, 0.6), (-1.8, 1.0), (-0.1, 2.4), (-1.5, 1.5)];
+    let q = limits
+        .iter()
+        .chain(limits.iter())
+        .map(|&(lo, hi)| (lo + 0.2)..(hi - 0.2))
+        .collect::<Vec<_>>();
+    (
+        prop::array::uniform3(-0.5f64..0.5),
+        q,
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        prop::collection::vec(-1.0f64..1.0, 8),
+        prop::collection::vec(-50.0f64..50.0, 6),
+    )
+        .prop_map(|(rpy, q, v_world, w_world, qd, tau)| Case {
+            rpy,
+            q,
+            v_world,
+            w_world,
+            qd,
+            tau,
+        })
+}
+
+/// Settings for the comparison: the ankle swing spring off (the model knows no such torque).
+fn settings(dt: f64, iterations: usize) -> SimSettings {
+    SimSettings {
+        dt,
+        solver_iterations: iterations,
+        ankle_spring: AnkleSpring {
+            stiffness: 0.0,
+            damping: 0.0,
+        },
+        ..Default::default()
+    }
+}
+
+struct Residual {
+    /// ‖A a_sim + b + g − Sᵀτ‖ / (‖Sᵀτ‖ + ‖b + g‖): the generalized-force residual of rapier's
+    /// acceleration in the model's equation of motion.
+    force_rel: f64,
+    /// max over joints of |a_sim − a_model| / (1 + |a_model|) on the actuated joints.
+    joint_acc: f64,
+}
+
+fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
+    let init = InitialState {
+        iso_world_torso: Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 2.0),
+            UnitQuaternion::from_euler_angles(c.rpy[0], c.rpy[1], c.rpy[2]),
+        ),
+        joint_positions: c.q.clone(),
+        feet_on_ground: false,
+        fixed_base: false,
+        v_world_torso: Vector3::from(c.v_world),
+        w_world_torso: Vector3::from(c.w_world),
+        joint_velocities: c.qd.clone(),
+    };
+    let mut plant =
+        RapierBiped::from_urdf_path(&urdf(), settings(dt, iterations), &World::empty(), &init)
+            .expect("plant builds");
+    let (q0, v0) = sensed_to_qv(plant.sensed()).expect("sizes");
+    plant.set_torques(&c.tau).expect("six torques");
+    plant.step().expect("steps");
+    let (_, v1) = sensed_to_qv(plant.sensed()).expect("sizes");
+    let a_sim = (&v1 - &v0) / dt;
+
+    let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+    let mut data = DynamicsData::new(&model);
+    let a_mat: DMatrix<f64> = wbos_low::crba(&model, &mut data, &q0)
+        .expect("crba")
+        .clone();
+    let bg: DVector<f64> = wbos_low::bias_forces(&model, &mut data, &q0, &v0)
+        .expect("bias")
+        .clone();
+    let mut s_tau = DVector::zeros(model.nv());
+    for (k, &j) in model.actuated_joints().iter().enumerate() {
+        s_tau[6 + j] = c.tau[k];
+    }
+    let rhs = &s_tau - &bg;
+    let a_model = a_mat.clone().lu().solve(&rhs).expect("A invertible");
+    let r = &a_mat * &a_sim + &bg - &s_tau;
+    let joint_acc = model
+        .actuated_joints()
+        .iter()
+        .map(|&j| (a_sim[6 + j] - a_model[6 + j]).abs() / (1.0 + a_model[6 + j].abs()))
+        .fold(0.0, f64::max);
+    Residual {
+        force_rel: r.norm() / (s_tau.norm() + bg.norm()),
+        joint_acc,
+    }
+}
+
+#[test]
+fn model_and_simulator_agree_on_joint_order_and_actuation() {
+    let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+    let plant = RapierBiped::from_urdf_path(
+        &urdf(),
+        settings(1e-3, 2),
+        &World::empty(),
+        &InitialState::biped_in_air(2.0),
+    )
+    .expect("plant builds");
+    let sim_names: Vec<&str> = plant.joint_info().iter().map(|j| j.name.as_str()).collect();
+    let model_names: Vec<&str> = model.joint_names().iter().map(String::as_str).collect();
+    assert_eq!(sim_names, model_names);
+    let sim_act: Vec<usize> = (0..8).filter(|&j| plant.joint_info()[j].actuated).collect();
+    assert_eq!(sim_act, model.actuated_joints());
+    assert!((plant.total_mass() - model.total_mass()).abs() < 1e-12);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// At the default step (1 ms, 2 solver substeps) the finite difference (v₁ − v₀)/dt is the
+    /// mean acceleration over the step, a(t + dt/2) ≈ a₀ + ȧ·dt/2, and rapier solves each substep
+    /// semi-implicitly with M + h·∂(Coriolis + gyroscopic)/∂v: both are O(dt) integrator errors.
+    /// Measured over 48 random states: median 6·10⁻³, max 1.7·10⁻² of generalized-force residual
+    /// (‖A a_sim + b + g − Sᵀτ‖ relative to ‖Sᵀτ‖ + ‖b + g‖). Bound: 3·10⁻². The joint-by-joint
+    /// comparison is made at 10 µs below, where the O(dt) terms are 100 times smaller.
+    #[test]
+    fn rapier_accelerations_match_the_model_at_1_ms(c in case()) {
+        let r = residual(&c, 1e-3, 2);
+        prop_assert!(r.force_rel < 3e-2, "generalized-force residual {} (relative), bound 3e-2", r.force_rel);
+    }
+}
+
+/// The residual is an integrator error, not a model mismatch: it shrinks in proportion to the
+/// step (a wrong mass, inertia, axis or joint order would leave an O(1) residual at any step).
+#[test]
+fn residual_shrinks_with_the_time_step() {
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    for _ in 0..8 {
+        let c = case().new_tree(&mut runner).expect("case").current();
+        let coarse = residual(&c, 1e-3, 2);
+        let fine = residual(&c, 1e-5, 1);
+        assert!(
+            fine.force_rel < 1e-3,
+            "residual at 10 µs: {}",
+            fine.force_rel
+        );
+        // Actuated joints one by one: |a_sim − a_model| / (1 + |a_model|) (measured ≤ 10⁻³ at 10 µs).
+        assert!(
+            fine.joint_acc < 1e-2,
+            "joint acceleration error at 10 µs: {}",
+            fine.joint_acc
+        );
+        assert!(
+            fine.force_rel < 0.2 * coarse.force_rel.max(1e-4),
+            "residual at 10 µs {} not well below the 1 ms residual {}",
+            fine.force_rel,
+            coarse.force_rel
+        );
+    }
+}
