@@ -198,6 +198,11 @@ impl ClosedLoop {
         })
     }
 
+    /// Simulated time reached [s].
+    pub fn sim_time(&self) -> f64 {
+        self.plant.time()
+    }
+
     /// Name of the height controller.
     pub fn controller_name(&self) -> &'static str {
         self.height.name()
@@ -448,7 +453,14 @@ impl ClosedLoop {
                     );
                     self.land = Vector3::new(p.x, p.y, cop_z);
                 }
-                let sw = swing_reference(&self.gait, &self.swing_start, &self.land, t_in, duration);
+                let stretch = self.gait.reference_duration() / self.gait.step_time;
+                let sw = swing_reference(
+                    &self.gait,
+                    &self.swing_start,
+                    &self.land,
+                    t_in,
+                    duration * stretch,
+                );
                 targets.swing_foot = PointTarget {
                     pos: sw.pos,
                     vel: sw.vel,

@@ -45,6 +45,29 @@ impl GaitSettings {
     pub fn omega(&self) -> f64 {
         (self.gravity / self.com_height).sqrt()
     }
+
+    /// Duration [s] to give [`swing_reference`] so that, on flat ground, the descending foot reaches the
+    /// ground at the nominal step time T: the reference aims `touchdown_depth` below the ground at its own
+    /// end, so it crosses the ground at the phase φ_c < 1 where h sin(πφ) = depth·φ (bisection), and the
+    /// reference is stretched to T / φ_c ("landing on time", DESIGN.md).
+    pub fn reference_duration(&self) -> f64 {
+        let f = |phi: f64| {
+            self.swing_height * (std::f64::consts::PI * phi).sin() - self.touchdown_depth * phi
+        };
+        if self.touchdown_depth <= 0.0 {
+            return self.step_time;
+        }
+        let (mut lo, mut hi) = (0.5, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        self.step_time / (0.5 * (lo + hi))
+    }
 }
 
 /// Which foot stands.
@@ -330,6 +353,20 @@ mod tests {
                 a_fd
             );
         }
+        // The stretched reference reaches the ground (ankle height) at T exactly (bisection to 1e-15).
+        let tr = g.reference_duration();
+        let at_t = swing_reference(
+            &g,
+            &Vector3::new(0.0, 0.0, ANKLE_HEIGHT),
+            &Vector3::zeros(),
+            g.step_time,
+            tr,
+        );
+        assert!(
+            tr > g.step_time && (at_t.pos.z - ANKLE_HEIGHT).abs() < 1e-9,
+            "z(T) = {} with duration {tr}",
+            at_t.pos.z
+        );
         let end = swing_reference(&g, &a, &b, 0.33, 0.33);
         assert!(
             (end.pos.z - (ANKLE_HEIGHT - g.touchdown_depth)).abs() < 1e-12,

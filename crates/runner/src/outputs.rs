@@ -124,6 +124,7 @@ mod tests {
             steps: &steps,
             wall_time_s: 0.05,
             controller_faults: 0,
+            sim_time_s: 2.0,
         });
         let dir = std::env::temp_dir().join(format!("runner-outputs-{}", std::process::id()));
         let files = write_all(

@@ -145,7 +145,8 @@ pub fn make_plan(s: &Scenario, scenario_path: &Path) -> Result<StepPlan, RunErro
     }
     let goal = s.route.goal.unwrap_or_else(|| {
         let speed = s.walking.step_length_m / s.walking.step_time_s;
-        let dist = speed * (s.duration_s - s.walking.stand_s).max(0.0);
+        // 30 % beyond what the duration needs, so that a robot ahead of the plan's clock does not run out of it.
+        let dist = 1.3 * speed * (s.duration_s - s.walking.stand_s).max(0.0);
         [x + c * dist, y + sn * dist]
     });
     let map = match &s.route.map {

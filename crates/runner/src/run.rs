@@ -39,6 +39,7 @@ pub fn run_scenario(
         steps: &sim.steps,
         wall_time_s: sim.wall_time_s,
         controller_faults: sim.controller_faults,
+        sim_time_s: sim.sim_time(),
     });
     let push_times: Vec<f64> = scenario.pushes.iter().map(|p| p.t_s).collect();
     let footholds = sim

@@ -121,6 +121,8 @@ pub struct RunFacts<'a> {
     pub wall_time_s: f64,
     /// Low-level ticks that failed.
     pub controller_faults: usize,
+    /// Simulated time reached at the end of the last step [s].
+    pub sim_time_s: f64,
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -190,7 +192,7 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
     let s = f.scenario;
     let rows = f.rows;
     let fell = f.fall_reason.is_some();
-    let sim_time_s = rows.last().map_or(0.0, |r| r.t);
+    let sim_time_s = f.sim_time_s;
     let [_, _, yaw0] = s.route.start_pose();
     let (c, sn) = (yaw0.cos(), yaw0.sin());
     let first = rows.first().map_or([0.0; 3], |r| r.p_world_com);
@@ -415,6 +417,7 @@ mod tests {
             steps: &[],
             wall_time_s: 0.1,
             controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
         });
         // 3 s at 0.3 m/s; rounding of the sample times only.
         assert!(
@@ -452,6 +455,7 @@ mod tests {
             steps: &[],
             wall_time_s: 0.1,
             controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
         });
         assert!(m.fell);
         let by_name = |n: &str| m.expectations.iter().find(|e| e.name == n).map(|e| e.ok);
@@ -492,6 +496,7 @@ mod tests {
             steps: &steps,
             wall_time_s: 1.0,
             controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
         });
         assert_eq!(m.steps, 6);
         assert!(
@@ -515,6 +520,7 @@ mod tests {
             steps: &[],
             wall_time_s: 1.0,
             controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
         });
         // The run ends at (0.9, 0.01): 0.4 m from the goal.
         let err = m.goal_error_m.expect("goal given");
