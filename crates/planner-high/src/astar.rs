@@ -1,9 +1,6 @@
 //! A* on the inflated grid: 8-connected, octile heuristic (admissible and consistent for these moves), no
 //! corner cutting (a diagonal move needs both side cells free). Costs are in cells (1 and √2).
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 
 /// The 8 moves `(dcol, drow, cost)`.
@@ -49,22 +46,69 @@ pub fn octile(a: (usize, usize), b: (usize, usize)) -> f64 {
     (hi - lo) + SQRT2 * lo
 }
 
-#[derive(PartialEq)]
+/// An open-list entry: `g` `[cells]` and the padded cell index.
+#[derive(Clone, Copy)]
 struct Open {
-    f: f64,
+    key: u64,
     g: f64,
-    idx: usize,
+    idx: u32,
 }
-impl Eq for Open {}
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Min-heap on f, ties broken towards larger g (deeper nodes first).
-        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g))
+
+/// A monotone radix heap on `f` `[cells]`: with a consistent heuristic the popped `f` never decreases, so
+/// a key is filed by the highest bit in which it differs from the last popped key (65 buckets). Push is
+/// O(1); a pop redistributes one bucket, each entry moving down at most 64 times overall. Non-negative
+/// `f64` bit patterns order as the numbers do. A key below the last popped one (only possible by a rounding
+/// of one ulp in `g + h`) is raised to it.
+struct RadixHeap {
+    buckets: Vec<Vec<Open>>,
+    last: u64,
+    len: usize,
+}
+
+impl RadixHeap {
+    fn new() -> Self {
+        Self {
+            buckets: (0..65).map(|_| Vec::new()).collect(),
+            last: 0,
+            len: 0,
+        }
     }
-}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+    #[inline]
+    fn bucket(&self, key: u64) -> usize {
+        if key == self.last {
+            0
+        } else {
+            64 - (key ^ self.last).leading_zeros() as usize
+        }
+    }
+    #[inline]
+    fn push(&mut self, f: f64, g: f64, idx: u32) {
+        let key = f.to_bits().max(self.last);
+        let b = self.bucket(key);
+        self.buckets[b].push(Open { key, g, idx });
+        self.len += 1;
+    }
+    fn pop(&mut self) -> Option<Open> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = self.buckets.iter().position(|b| !b.is_empty())?;
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().map(|e| e.key).min()?;
+            for &e in &moved {
+                let b = self.bucket(e.key);
+                self.buckets[b].push(e);
+            }
+            // Give the (now empty) vector back to keep its capacity.
+            let mut moved = moved;
+            moved.clear();
+            if self.buckets[i].is_empty() {
+                self.buckets[i] = moved;
+            }
+        }
+        self.len -= 1;
+        self.buckets[0].pop()
     }
 }
 
@@ -95,50 +139,85 @@ pub fn astar(
     if blocked[si] || blocked[gi] {
         return None;
     }
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    let mut closed = vec![false; n];
-    let mut open = BinaryHeap::new();
-    g[si] = 0.0;
-    open.push(Open {
-        f: octile(start, goal),
-        g: 0.0,
-        idx: si,
-    });
+    // Work on a grid padded by one blocked cell on every side: neighbour tests need no bounds checks, and a
+    // move is a constant offset of the flat index. Cell state: 0 = blocked, 1 = free, 2 = closed.
+    let pw = w + 2;
+    let pn = pw * (h + 2);
+    if pn > u32::MAX as usize {
+        return None;
+    }
+    let mut state = vec![0u8; pn];
+    for r in 0..h {
+        let row = &blocked[r * w..(r + 1) * w];
+        let prow = &mut state[(r + 1) * pw + 1..(r + 1) * pw + 1 + w];
+        for (s, &b) in prow.iter_mut().zip(row) {
+            *s = u8::from(!b);
+        }
+    }
+    let pad = |c: usize, r: usize| (r + 1) * pw + c + 1;
+    let (psi, pgi) = (pad(start.0, start.1), pad(goal.0, goal.1));
+    let (gcol, grow) = (goal.0 as i64, goal.1 as i64);
+    let pwi = pw as isize;
+    // Straight moves first (indices 0..4), then diagonals with the two side moves they need.
+    let straight: [(isize, i64, i64); 4] = [(1, 1, 0), (-1, -1, 0), (pwi, 0, 1), (-pwi, 0, -1)];
+    let diag: [(isize, i64, i64, usize, usize); 4] = [
+        (pwi + 1, 1, 1, 0, 2),
+        (-pwi + 1, 1, -1, 0, 3),
+        (pwi - 1, -1, 1, 1, 2),
+        (-pwi - 1, -1, -1, 1, 3),
+    ];
+    let heur = |c: i64, r: i64| {
+        let dx = (c - gcol).unsigned_abs();
+        let dy = (r - grow).unsigned_abs();
+        let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+        (hi - lo) as f64 + SQRT2 * lo as f64
+    };
+    let mut g = vec![f64::INFINITY; pn];
+    let mut parent = vec![u32::MAX; pn];
+    let mut open = RadixHeap::new();
+    g[psi] = 0.0;
+    open.push(octile(start, goal), 0.0, psi as u32);
     while let Some(Open { g: gc, idx, .. }) = open.pop() {
-        if closed[idx] {
+        let idx = idx as usize;
+        if state[idx] == 2 || gc > g[idx] {
             continue;
         }
-        closed[idx] = true;
-        if idx == gi {
-            let mut cells = vec![(gi % w, gi / w)];
-            let mut k = gi;
-            while k != si {
+        state[idx] = 2;
+        if idx == pgi {
+            let unpad = |k: usize| (k % pw - 1, k / pw - 1);
+            let mut cells = vec![goal];
+            let mut k = pgi;
+            while k != psi {
                 k = parent[k] as usize;
-                cells.push((k % w, k / w));
+                cells.push(unpad(k));
             }
             cells.reverse();
             return Some(GridPath { cells, cost: gc });
         }
-        let (c, r) = ((idx % w) as i64, (idx / w) as i64);
-        for &(dc, dr, cost) in &MOVES {
-            if !move_allowed(blocked, w, h, c, r, dc, dr) {
-                continue;
-            }
-            let ni = (r + dr) as usize * w + (c + dc) as usize;
-            if closed[ni] {
-                continue;
-            }
+        let (c, r) = ((idx % pw) as i64 - 1, (idx / pw) as i64 - 1);
+        let mut free_side = [false; 4];
+        let mut relax = |ni: usize, cost: f64, dc: i64, dr: i64, open: &mut RadixHeap| {
             let ng = gc + cost;
             if ng < g[ni] {
                 g[ni] = ng;
                 parent[ni] = idx as u32;
-                let cell = (ni % w, ni / w);
-                open.push(Open {
-                    f: ng + octile(cell, goal),
-                    g: ng,
-                    idx: ni,
-                });
+                open.push(ng + heur(c + dc, r + dr), ng, ni as u32);
+            }
+        };
+        for (k, &(off, dc, dr)) in straight.iter().enumerate() {
+            let ni = idx.wrapping_add_signed(off);
+            let s = state[ni];
+            free_side[k] = s != 0;
+            if s == 1 {
+                relax(ni, 1.0, dc, dr, &mut open);
+            }
+        }
+        for &(off, dc, dr, sa, sb) in &diag {
+            if free_side[sa] && free_side[sb] {
+                let ni = idx.wrapping_add_signed(off);
+                if state[ni] == 1 {
+                    relax(ni, SQRT2, dc, dr, &mut open);
+                }
             }
         }
     }

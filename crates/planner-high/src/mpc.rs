@@ -284,9 +284,12 @@ impl ConstrainedMpc {
             .verbose(false)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
-            .tol_gap_abs(1e-10)
-            .tol_gap_rel(1e-10)
-            .tol_feas(1e-10)
+            // 1e-8 (clarabel's own default) leaves the closed-form equivalence at 1e-6 with margin; the
+            // earlier 1e-10 only added iterations.
+            .tol_gap_abs(1e-8)
+            .tol_gap_rel(1e-8)
+            .tol_feas(1e-8)
+            .max_iter(50)
             .build()
             .map_err(|e| SettingsError::Solver {
                 reason: format!("{e:?}"),

@@ -47,7 +47,7 @@ proptest! {
         prop_assert_eq!(status, MpcStatus::Solved);
         let u_cf = cf.jerk(&x0, &p_ref);
         let u_qp = qp.jerk();
-        // Interior-point tolerance set to 1e-10 on a well-scaled problem: 1e-6 (relative to the jerk) holds.
+        // Interior-point tolerances 1e-8 on a well-scaled problem: 1e-6 (relative to the jerk) holds with margin.
         prop_assert!((u_cf - u_qp).abs() <= 1e-6 * u_cf.abs().max(1.0), "closed form {} vs QP {}", u_cf, u_qp);
     }
 }
@@ -111,7 +111,7 @@ fn constrained_mpc_satisfies_active_constraints() {
     let cops = qp.predicted_cops();
     let max_cop = cops.iter().copied().fold(f64::MIN, f64::max);
     let min_cop = cops.iter().copied().fold(f64::MAX, f64::min);
-    // Solver feasibility tolerance 1e-10 on scaled data: 1e-6 m is a safe bound.
+    // Solver feasibility tolerance 1e-8 on scaled data: 1e-6 m is a safe bound.
     assert!(
         max_cop <= 0.05 + 1e-6 && min_cop >= -0.05 - 1e-6,
         "CoPs in [{min_cop}, {max_cop}], box [−0.05, 0.05]"
