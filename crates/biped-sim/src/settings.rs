@@ -31,8 +31,8 @@ pub struct SimSettings {
     /// Time step `[s]`, in (0, 0.01]. Default 0.001 (1 kHz, the control rate).
     pub dt: f64,
     /// rapier solver iterations per step (each one is a substep of `dt / n`), in 1..=64.
-    /// Default 2: the leanest setting that keeps standing contact forces and the model-vs-simulator
-    /// check within their tolerances (see docs/biped-sim.md).
+    /// Default 2: standing contact forces are equally right with 1, but the 1 ms model-vs-simulator
+    /// residual is half that of 1 iteration (see docs/biped-sim.md); the cost is linear in it.
     pub solver_iterations: usize,
     /// Gravity along world z `[m/s²]`, finite. Default −9.81.
     pub gravity_z: f64,
