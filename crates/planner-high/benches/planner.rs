@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_high::astar::astar;
 use planner_high::{
-    ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, OccupancyGrid, PlanStart,
-    Planner, PlannerSettings, Side,
+    ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus, OccupancyGrid,
+    PlanStart, Planner, PlannerSettings, Side,
 };
 
 fn depot(c: &mut Criterion) {
@@ -75,11 +75,22 @@ fn mpc(c: &mut Criterion) {
     c.bench_function("MPC closed form (Eq. 4), one step", |b| {
         b.iter(|| black_box(cf.step(black_box(&[0.01, 0.2, 0.0]), black_box(&p_ref))))
     });
-    let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max: 20.0 }).expect("settings");
+    // A feasible case (jerk bound 200 m/s³): with 20 m/s³ the boxes cannot be followed and the solver reports
+    // infeasibility (status Failed), which is not the case to time.
+    let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max: 200.0 }).expect("settings");
     let lo: Vec<f64> = p_ref.iter().map(|p| p - 0.03).collect();
     let hi: Vec<f64> = p_ref.iter().map(|p| p + 0.03).collect();
+    let status = qp.solve(&[0.01, 0.2, 0.0], &p_ref, &lo, &hi);
+    assert_eq!(status, MpcStatus::Solved, "bench QP must be solvable");
     c.bench_function("MPC constrained (clarabel), one solve", |b| {
         b.iter(|| black_box(qp.solve(black_box(&[0.01, 0.2, 0.0]), &p_ref, &lo, &hi)))
+    });
+    // The same problem on a 16-sample (0.4 s) horizon, for the size dependence of the solve.
+    let s16 = MpcSettings { horizon: 16, ..s };
+    let mut qp16 = ConstrainedMpc::new(s16, MpcBounds { jerk_max: 200.0 }).expect("settings");
+    let (r16, lo16, hi16) = (&p_ref[..16], &lo[..16], &hi[..16]);
+    c.bench_function("MPC constrained (clarabel), N = 16, one solve", |b| {
+        b.iter(|| black_box(qp16.solve(black_box(&[0.01, 0.2, 0.0]), r16, lo16, hi16)))
     });
 }
 

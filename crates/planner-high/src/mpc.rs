@@ -346,6 +346,10 @@ impl ConstrainedMpc {
         self.jerk = self.solver.solution.x[0];
         status
     }
+    /// Interior-point iterations of the last solve.
+    pub fn iterations(&self) -> u32 {
+        self.solver.info.iterations
+    }
     /// The first jerk `[m/s³]` of the last successful solve.
     pub fn jerk(&self) -> f64 {
         self.jerk
