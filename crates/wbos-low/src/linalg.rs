@@ -10,72 +10,90 @@ use nalgebra::DMatrix;
 /// strict upper triangle is left untouched). Returns the smallest and largest pivot `L_ii`, or `None` if a
 /// pivot is not positive and finite.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
+    let ld = a.nrows();
+    assert!(
+        n <= ld && n <= a.ncols(),
+        "cholesky: {n} exceeds the buffer"
+    );
+    let a = a.as_mut_slice();
     let mut min_p = f64::INFINITY;
     let mut max_p = 0.0f64;
+    // Left-looking, column by column; column-major storage: a[(i, k)] = a[i + k ld].
     for j in 0..n {
-        let mut d = a[(j, j)];
+        let (done, rest) = a.split_at_mut(j * ld);
+        let col_j = &mut rest[..ld];
         for k in 0..j {
-            let l = a[(j, k)];
-            d -= l * l;
+            let col_k = &done[k * ld..k * ld + n];
+            let ljk = col_k[j];
+            if ljk != 0.0 {
+                for (x, &l) in col_j[j..n].iter_mut().zip(&col_k[j..n]) {
+                    *x -= l * ljk;
+                }
+            }
         }
+        let d = col_j[j];
         if !(d > 0.0 && d.is_finite()) {
             return None;
         }
         let ljj = d.sqrt();
-        a[(j, j)] = ljj;
+        col_j[j] = ljj;
         min_p = min_p.min(ljj);
         max_p = max_p.max(ljj);
         let inv = 1.0 / ljj;
-        for i in (j + 1)..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s * inv;
+        for x in &mut col_j[j + 1..n] {
+            *x *= inv;
         }
     }
     Some((min_p, max_p))
 }
 
+/// Solves `L Lᵀ x = y` in place on the first `n` entries of `b`, with `L` stored column-major (leading
+/// dimension `ld`). Leading zeros of `b` are skipped (unit vectors and sparse right-hand sides are cheap).
+#[inline]
+fn solve_slice(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
+    let b = &mut b[..n];
+    // Forward: L y = b, column-oriented.
+    for k in 0..n {
+        let bk = b[k];
+        if bk == 0.0 {
+            continue;
+        }
+        let col = &l[k * ld..k * ld + n];
+        let yk = bk / col[k];
+        b[k] = yk;
+        for (x, &lik) in b[k + 1..].iter_mut().zip(&col[k + 1..]) {
+            *x -= lik * yk;
+        }
+    }
+    // Backward: Lᵀ x = y, dot products with columns of L.
+    for i in (0..n).rev() {
+        let col = &l[i * ld..i * ld + n];
+        let mut s = b[i];
+        for (&lki, &xk) in col[i + 1..].iter().zip(&b[i + 1..]) {
+            s -= lki * xk;
+        }
+        b[i] = s / col[i];
+    }
+}
+
 /// Solves `L Lᵀ x = b` in place for columns `0..ncols` of `b` (first `n` rows), `L` from
 /// [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, n: usize, b: &mut DMatrix<f64>, ncols: usize) {
+    let ld = l.nrows();
+    let ldb = b.nrows();
+    assert!(n <= ld && n <= l.ncols() && n <= ldb && ncols <= b.ncols());
+    let ls = l.as_slice();
+    let bs = b.as_mut_slice();
     for c in 0..ncols {
-        // Forward: L y = b.
-        for i in 0..n {
-            let mut s = b[(i, c)];
-            for k in 0..i {
-                s -= l[(i, k)] * b[(k, c)];
-            }
-            b[(i, c)] = s / l[(i, i)];
-        }
-        // Backward: Lᵀ x = y.
-        for i in (0..n).rev() {
-            let mut s = b[(i, c)];
-            for k in (i + 1)..n {
-                s -= l[(k, i)] * b[(k, c)];
-            }
-            b[(i, c)] = s / l[(i, i)];
-        }
+        solve_slice(ls, ld, n, &mut bs[c * ldb..c * ldb + n]);
     }
 }
 
 /// Solves `L Lᵀ x = b` in place for a vector stored as a slice of length `n`.
 pub fn cholesky_solve_vec(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
+    let ld = l.nrows();
+    assert!(n <= ld && n <= l.ncols() && n <= b.len());
+    solve_slice(l.as_slice(), ld, n, b);
 }
 
 /// Writes the inverse of `L Lᵀ` (leading `n × n`) into `out`.
