@@ -352,43 +352,49 @@ fn crba_impl(model: &RobotModel, data: &mut DynamicsData) {
         let ip = data.composite[b].child_to_parent(&data.local[b]);
         data.composite[parent] = data.composite[parent].add(&ip);
     }
-    let m = &mut data.mass_matrix;
-    // Entries between joints on different branches stay zero.
-    m.fill(0.0);
+    let nv = model.nv();
+    // Entries between joints on different branches are never written: they keep the zeros of
+    // `DynamicsData::new`, so no per-call fill. Column-major writes into the raw buffer.
+    let m = data.mass_matrix.as_mut_slice();
+    assert_eq!(m.len(), nv * nv, "mass matrix buffer sized for the model");
+    let mut set = |r: usize, c: usize, x: f64| {
+        m[r + c * nv] = x;
+        m[c + r * nv] = x;
+    };
     let joints = model.joints();
     for b in 1..nb {
         let j = b - 1;
         let d = 6 + j;
         let s = joint_motion(joints[j].kind, &joints[j].axis, 1.0);
         let mut f = data.composite[b].mul_motion(&s);
-        m[(d, d)] = f.dot(&s);
+        set(d, d, f.dot(&s));
         let mut k = b;
         loop {
             f = f.child_to_parent(&data.local[k]);
             k = model.bodies[k].parent.unwrap_or(0);
             if k == 0 {
                 for i in 0..3 {
-                    m[(i, d)] = f.lin[i];
-                    m[(d, i)] = f.lin[i];
-                    m[(3 + i, d)] = f.ang[i];
-                    m[(d, 3 + i)] = f.ang[i];
+                    set(i, d, f.lin[i]);
+                    set(3 + i, d, f.ang[i]);
                 }
                 break;
             }
             let dk = 6 + k - 1;
-            let val = joint_project(joints[k - 1].kind, &joints[k - 1].axis, &f);
-            m[(dk, d)] = val;
-            m[(d, dk)] = val;
+            set(
+                dk,
+                d,
+                joint_project(joints[k - 1].kind, &joints[k - 1].axis, &f),
+            );
         }
     }
     let c = &data.composite[0];
     let hx = skew(&c.h);
     for r in 0..3 {
         for col in 0..3 {
-            m[(r, col)] = if r == col { c.mass } else { 0.0 };
-            m[(r, 3 + col)] = -hx[(r, col)];
-            m[(3 + r, col)] = hx[(r, col)];
-            m[(3 + r, 3 + col)] = c.i_o[(r, col)];
+            m[r + col * nv] = if r == col { c.mass } else { 0.0 };
+            m[r + (3 + col) * nv] = -hx[(r, col)];
+            m[3 + r + col * nv] = hx[(r, col)];
+            m[3 + r + (3 + col) * nv] = c.i_o[(r, col)];
         }
     }
 }
