@@ -148,6 +148,12 @@ pub struct Projection {
     scratch: DMatrix<f64>,
     vecs: DMatrix<f64>,
     jw: DMatrix<f64>,
+    /// `Jcᵀ` (nv × k), `Jᵀ` (nv × m), `(J W)ᵀ` (n_a × m), `J*ᵀ` (n_a × m): transposed copies so that every
+    /// inner product below runs over contiguous columns.
+    jct: DMatrix<f64>,
+    jtt: DMatrix<f64>,
+    jwt: DMatrix<f64>,
+    jst: DMatrix<f64>,
     /// `J*` (m × n_a).
     pub j_star: DMatrix<f64>,
     omega: DMatrix<f64>,
@@ -202,6 +208,10 @@ impl Projection {
             scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
             vecs: DMatrix::zeros(na, na),
             jw: DMatrix::zeros(mm, na),
+            jct: DMatrix::zeros(nv, kk),
+            jtt: DMatrix::zeros(nv, mm),
+            jwt: DMatrix::zeros(na, mm),
+            jst: DMatrix::zeros(na, mm),
             j_star: DMatrix::zeros(mm, na),
             omega: DMatrix::zeros(mm, mm),
             lambda_star: DMatrix::zeros(mm, mm),
@@ -247,20 +257,20 @@ impl Projection {
         if cholesky_in_place(&mut self.l_a, nv).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
         }
-        // Y = A⁻¹ J_cᵀ (nv × k); G = J_c Y; Λ_c = G⁻¹ (Eq. 40).
+        // Y = A⁻¹ J_cᵀ (nv × k); G = J_c Y; Λ_c = G⁻¹ (Eq. 40). Only the lower triangle of G is formed: it is
+        // all the Cholesky factorisation reads.
         for c in 0..k {
             for r in 0..nv {
-                self.y[(r, c)] = inp.jc[(c, r)];
+                let x = inp.jc[(c, r)];
+                self.jct[(r, c)] = x;
+                self.y[(r, c)] = x;
             }
         }
         cholesky_solve_in_place(&self.l_a, nv, &mut self.y, k);
-        for i in 0..k {
-            for j in 0..k {
-                let mut s = 0.0;
-                for r in 0..nv {
-                    s += inp.jc[(i, r)] * self.y[(r, j)];
-                }
-                self.g_c[(i, j)] = s;
+        for j in 0..k {
+            let yj = col(&self.y, j, nv);
+            for i in j..k {
+                self.g_c[(i, j)] = dot(col(&self.jct, i, nv), yj);
             }
         }
         if k > 0 {
@@ -277,7 +287,7 @@ impl Projection {
         }
         cholesky_solve_in_place(&self.l_a, nv, &mut self.w, na);
         for (c, &dof) in self.actuated.iter().enumerate() {
-            // tmpk = Λ_c (row `dof` of Y)ᵀ
+            // tmpk = Λ_c (row `dof` of Y)ᵀ; column c of W −= Y tmpk.
             for i in 0..k {
                 let mut s = 0.0;
                 for j in 0..k {
@@ -285,12 +295,13 @@ impl Projection {
                 }
                 self.tmpk[i] = s;
             }
-            for r in 0..nv {
-                let mut s = 0.0;
-                for i in 0..k {
-                    s += self.y[(r, i)] * self.tmpk[i];
+            let ldw = self.w.nrows();
+            let wc = &mut self.w.as_mut_slice()[c * ldw..c * ldw + nv];
+            for i in 0..k {
+                let t = self.tmpk[i];
+                for (x, &yr) in wc.iter_mut().zip(col(&self.y, i, nv)) {
+                    *x -= yr * t;
                 }
-                self.w[(r, c)] -= s;
             }
         }
         // Φ = S W (Eq. 42): rows of W at the actuated dofs.
@@ -332,32 +343,33 @@ impl Projection {
                 return SolveStatus::Failed(FailReason::NoActuation);
             }
         }
-        // JW = J W (m × n_a); J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ.
+        // JW = J W (m × n_a); J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ. Transposed copies
+        // (Jᵀ, (J W)ᵀ, J*ᵀ) are kept next to the public row-major results so that the sums run down columns.
         for i in 0..m {
-            for c in 0..na {
-                let mut s = 0.0;
-                for r in 0..nv {
-                    s += inp.jt[(i, r)] * self.w[(r, c)];
-                }
-                self.jw[(i, c)] = s;
+            for r in 0..nv {
+                self.jtt[(r, i)] = inp.jt[(i, r)];
             }
         }
         for i in 0..m {
+            let ji = col(&self.jtt, i, nv);
             for c in 0..na {
-                let mut s = 0.0;
-                for j in 0..na {
-                    s += self.jw[(i, j)] * self.phi_pinv[(j, c)];
-                }
-                self.j_star[(i, c)] = s;
+                let x = dot(ji, col(&self.w, c, nv));
+                self.jwt[(c, i)] = x;
+                self.jw[(i, c)] = x;
             }
         }
         for i in 0..m {
-            for j in 0..m {
-                let mut s = 0.0;
-                for c in 0..na {
-                    s += self.j_star[(i, c)] * self.jw[(j, c)];
-                }
-                self.omega[(i, j)] = s;
+            let jwi = col(&self.jwt, i, na);
+            for c in 0..na {
+                let x = dot(jwi, col(&self.phi_pinv, c, na));
+                self.jst[(c, i)] = x;
+                self.j_star[(i, c)] = x;
+            }
+        }
+        for j in 0..m {
+            let jwj = col(&self.jwt, j, na);
+            for i in 0..m {
+                self.omega[(i, j)] = dot(col(&self.jst, i, na), jwj);
             }
         }
         symmetrize(&mut self.omega, m);
@@ -427,17 +439,19 @@ impl Projection {
         for c in 0..na {
             let mut s = 0.0;
             for i in 0..m {
-                s += self.j_star[(i, c)] * self.force[i];
+                s += self.jst[(c, i)] * self.force[i];
             }
             self.tau[c] = s;
         }
         // Predictions: q̈ = W τ + q̈₀; f = −Λ_c ((S Y)ᵀ τ − J_c A⁻¹ h + J̇_c v).
         for r in 0..nv {
-            let mut s = self.qdd0[r];
-            for c in 0..na {
-                s += self.w[(r, c)] * self.tau[c];
+            self.qdd[r] = self.qdd0[r];
+        }
+        for c in 0..na {
+            let t = self.tau[c];
+            for (x, &wr) in self.qdd.iter_mut().zip(col(&self.w, c, nv)) {
+                *x += wr * t;
             }
-            self.qdd[r] = s;
         }
         for i in 0..k {
             let mut s = inp.jc_dot_v[i];
@@ -492,4 +506,17 @@ impl Projection {
             }
         }
     }
+}
+
+/// The first `n` entries of column `c` of a column-major matrix.
+#[inline]
+fn col(a: &DMatrix<f64>, c: usize, n: usize) -> &[f64] {
+    let ld = a.nrows();
+    &a.as_slice()[c * ld..c * ld + n]
+}
+
+/// Inner product of two equally long slices.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
