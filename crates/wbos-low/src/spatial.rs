@@ -248,8 +248,22 @@ impl SpatialInertia {
 #[inline]
 pub fn axis_angle(axis: &Vector3<f64>, q: f64) -> Matrix3<f64> {
     let (s, c) = q.sin_cos();
-    let k = skew(axis);
-    Matrix3::identity() + k * s + (k * k) * (1.0 - c)
+    // I + s [a]× + (1 − c) [a]×², with [a]×² = a aᵀ − I for a unit axis, written out entry by entry.
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        c + tx * x,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        c + ty * y,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        c + tz * z,
+    )
 }
 
 #[cfg(test)]
