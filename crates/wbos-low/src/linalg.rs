@@ -155,26 +155,33 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, n: usize, vecs: &mut DMatrix<f64>) {
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
+                rotate_columns(a, n, p, q, c, s);
+                // Rows p and q (strided in column-major storage).
+                let lda = a.nrows();
+                let am = a.as_mut_slice();
                 for k in 0..n {
-                    let akp = a[(k, p)];
-                    let akq = a[(k, q)];
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
+                    let apk = am[p + k * lda];
+                    let aqk = am[q + k * lda];
+                    am[p + k * lda] = c * apk - s * aqk;
+                    am[q + k * lda] = s * apk + c * aqk;
                 }
-                for k in 0..n {
-                    let apk = a[(p, k)];
-                    let aqk = a[(q, k)];
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
-                }
-                for k in 0..n {
-                    let vkp = vecs[(k, p)];
-                    let vkq = vecs[(k, q)];
-                    vecs[(k, p)] = c * vkp - s * vkq;
-                    vecs[(k, q)] = s * vkp + c * vkq;
-                }
+                rotate_columns(vecs, n, p, q, c, s);
             }
         }
+    }
+}
+
+/// Plane rotation of columns `p < q` (first `n` rows): `(x_p, x_q) ← (c x_p − s x_q, s x_p + c x_q)`.
+#[inline]
+fn rotate_columns(a: &mut DMatrix<f64>, n: usize, p: usize, q: usize, c: f64, s: f64) {
+    let ld = a.nrows();
+    let (lo, hi) = a.as_mut_slice().split_at_mut(q * ld);
+    let cp = &mut lo[p * ld..p * ld + n];
+    let cq = &mut hi[..n];
+    for (xp, xq) in cp.iter_mut().zip(cq.iter_mut()) {
+        let (vp, vq) = (*xp, *xq);
+        *xp = c * vp - s * vq;
+        *xq = s * vp + c * vq;
     }
 }
 
