@@ -208,32 +208,9 @@ impl ClosedLoop {
         self.height.name()
     }
 
-    /// Sensed state → wbos-low's (q, v): base pose and twist from world to the base frame (no allocation).
-    fn sense_into_q_v(&mut self) {
-        let s = self.plant.sensed();
-        let r = s.q_world_torso;
-        let qc = r.quaternion().coords; // (x, y, z, w)
-        for i in 0..3 {
-            self.q[i] = s.p_world_torso[i];
-        }
-        for i in 0..4 {
-            self.q[3 + i] = qc[i];
-        }
-        let v_lin = r.inverse_transform_vector(&s.v_world_torso);
-        let w_ang = r.inverse_transform_vector(&s.w_world_torso);
-        for i in 0..3 {
-            self.v[i] = v_lin[i];
-            self.v[3 + i] = w_ang[i];
-        }
-        for (j, (p, w)) in s
-            .joint_positions
-            .iter()
-            .zip(&s.joint_velocities)
-            .enumerate()
-        {
-            self.q[7 + j] = *p;
-            self.v[6 + j] = *w;
-        }
+    /// Sensed state → wbos-low's (q, v), through [`crate::convert`] (no allocation).
+    fn sense_into_q_v(&mut self) -> Result<(), crate::convert::ConvertError> {
+        crate::convert::sensed_to_qv_into(self.plant.sensed(), &mut self.q, &mut self.v)
     }
 
     /// Checks the fall criteria on the sensed state.
@@ -293,7 +270,10 @@ impl ClosedLoop {
     /// One control tick and one plant step. Returns false when the run must stop.
     fn tick(&mut self) -> bool {
         let t_ctrl = Instant::now();
-        self.sense_into_q_v();
+        if let Err(e) = self.sense_into_q_v() {
+            self.stop = Some(Stop::SimFault(format!("state conversion: {e}")));
+            return false;
+        }
         let t = self.plant.time();
         // Kinematics of the sensed state: CoM, its velocity, the feet.
         let (c, c_dot) = match wbos_low::com_jacobian(&self.model, &mut self.data, &self.q, &self.v)

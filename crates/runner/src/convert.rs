@@ -110,10 +110,9 @@ pub fn actuated_torques_into(
             joints: actuated.len(),
         });
     }
-    let mut k = 0;
-    for (t, _) in tau_joints.iter().zip(actuated).filter(|(_, a)| **a) {
-        out[k] = *t;
-        k += 1;
+    let actuated_tau = tau_joints.iter().zip(actuated).filter(|(_, a)| **a);
+    for (slot, (t, _)) in out.iter_mut().zip(actuated_tau) {
+        *slot = *t;
     }
     Ok(())
 }

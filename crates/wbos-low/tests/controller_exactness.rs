@@ -190,6 +190,11 @@ fn check_exact(
     let model = biped();
     let mut c = WbosController::new(&model, unclamped()).expect("controller");
     let out = c.compute(q, v, stance, targets).clone();
+    // A random (double-support) state can lie within the damping threshold of a singular J* Φ J*ᵀ;
+    // the controller then reports `Damped` (checked on its own by the straight-knee test) and exactness
+    // is not claimed. Such cases are discarded, not passed: proptest fails the test when too many are
+    // rejected, so a controller that always damped would still fail here.
+    prop_assume!(!matches!(out.status.solve, SolveStatus::Damped { .. }));
     prop_assert!(
         matches!(
             out.status.solve,
