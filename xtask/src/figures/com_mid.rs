@@ -222,6 +222,15 @@ fn diverging(x: f64) -> RGBColor {
     RGBColor((255.0 * r) as u8, (255.0 * g) as u8, (255.0 * b) as u8)
 }
 
+/// One panel of Fig. 5: title, x label, y label, x range, y range, and s over the panel's two variables.
+type PanelSpec<'a> = (
+    &'a str,
+    &'a str,
+    &'a str,
+    (f64, f64),
+    (f64, f64),
+    &'a dyn Fn(f64, f64) -> f64,
+);
 /// Fig. 5: s of Eq. (18) over two variables with the third fixed; the zero set (yellow) is the manifold.
 fn fig5(
     path: &Path,
@@ -242,14 +251,7 @@ fn fig5(
     let s_b = |y: f64, l: f64| manifold_s(LateralState::new(y, 0.0), o, l);
     // (c) λ = λ_n: s over (y, ẏ).
     let s_c = |y: f64, v: f64| manifold_s(LateralState::new(y, v), o, o.lambda_n);
-    let specs: [(
-        &str,
-        &str,
-        &str,
-        (f64, f64),
-        (f64, f64),
-        &dyn Fn(f64, f64) -> f64,
-    ); 3] = [
+    let specs: [PanelSpec<'_>; 3] = [
         (
             "(a) y - y_CoP fixed at y0 + 1 cm",
             "ydot [m/s]",
