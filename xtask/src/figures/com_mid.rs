@@ -231,6 +231,7 @@ type PanelSpec<'a> = (
     (f64, f64),
     &'a dyn Fn(f64, f64) -> f64,
 );
+
 /// Fig. 5: s of Eq. (18) over two variables with the third fixed; the zero set (yellow) is the manifold.
 fn fig5(
     path: &Path,
