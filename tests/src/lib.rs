@@ -14,3 +14,36 @@ pub fn repo_root() -> std::path::PathBuf {
 pub fn repo_path(relative: &str) -> std::path::PathBuf {
     repo_root().join(relative)
 }
+
+/// Runs `scenarios/<name>.toml` through [`runner::run_scenario`] — the code path of
+/// `cargo xtask run-scenario <name>` — and panics, printing the summary table, unless the scenario states
+/// expectations and every one of them holds and the report and log were written. Returns the summary.
+pub fn assert_scenario_meets_expectations(name: &str) -> runner::Summary {
+    let path = repo_path(&format!("scenarios/{name}.toml"));
+    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let out = std::env::temp_dir().join(format!("e2e-{name}-{}", std::process::id()));
+    let report = runner::run_scenario(&path, &scenario, &out, &mut |_| {})
+        .unwrap_or_else(|e| panic!("run: {e}"));
+    let s = report.summary;
+    assert!(
+        !s.expectations.is_empty(),
+        "the scenario must state expectations"
+    );
+    for e in &s.expectations {
+        assert!(
+            e.ok,
+            "expectation {} failed: value {}, limit {}\n{}",
+            e.name,
+            e.value,
+            e.limit,
+            runner::summary_table(&s)
+        );
+    }
+    assert!(
+        report.files.report.is_file() && report.files.log.is_file(),
+        "outputs written: {:?}",
+        report.files
+    );
+    let _ = std::fs::remove_dir_all(&out);
+    s
+}

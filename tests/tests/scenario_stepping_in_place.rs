@@ -3,30 +3,5 @@
 
 #[test]
 fn stepping_in_place_meets_its_expectations() {
-    let path = e2e_tests::repo_path("scenarios/stepping_in_place.toml");
-    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
-    let out = std::env::temp_dir().join(format!("e2e-stepping_in_place-{}", std::process::id()));
-    let report = runner::run_scenario(&path, &scenario, &out, &mut |_| {})
-        .unwrap_or_else(|e| panic!("run: {e}"));
-    let s = &report.summary;
-    assert!(
-        !s.expectations.is_empty(),
-        "the scenario must state expectations"
-    );
-    for e in &s.expectations {
-        assert!(
-            e.ok,
-            "expectation {} failed: value {}, limit {}\n{}",
-            e.name,
-            e.value,
-            e.limit,
-            runner::summary_table(s)
-        );
-    }
-    assert!(
-        report.files.report.is_file() && report.files.log.is_file(),
-        "outputs written: {:?}",
-        report.files
-    );
-    let _ = std::fs::remove_dir_all(&out);
+    e2e_tests::assert_scenario_meets_expectations("stepping_in_place");
 }
