@@ -42,6 +42,14 @@ pub struct TickStatus {
 }
 
 impl TickStatus {
+    /// The status of a tick whose input was rejected (the previous command is kept).
+    pub(crate) fn rejected() -> Self {
+        Self {
+            input_rejected: true,
+            ..Self::default()
+        }
+    }
+
     /// Nothing was clamped or rejected.
     pub fn is_nominal(&self) -> bool {
         !(self.input_rejected || self.height_clamped || self.lambda_clamped)

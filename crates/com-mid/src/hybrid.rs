@@ -121,10 +121,7 @@ impl HeightController for HybridController {
 
     fn update(&mut self, state: LateralState, orbit: &NominalOrbit, t: f64) -> HeightCommand {
         if !input_ok(state, orbit, t) {
-            self.diag.status = TickStatus {
-                input_rejected: true,
-                ..Default::default()
-            };
+            self.diag.status = TickStatus::rejected();
             return self.last;
         }
         let t = t.max(0.0);

@@ -186,10 +186,7 @@ impl HeightController for OscillationController {
 
     fn update(&mut self, state: LateralState, orbit: &NominalOrbit, t: f64) -> HeightCommand {
         if !input_ok(state, orbit, t) {
-            self.diag.status = crate::TickStatus {
-                input_rejected: true,
-                ..Default::default()
-            };
+            self.diag.status = crate::TickStatus::rejected();
             return self.last;
         }
         let t = t.max(0.0);
