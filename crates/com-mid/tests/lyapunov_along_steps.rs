@@ -65,7 +65,11 @@ proptest! {
             prop_assert!(b <= a + tol, "V_σ rose from {a:e} to {b:e} at t = {} (tolerance {tol:e})", w[1].t);
         }
         let (first, last) = (v_sigma(&rec[0], &set, o.lambda_n), v_sigma(&rec[rec.len() - 1], &set, o.lambda_n));
-        prop_assert!(last <= first + 1e-12, "V_σ(end) = {last:e} above V_σ(start) = {first:e}");
+        // Net decrease, for states above the floor where the discrete law dithers: λ chatters by β dt around
+        // its equilibrium, so σ cannot settle below ≈ α₂ (β dt)² = 5e-4, V_σ below ≈ 1.25e-7.
+        if first > 1e-6 {
+            prop_assert!(last < first, "V_σ(end) = {last:e} not below V_σ(start) = {first:e}");
+        }
     }
 }
 
