@@ -10,6 +10,7 @@ use com_mid::{
     Sample, StanceSide, manifold_s, n_region, simulate,
 };
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::roa::{draw_map, register_fonts};
@@ -87,6 +88,46 @@ fn palette(i: usize) -> RGBColor {
     P[i % P.len()]
 }
 
+/// A chart of the figures (it owns a copy of its area, so it lives as long as the backend).
+type Chart<'b> = ChartContext<'b, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A captioned chart over `x` × `y` with axis labels and the figures' common margins.
+fn titled_chart<'b>(
+    area: &Area<'b>,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    y_label_size: u32,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    mesh: bool,
+) -> Result<Chart<'b>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(y_label_size)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    let mut m = chart.configure_mesh();
+    if !mesh {
+        m.disable_mesh();
+    }
+    m.x_desc(x_desc).y_desc(y_desc).draw().map_err(err)?;
+    Ok(chart)
+}
+
+/// The legend box of the figures at `position`.
+fn draw_legend<'b>(chart: &mut Chart<'b>, position: SeriesLabelPosition) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(err)
+}
+
 /// Phase portrait of several runs in the canonical frame, with the nominal segment dotted.
 fn phase_panel(
     area: &Area,
@@ -94,19 +135,15 @@ fn phase_panel(
     runs: &[(String, Vec<Sample>)],
     o: &NominalOrbit,
 ) -> Result<(), String> {
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(55)
-        .build_cartesian_2d(-0.16..-0.04, -0.45..0.45)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("side*(y - y_CoP) [m]")
-        .y_desc("side*ydot [m/s]")
-        .draw()
-        .map_err(err)?;
+    let mut chart = titled_chart(
+        area,
+        title,
+        ("side*(y - y_CoP) [m]", "side*ydot [m/s]"),
+        55,
+        -0.16..-0.04,
+        -0.45..0.45,
+        true,
+    )?;
     for (i, (label, rec)) in runs.iter().enumerate() {
         let c = palette(i);
         // One polyline per step (the stance switch jumps from the end of one segment to the start of the next).
@@ -138,15 +175,7 @@ fn phase_panel(
         .map_err(err)?
         .label("nominal")
         .legend(|(x, y)| Circle::new((x + 9, y), 2, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
 
 /// A time series panel: `f` of each run against time.
@@ -173,19 +202,15 @@ fn time_panel(
             (a.min(v), b.max(v))
         });
     let pad = ((hi - lo) * 0.08).max(1e-9);
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t_range.0..t_range.1, lo - pad..hi + pad)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(ylabel)
-        .draw()
-        .map_err(err)?;
+    let mut chart = titled_chart(
+        area,
+        title,
+        ("t [s]", ylabel),
+        70,
+        t_range.0..t_range.1,
+        lo - pad..hi + pad,
+        true,
+    )?;
     for (i, (label, rec)) in runs.iter().enumerate() {
         let c = palette(i);
         let pts: Vec<(f64, f64)> = rec
@@ -199,15 +224,7 @@ fn time_panel(
             .label(label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// Blue–white–red colour for s normalised to [−1, 1].
@@ -279,20 +296,7 @@ fn fig5(
         ),
     ];
     for (area, (title, xl, yl, (x0, x1), (y0, y1), f)) in panels.iter().zip(specs) {
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(xl)
-            .y_desc(yl)
-            .draw()
-            .map_err(err)?;
+        let mut chart = titled_chart(area, title, (xl, yl), 55, x0..x1, y0..y1, false)?;
         let (dx, dy) = ((x1 - x0) / n as f64, (y1 - y0) / n as f64);
         let smax = (0..n * n)
             .map(|k| f(x0 + (k % n) as f64 * dx, y0 + (k / n) as f64 * dy).abs())
