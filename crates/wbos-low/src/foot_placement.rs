@@ -8,9 +8,34 @@
 //! the swing side (d = half step width). For a periodic LIPM gait with step time `T` those offsets are exact:
 //! the foot lands ℓ ahead of and 2d beside the stance foot.
 //!
-//! `Ω`: `‖r_foot − r_torso‖ < l` with the foot on the ground (a disk of radius `√(l² − Δz²)` around the torso
-//! origin), and no leg crossing: in the heading frame the swing foot stays at least `min_width` to the swing
-//! side of the stance foot. When both cannot hold, no crossing wins (and both clamps are reported).
+//! `Ω`: the step box (in the heading frame, at most `max_step_length` ahead of or behind the stance foot and at
+//! most `max_width` beside it), `‖r_foot − r_torso‖ < l` with the foot on the ground (a disk of radius
+//! `√(l² − Δz²)` around the torso origin), and no leg crossing: in the heading frame the swing foot stays at
+//! least `min_width` to the swing side of the stance foot. When reach and no crossing cannot both hold, no
+//! crossing wins (and both clamps are reported). The box is applied first, so reach and no crossing always hold.
+//!
+//! ## Tracking a plan of footholds ([`place_foot_on_plan`])
+//! The rule above corrects the velocity of the CoM but not its position: shifting the CoM and all footholds
+//! by the same vector is a neutral mode of the linear inverted pendulum, so the robot drifts from a plan of
+//! footholds. To track planned footholds `p*_k` we use the step-to-step dynamics of the capture point. With
+//! `E = e^{ωT}`, the capture point at the end of step `k` (stance `p_k`) is `ξ_k = p_k + E (ξ_{k−1} − p_k)`.
+//! The plan implies the nominal end-of-step capture points `ξ*_k` by the backward recursion
+//! ([`end_of_step_capture_points`])
+//!
+//! `ξ*_k = p*_{k+1} + E⁻¹ (ξ*_{k+1} − p*_{k+1})`, ending with `ξ*` at the midpoint of the last two footholds
+//! (the robot comes to rest between its feet).
+//!
+//! For the errors `Δξ_k = ξ_k − ξ*_k` and `Δp_{k+1} = p_{k+1} − p*_{k+1}` the recursion gives
+//! `Δξ_{k+1} = E Δξ_k − (E − 1) Δp_{k+1}`. The landing rule
+//!
+//! `p_{k+1} = p*_{k+1} + g (ξ_k − ξ*_k)`,  `g = (E − r) / (E − 1)`
+//!
+//! makes `Δξ_{k+1} = r Δξ_k`: the capture-point error, and with it the foothold error `g Δξ_k` and the CoM's
+//! distance from the plan, shrink by the factor `r` ([`FootPlacementSettings::position_decay`]) per step. `r = 1`
+//! (`g = 1`) is the plain capture-point rule above (which is why that rule only holds the velocity); `r = 0`
+//! is dead-beat. `ξ_k` is the capture point predicted to the end of the step, as above. The result is clamped
+//! to `Ω` like the plain rule. The index `k` counts steps, not time: a robot that lags the plan's clock still
+//! aims at the foothold of its own step.
 
 use nalgebra::{Vector2, Vector3};
 
@@ -54,6 +79,15 @@ pub struct FootPlacementSettings {
     pub gravity: f64,
     /// Smallest pendulum height used for ω [m]. Range (0, 10]; default 0.3.
     pub min_height: f64,
+    /// Largest step along the heading, forward or backward, from the stance foot [m]. Range (0, ∞];
+    /// default ∞ (no limit).
+    pub max_step_length: f64,
+    /// Largest lateral distance of the swing foot from the stance foot, heading frame [m]. Range
+    /// [`min_width`](Self::min_width), ∞]; default ∞ (no limit).
+    pub max_width: f64,
+    /// [`place_foot_on_plan`]: the fraction `r` of the capture-point error left after one step (see the module
+    /// docs). Range [0, 1]; default 0.5.
+    pub position_decay: f64,
 }
 
 impl Default for FootPlacementSettings {
@@ -63,6 +97,9 @@ impl Default for FootPlacementSettings {
             min_width: 0.08,
             gravity: 9.81,
             min_height: 0.3,
+            max_step_length: f64::INFINITY,
+            max_width: f64::INFINITY,
+            position_decay: 0.5,
         }
     }
 }
@@ -84,6 +121,24 @@ impl FootPlacementSettings {
         }
         if !in_range(self.min_height, 0.0, 10.0, true) {
             return Err(format!("min_height {} outside (0, 10]", self.min_height));
+        }
+        if self.max_step_length.is_nan() || self.max_step_length <= 0.0 {
+            return Err(format!(
+                "max_step_length {} outside (0, inf]",
+                self.max_step_length
+            ));
+        }
+        if self.max_width.is_nan() || self.max_width < self.min_width {
+            return Err(format!(
+                "max_width {} outside [min_width = {}, inf]",
+                self.max_width, self.min_width
+            ));
+        }
+        if !in_range(self.position_decay, 0.0, 1.0, false) {
+            return Err(format!(
+                "position_decay {} outside [0, 1]",
+                self.position_decay
+            ));
         }
         Ok(())
     }
@@ -131,37 +186,114 @@ pub struct FootPlacement {
     pub clamped_reach: bool,
     /// The no-crossing clamp acted.
     pub clamped_crossing: bool,
+    /// The step box (`max_step_length`, `max_width`) acted.
+    pub clamped_step: bool,
+}
+
+/// The step of a plan that [`place_foot_on_plan`] tracks (world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannedStep {
+    /// The planned landing foothold `p*_{k+1}` of this swing [m].
+    pub p_world_foothold: Vector2<f64>,
+    /// The capture point the plan implies at the end of this step, `ξ*_k` ([`end_of_step_capture_points`]) [m].
+    pub xi_end_nominal: Vector2<f64>,
+}
+
+/// `ω`, the instantaneous capture point `ρ₀` and its prediction to the end of the step `ξ_end`.
+fn predict(
+    s: &FootPlacementSettings,
+    inp: &FootPlacementInput,
+) -> (f64, Vector2<f64>, Vector2<f64>) {
+    let h = (inp.com.z - inp.p_stance.z).max(s.min_height);
+    let omega = (s.gravity / h).sqrt();
+    let p = inp.p_stance.xy();
+    let rho0 = inp.com.xy() + inp.com_vel.xy() / omega;
+    let t_rem = inp.t_remaining.clamp(0.0, 10.0);
+    (omega, rho0, p + (rho0 - p) * (omega * t_rem).exp())
+}
+
+/// Heading frame: forward and left unit vectors.
+fn heading_axes(heading: f64) -> (Vector2<f64>, Vector2<f64>) {
+    let (c, sn) = (heading.cos(), heading.sin());
+    (Vector2::new(c, sn), Vector2::new(-sn, c))
+}
+
+fn finish(
+    s: &FootPlacementSettings,
+    inp: &FootPlacementInput,
+    raw: Vector2<f64>,
+    omega: f64,
+    rho0: Vector2<f64>,
+    predicted: Vector2<f64>,
+) -> FootPlacement {
+    let (x_h, y_h) = heading_axes(inp.heading);
+    let (t, c) = clamp_to_omega(s, inp, raw, x_h, y_h, inp.swing_side.sign());
+    FootPlacement {
+        target: Vector3::new(t.x, t.y, inp.landing_z),
+        capture_point: rho0,
+        predicted,
+        lambda: 1.0 / omega,
+        clamped_reach: c.reach,
+        clamped_crossing: c.crossing,
+        clamped_step: c.step,
+    }
 }
 
 /// Eq. 45 with the capture-point interpretation and the clamps to `Ω` (see the module docs).
 pub fn place_foot(s: &FootPlacementSettings, inp: &FootPlacementInput) -> FootPlacement {
-    let h = (inp.com.z - inp.p_stance.z).max(s.min_height);
-    let omega = (s.gravity / h).sqrt();
-    let lambda = 1.0 / omega;
-    let xi = inp.com.xy();
-    let xi_dot = inp.com_vel.xy();
-    let p = inp.p_stance.xy();
-    let rho0 = xi + lambda * xi_dot;
-    let t_rem = inp.t_remaining.clamp(0.0, 10.0);
-    let predicted = p + (rho0 - p) * (omega * t_rem).exp();
+    let (omega, rho0, predicted) = predict(s, inp);
     let e = (omega * inp.step_time.max(1e-3)).exp();
-    let (c, sn) = (inp.heading.cos(), inp.heading.sin());
-    let x_h = Vector2::new(c, sn);
-    let y_h = Vector2::new(-sn, c);
-    let side = inp.swing_side.sign();
+    let (x_h, y_h) = heading_axes(inp.heading);
     let dx = inp.step_length / (e - 1.0);
     let dy = 2.0 * inp.half_width / (e + 1.0);
-    let mut target = predicted - x_h * dx + y_h * (side * dy);
-    let (target_c, reach_c, cross_c) = clamp_to_omega(s, inp, target, x_h, y_h, side);
-    target = target_c;
-    FootPlacement {
-        target: Vector3::new(target.x, target.y, inp.landing_z),
-        capture_point: rho0,
-        predicted,
-        lambda,
-        clamped_reach: reach_c,
-        clamped_crossing: cross_c,
+    let raw = predicted - x_h * dx + y_h * (inp.swing_side.sign() * dy);
+    finish(s, inp, raw, omega, rho0, predicted)
+}
+
+/// Plan tracking (module docs): `p = p*_{k+1} + g (ξ_end − ξ*_k)` with `g = (E − r)/(E − 1)`, `E = e^{ωT}`,
+/// `r` = [`FootPlacementSettings::position_decay`], clamped to `Ω`. `inp.step_length` and `inp.half_width` are
+/// not used (the plan's footholds carry them).
+pub fn place_foot_on_plan(
+    s: &FootPlacementSettings,
+    inp: &FootPlacementInput,
+    plan: &PlannedStep,
+) -> FootPlacement {
+    let (omega, rho0, predicted) = predict(s, inp);
+    let e = (omega * inp.step_time.max(1e-3)).exp();
+    let gain = (e - s.position_decay) / (e - 1.0);
+    let raw = plan.p_world_foothold + (predicted - plan.xi_end_nominal) * gain;
+    finish(s, inp, raw, omega, rho0, predicted)
+}
+
+/// The nominal end-of-step capture points of a plan of footholds `p*_0 … p*_{n−1}` (step `k` stands on
+/// `p*_k` and lands on `p*_{k+1}`), for steps of duration `step_time` [s] of a pendulum with `omega` [1/s]:
+/// `ξ*_{n−2}` = the midpoint of the last two footholds, `ξ*_k = p*_{k+1} + e^{−ωT} (ξ*_{k+1} − p*_{k+1})`.
+/// Returns `n − 1` points (none for fewer than two footholds). Allocates: call it when a plan is made.
+pub fn end_of_step_capture_points(
+    footholds: &[Vector2<f64>],
+    omega: f64,
+    step_time: f64,
+) -> Vec<Vector2<f64>> {
+    let n = footholds.len();
+    if n < 2 {
+        return Vec::new();
     }
+    let decay = (-omega * step_time).exp();
+    let mut xi = vec![Vector2::zeros(); n - 1];
+    xi[n - 2] = 0.5 * (footholds[n - 2] + footholds[n - 1]);
+    for k in (0..n - 2).rev() {
+        let p = footholds[k + 1];
+        xi[k] = p + (xi[k + 1] - p) * decay;
+    }
+    xi
+}
+
+/// Which clamps of `Ω` acted.
+#[derive(Debug, Clone, Copy, Default)]
+struct Clamps {
+    reach: bool,
+    crossing: bool,
+    step: bool,
 }
 
 fn clamp_to_omega(
@@ -171,8 +303,18 @@ fn clamp_to_omega(
     x_h: Vector2<f64>,
     y_h: Vector2<f64>,
     side: f64,
-) -> (Vector2<f64>, bool, bool) {
+) -> (Vector2<f64>, Clamps) {
     let p = inp.p_stance.xy();
+    let mut step_c = false;
+    // 0. The step box in the heading frame, relative to the stance foot.
+    let along = (t - p).dot(&x_h);
+    let lateral = side * (t - p).dot(&y_h);
+    let along_c = along.clamp(-s.max_step_length, s.max_step_length);
+    let lateral_c = lateral.min(s.max_width);
+    if along_c != along || lateral_c != lateral {
+        t = p + x_h * along_c + y_h * (side * lateral_c);
+        step_c = true;
+    }
     let center = inp.p_torso.xy();
     let dz = inp.p_torso.z - inp.landing_z;
     // Strictly inside: shrink by 1 mm so that ‖r_foot − r_torso‖ < l holds after rounding.
@@ -214,5 +356,232 @@ fn clamp_to_omega(
             }
         }
     }
-    (t, reach_c, cross_c)
+    (
+        t,
+        Clamps {
+            reach: reach_c,
+            crossing: cross_c,
+            step: step_c,
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const Z: f64 = 0.78;
+    const T: f64 = 0.33;
+    const L: f64 = 0.12;
+    const D: f64 = 0.1;
+
+    fn omega() -> f64 {
+        (9.81 / Z).sqrt()
+    }
+
+    /// A straight plan: foothold j at (jℓ, ±d), left (+d) first.
+    fn straight_plan(n: usize) -> Vec<Vector2<f64>> {
+        (0..n)
+            .map(|j| Vector2::new(j as f64 * L, if j % 2 == 0 { D } else { -D }))
+            .collect()
+    }
+
+    /// The input at the start of step k: stance `p`, CoM at rest on the capture point `xi` (so ρ₀ = ξ).
+    fn input_at(p: Vector2<f64>, xi: Vector2<f64>, swing: Side) -> FootPlacementInput {
+        FootPlacementInput {
+            p_stance: Vector3::new(p.x, p.y, 0.01),
+            com: Vector3::new(xi.x, xi.y, 0.01 + Z),
+            com_vel: Vector3::zeros(),
+            p_torso: Vector3::new(xi.x, xi.y, 0.77),
+            heading: 0.0,
+            swing_side: swing,
+            t_remaining: T,
+            step_time: T,
+            step_length: L,
+            half_width: D,
+            landing_z: 0.01,
+        }
+    }
+
+    /// Two routes to the nominal capture point of a periodic straight gait: the backward recursion, far from
+    /// the plan's end (the terminal condition has decayed by E^{-30} ≈ 1e-15), against the closed-form
+    /// periodic offsets ℓ/(E − 1) ahead of and 2d/(E + 1) inside the landing foot. Tolerance: rounding.
+    #[test]
+    fn end_of_step_capture_points_match_the_periodic_offsets() {
+        let plan = straight_plan(40);
+        let xi = end_of_step_capture_points(&plan, omega(), T);
+        assert_eq!(xi.len(), 39);
+        let e = (omega() * T).exp();
+        for k in 0..8 {
+            let land = plan[k + 1];
+            let inside = -land.y.signum() * 2.0 * D / (e + 1.0);
+            let expected = land + Vector2::new(L / (e - 1.0), inside);
+            assert!(
+                (xi[k] - expected).norm() < 1e-12,
+                "step {k}: recursion {xi:?} vs periodic {expected}",
+                xi = xi[k]
+            );
+        }
+        let last = 0.5 * (plan[38] + plan[39]);
+        assert!((xi[38] - last).norm() < 1e-15, "ends between the last feet");
+        assert!(end_of_step_capture_points(&plan[..1], omega(), T).is_empty());
+    }
+
+    /// The step-to-step LIPM (exact exponentials) under the tracking rule: a robot displaced by δ from the plan
+    /// (stance foot and capture point, the neutral mode) has capture-point error r^k δ after k steps and lands
+    /// g r^k δ off the planned foothold; with r = 1 the error stays (the plain rule). Tolerance: rounding of the
+    /// exponentials over 8 steps.
+    #[test]
+    fn plan_tracking_error_shrinks_by_position_decay_per_step() {
+        let plan = straight_plan(40);
+        let w = omega();
+        let xi_nom = end_of_step_capture_points(&plan, w, T);
+        let e = (w * T).exp();
+        let delta = Vector2::new(0.05, 0.03);
+        for r in [0.0, 0.5, 1.0] {
+            let s = FootPlacementSettings {
+                position_decay: r,
+                ..FootPlacementSettings::default()
+            };
+            let g = (e - r) / (e - 1.0);
+            // ξ at the start of step 0 (= ξ*_{-1} + δ) and the displaced stance foot.
+            let xi_start_nom = plan[0] + (xi_nom[0] - plan[0]) / e;
+            let mut xi = xi_start_nom + delta;
+            let mut p = plan[0] + delta;
+            for k in 0..8 {
+                let swing = if (k + 1) % 2 == 0 {
+                    Side::Left
+                } else {
+                    Side::Right
+                };
+                let inp = input_at(p, xi, swing);
+                let step = PlannedStep {
+                    p_world_foothold: plan[k + 1],
+                    xi_end_nominal: xi_nom[k],
+                };
+                let out = place_foot_on_plan(&s, &inp, &step);
+                assert!(!out.clamped_reach && !out.clamped_crossing && !out.clamped_step);
+                let xi_end = p + (xi - p) * e;
+                assert!((out.predicted - xi_end).norm() < 1e-12);
+                let err = xi_end - xi_nom[k];
+                let want = delta * r.powi(k as i32);
+                assert!(
+                    (err - want).norm() < 1e-12,
+                    "r = {r}, step {k}: capture-point error {err} expected {want}"
+                );
+                let foot_err = out.target.xy() - plan[k + 1];
+                assert!(
+                    (foot_err - want * g).norm() < 1e-12,
+                    "r = {r}, step {k}: foothold error {foot_err} expected {}",
+                    want * g
+                );
+                p = out.target.xy();
+                xi = xi_end;
+            }
+        }
+    }
+
+    /// With r = 1 the tracking rule is the plain capture-point rule on a periodic plan: two routes to the same
+    /// landing point, for any CoM state (the difference is the nominal offsets, equal to 1e-12 far from the end).
+    #[test]
+    fn plan_tracking_with_no_decay_is_the_plain_rule() {
+        let plan = straight_plan(40);
+        let xi_nom = end_of_step_capture_points(&plan, omega(), T);
+        let s = FootPlacementSettings {
+            position_decay: 1.0,
+            ..FootPlacementSettings::default()
+        };
+        for (k, v) in [(0usize, (0.1, 0.2)), (3, (-0.2, 0.05)), (6, (0.3, -0.3))] {
+            let swing = if (k + 1) % 2 == 0 {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let mut inp = input_at(plan[k], plan[k] + Vector2::new(0.02, -0.04), swing);
+            inp.com_vel = Vector3::new(v.0, v.1, 0.0);
+            inp.t_remaining = 0.2;
+            let a = place_foot(&s, &inp);
+            let b = place_foot_on_plan(
+                &s,
+                &inp,
+                &PlannedStep {
+                    p_world_foothold: plan[k + 1],
+                    xi_end_nominal: xi_nom[k],
+                },
+            );
+            assert!(
+                (a.target - b.target).norm() < 1e-12,
+                "step {k}: plain {} vs tracking {}",
+                a.target,
+                b.target
+            );
+        }
+    }
+
+    #[test]
+    fn step_box_limits_length_and_width_and_reports_it() {
+        let s = FootPlacementSettings {
+            max_step_length: 0.3,
+            max_width: 0.35,
+            ..FootPlacementSettings::default()
+        };
+        let p = Vector2::new(0.0, 0.1);
+        let mut inp = input_at(p, Vector2::new(0.0, 0.0), Side::Right);
+        // Far ahead and far to the right: both limits act.
+        let out = place_foot_on_plan(
+            &s,
+            &inp,
+            &PlannedStep {
+                p_world_foothold: Vector2::new(0.6, -0.5),
+                xi_end_nominal: Vector2::new(0.0, -0.0),
+            },
+        );
+        let rel = out.target.xy() - p;
+        assert!(out.clamped_step, "{out:?}");
+        assert!(
+            rel.x <= 0.3 + 1e-12 && -rel.y <= 0.35 + 1e-12,
+            "step {rel} exceeds (0.3, 0.35)"
+        );
+        // Inside the box nothing moves: on the plan (predicted = nominal) the foot lands on the foothold.
+        inp.com_vel = Vector3::zeros();
+        let on_plan = PlannedStep {
+            p_world_foothold: Vector2::new(0.1, -0.1),
+            xi_end_nominal: out.predicted,
+        };
+        let out = place_foot_on_plan(&s, &inp, &on_plan);
+        assert!(!out.clamped_step && !out.clamped_reach, "{out:?}");
+        assert!((out.target.xy() - on_plan.p_world_foothold).norm() < 1e-12);
+    }
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        let bad = [
+            (
+                FootPlacementSettings {
+                    max_width: 0.01,
+                    ..FootPlacementSettings::default()
+                },
+                "max_width",
+            ),
+            (
+                FootPlacementSettings {
+                    max_step_length: 0.0,
+                    ..FootPlacementSettings::default()
+                },
+                "max_step_length",
+            ),
+            (
+                FootPlacementSettings {
+                    position_decay: 1.5,
+                    ..FootPlacementSettings::default()
+                },
+                "position_decay",
+            ),
+        ];
+        for (s, name) in bad {
+            let msg = s.validate().expect_err("invalid");
+            assert!(msg.contains(name), "{name}: {msg}");
+        }
+        assert!(FootPlacementSettings::default().validate().is_ok());
+    }
 }

@@ -50,7 +50,8 @@ pub use dynamics::{
 };
 pub use error::{DynamicsError, ModelError};
 pub use foot_placement::{
-    FootPlacement, FootPlacementInput, FootPlacementSettings, Side, place_foot,
+    FootPlacement, FootPlacementInput, FootPlacementSettings, PlannedStep, Side,
+    end_of_step_capture_points, place_foot, place_foot_on_plan,
 };
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
