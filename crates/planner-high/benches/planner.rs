@@ -7,9 +7,10 @@ use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_high::astar::astar;
+use planner_high::mpc::lipm_step;
 use planner_high::{
-    ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus, OccupancyGrid,
-    PlanStart, Planner, PlannerSettings, Side,
+    ClarabelMpc, ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus,
+    OccupancyGrid, PlanStart, Planner, PlannerSettings, QpForm, Side,
 };
 
 fn depot(c: &mut Criterion) {
@@ -69,29 +70,99 @@ fn astar_2000(c: &mut Criterion) {
 fn mpc(c: &mut Criterion) {
     let s = MpcSettings::default();
     let cf = LipmMpc::new(s).expect("settings");
-    let p_ref: Vec<f64> = (0..s.horizon)
-        .map(|i| if (i / 14) % 2 == 0 { 0.1 } else { -0.1 })
-        .collect();
+    let foothold = |k: usize| {
+        if (k / 14).is_multiple_of(2) {
+            0.1
+        } else {
+            -0.1
+        }
+    };
+    let p_ref: Vec<f64> = (0..s.horizon).map(foothold).collect();
     c.bench_function("MPC closed form (Eq. 4), one step", |b| {
         b.iter(|| black_box(cf.step(black_box(&[0.01, 0.2, 0.0]), black_box(&p_ref))))
     });
-    // A feasible case (jerk bound 200 m/s³): with 20 m/s³ the boxes cannot be followed and the solver reports
-    // infeasibility (status Failed), which is not the case to time.
-    let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max: 200.0 }).expect("settings");
-    let lo: Vec<f64> = p_ref.iter().map(|p| p - 0.03).collect();
-    let hi: Vec<f64> = p_ref.iter().map(|p| p + 0.03).collect();
-    let status = qp.solve(&[0.01, 0.2, 0.0], &p_ref, &lo, &hi);
-    assert_eq!(status, MpcStatus::Solved, "bench QP must be solvable");
-    c.bench_function("MPC constrained (clarabel), one solve", |b| {
-        b.iter(|| black_box(qp.solve(black_box(&[0.01, 0.2, 0.0]), &p_ref, &lo, &hi)))
-    });
-    // The same problem on a 16-sample (0.4 s) horizon, for the size dependence of the solve.
-    let s16 = MpcSettings { horizon: 16, ..s };
-    let mut qp16 = ConstrainedMpc::new(s16, MpcBounds { jerk_max: 200.0 }).expect("settings");
-    let (r16, lo16, hi16) = (&p_ref[..16], &lo[..16], &hi[..16]);
-    c.bench_function("MPC constrained (clarabel), N = 16, one solve", |b| {
-        b.iter(|| black_box(qp16.solve(black_box(&[0.01, 0.2, 0.0]), r16, lo16, hi16)))
-    });
+    // One constrained solve: lateral axis, CoP references alternating ±0.1 m every 14 samples (0.35 s steps),
+    // CoP boxes ±w around them, jerk ≤ 200 m/s³, state [0.01 m, 0.2 m/s, 0]. w = 0.03 m activates ~2
+    // constraints at N = 64, w = 0.02 m about 12 (with 20 m/s³ the QP is infeasible: not the case to time).
+    let x0 = [0.01, 0.2, 0.0];
+    let bounds = MpcBounds { jerk_max: 200.0 };
+    let mut g = c.benchmark_group("mpc constrained");
+    for n in [16usize, 32, 64] {
+        let sn = MpcSettings { horizon: n, ..s };
+        for w in [0.03, 0.02] {
+            let r = &p_ref[..n];
+            let lo: Vec<f64> = r.iter().map(|p| p - w).collect();
+            let hi: Vec<f64> = r.iter().map(|p| p + w).collect();
+            for (name, form) in [
+                ("clarabel sparse", QpForm::Sparse),
+                ("clarabel condensed", QpForm::Condensed),
+            ] {
+                let mut qp = ClarabelMpc::new(sn, bounds, form).expect("settings");
+                assert_eq!(
+                    qp.solve(&x0, r, &lo, &hi),
+                    MpcStatus::Solved,
+                    "bench QP must be solvable"
+                );
+                g.bench_function(format!("{name}, N = {n}, box ±{w}"), |b| {
+                    b.iter(|| black_box(qp.solve(black_box(&x0), r, &lo, &hi)))
+                });
+            }
+            let mut dual = ConstrainedMpc::new(sn, bounds).expect("settings");
+            let info = dual
+                .solve_cold(&x0, r, &lo, &hi)
+                .expect("bench QP must be solvable");
+            g.bench_function(
+                format!(
+                    "dual active set cold, N = {n}, box ±{w} ({} active)",
+                    info.active
+                ),
+                |b| b.iter(|| black_box(dual.solve_cold(black_box(&x0), r, &lo, &hi).is_ok())),
+            );
+            g.bench_function(
+                format!("dual active set warm (same problem), N = {n}, box ±{w}"),
+                |b| b.iter(|| black_box(dual.solve(black_box(&x0), r, &lo, &hi).is_ok())),
+            );
+            // Receding horizon: 56 consecutive ticks (4 steps) of the closed loop; each warm solve starts from
+            // the previous tick's active set shifted by one sample. Time per iteration = 56 solves.
+            let ticks: Vec<_> = {
+                let mut x = x0;
+                (0..56)
+                    .map(|k| {
+                        let r: Vec<f64> = (0..n).map(|i| foothold(k + 1 + i)).collect();
+                        let lo: Vec<f64> = r.iter().map(|p| p - w).collect();
+                        let hi: Vec<f64> = r.iter().map(|p| p + w).collect();
+                        dual.solve_cold(&x, &r, &lo, &hi).expect("feasible tick");
+                        let tick = (x, r, lo, hi);
+                        x = lipm_step(&x, dual.jerk(), sn.period);
+                        tick
+                    })
+                    .collect()
+            };
+            g.bench_function(
+                format!("dual receding 56 ticks warm, N = {n}, box ±{w}"),
+                |b| {
+                    b.iter(|| {
+                        dual.clear_warm_start();
+                        for (x, r, lo, hi) in &ticks {
+                            black_box(dual.solve(x, r, lo, hi).is_ok());
+                            dual.shift_warm_start(1);
+                        }
+                    })
+                },
+            );
+            g.bench_function(
+                format!("dual receding 56 ticks cold, N = {n}, box ±{w}"),
+                |b| {
+                    b.iter(|| {
+                        for (x, r, lo, hi) in &ticks {
+                            black_box(dual.solve_cold(x, r, lo, hi).is_ok());
+                        }
+                    })
+                },
+            );
+        }
+    }
+    g.finish();
 }
 
 criterion_group!(benches, depot, astar_2000, mpc);

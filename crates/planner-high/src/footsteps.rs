@@ -7,7 +7,7 @@ use clarabel::solver::{
 
 use crate::Point2;
 use crate::inflate::InflatedGrid;
-use crate::mpc::csc_from_triplets;
+use crate::mpc_clarabel::csc_from_triplets;
 use crate::path::Path;
 use crate::settings::PlannerSettings;
 use crate::walkplan::{Side, TurnWindow};

@@ -4,7 +4,7 @@
 //! into a [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4b), footholds
 //! (CoPs) alternating left and right and their midpoints (Eq. 5), optimised turning footholds (Eq. 6, a convex
 //! QP), and the CoM reference of the LIPM jerk MPC (Eq. 1–4; [`LipmMpc`] closed form, [`ConstrainedMpc`]
-//! with clarabel). The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
+//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference). The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
 //! The formulation of each step is written out in `docs/planner.md`.
 #![deny(missing_docs)]
 // Numeric loops index several parallel arrays at once; iterator chains would hide the equations.
@@ -16,6 +16,9 @@ pub mod footsteps;
 pub mod inflate;
 pub mod map;
 pub mod mpc;
+pub mod mpc_clarabel;
+pub mod mpc_dual;
+pub mod mpc_qp;
 pub mod path;
 mod planner;
 mod settings;
@@ -26,7 +29,10 @@ pub type Point2 = [f64; 2];
 
 pub use inflate::InflatedGrid;
 pub use map::{Cell, MapError, MapMeta, MapMode, OccupancyGrid};
-pub use mpc::{AxisState, ConstrainedMpc, LipmMpc, MpcBounds, MpcSettings, MpcStatus};
+pub use mpc::{AxisState, LipmMpc, MpcSettings};
+pub use mpc_clarabel::{ClarabelMpc, MpcStatus, QpForm};
+pub use mpc_dual::{ConstrainedMpc, ConstrainedMpcModel, MpcSolveInfo};
+pub use mpc_qp::{MpcBounds, MpcConstraint, MpcError};
 pub use path::{Path, PathElement};
 pub use planner::{FootstepPlanner, PlanError, PlanStart, Planner};
 pub use settings::{PlannerSettings, SettingsError};

@@ -1,8 +1,11 @@
 //! The LIPM jerk MPC (Eq. 1–4): prediction matrices against iterating Eq. (1), steady state, closed form
-//! against the QP, and the constraints of the constrained variant.
+//! against the QP (both solvers), and the constraints of the constrained variant. The dual active-set solver
+//! against clarabel on random constrained problems is in `mpc_constrained.rs`.
 
 use planner_high::mpc::{lipm_cop, lipm_step, prediction_matrices};
-use planner_high::{ConstrainedMpc, LipmMpc, MpcBounds, MpcSettings, MpcStatus};
+use planner_high::{
+    ClarabelMpc, ConstrainedMpc, LipmMpc, MpcBounds, MpcError, MpcSettings, MpcStatus, QpForm,
+};
 use proptest::prelude::*;
 
 fn settings() -> MpcSettings {
@@ -31,7 +34,8 @@ proptest! {
         }
     }
 
-    /// The closed form of Eq. (4) equals the unconstrained QP of Eq. (3) solved by clarabel.
+    /// The closed form of Eq. (4) equals the unconstrained QP of Eq. (3), solved by clarabel (both
+    /// formulations) and by the dual active-set solver (which then adds no constraint).
     #[test]
     fn eq4_closed_form_equals_qp_without_active_constraints(
         x0 in prop::array::uniform3(-0.3f64..0.3),
@@ -39,16 +43,28 @@ proptest! {
     ) {
         let s = settings();
         let cf = LipmMpc::new(s).unwrap();
-        let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max: 1e4 }).unwrap();
+        let bounds = MpcBounds { jerk_max: 1e4 };
         let p_ref: Vec<f64> = (0..s.horizon).map(|i| if i < switch { p0 } else { p1 }).collect();
         let wide = vec![100.0; s.horizon];
         let lo: Vec<f64> = wide.iter().map(|w| -w).collect();
-        let status = qp.solve(&x0, &p_ref, &lo, &wide);
-        prop_assert_eq!(status, MpcStatus::Solved);
         let u_cf = cf.jerk(&x0, &p_ref);
-        let u_qp = qp.jerk();
-        // Interior-point tolerances 1e-8 on a well-scaled problem: 1e-6 (relative to the jerk) holds with margin.
-        prop_assert!((u_cf - u_qp).abs() <= 1e-6 * u_cf.abs().max(1.0), "closed form {} vs QP {}", u_cf, u_qp);
+        for form in [QpForm::Sparse, QpForm::Condensed] {
+            let mut qp = ClarabelMpc::new(s, bounds, form).unwrap();
+            let status = qp.solve(&x0, &p_ref, &lo, &wide);
+            prop_assert_eq!(status, MpcStatus::Solved);
+            let u_qp = qp.jerk();
+            // Interior-point tolerances 1e-8 on a well-scaled problem: 1e-6 (relative to the jerk) holds
+            // with margin.
+            prop_assert!((u_cf - u_qp).abs() <= 1e-6 * u_cf.abs().max(1.0),
+                "{:?}: closed form {} vs QP {}", form, u_cf, u_qp);
+        }
+        let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
+        let info = dual.solve(&x0, &p_ref, &lo, &wide).unwrap();
+        prop_assert_eq!(info.active, 0);
+        // No active constraint: the dual solver returns U⁰ = Q H⁻¹P_uᵀe from an explicit H⁻¹ (condition
+        // number ~1e7 here), against the closed form's Cholesky solve: 1e-6 relative as for clarabel.
+        prop_assert!((u_cf - dual.jerk()).abs() <= 1e-6 * u_cf.abs().max(1.0),
+            "closed form {} vs dual active set {}", u_cf, dual.jerk());
     }
 }
 
@@ -93,42 +109,64 @@ fn eq4_tracks_a_step_of_the_reference_with_preview() {
     );
 }
 
+/// Checks the CoP box and the jerk bound hold and are both active; `cops`, `jerks` from the solver.
+fn check_active_box_and_jerk(what: &str, cops: &[f64], jerks: &[f64], jerk_max: f64) {
+    let max_cop = cops.iter().copied().fold(f64::MIN, f64::max);
+    let min_cop = cops.iter().copied().fold(f64::MAX, f64::min);
+    // Solver feasibility tolerance 1e-8 on scaled data (clarabel), 1e-9 m (active set): 1e-6 m is safe.
+    assert!(
+        max_cop <= 0.05 + 1e-6 && min_cop >= -0.05 - 1e-6,
+        "{what}: CoPs in [{min_cop}, {max_cop}], box [−0.05, 0.05]"
+    );
+    assert!(
+        max_cop > 0.05 - 1e-4,
+        "{what}: the upper CoP bound must be active: max {max_cop}"
+    );
+    let jmax = jerks.iter().map(|u| u.abs()).fold(0.0, f64::max);
+    assert!(
+        jmax <= jerk_max + 1e-6,
+        "{what}: largest jerk {jmax} > bound {jerk_max}"
+    );
+    assert!(
+        jmax > jerk_max - 1e-3,
+        "{what}: the jerk bound must be active: {jmax}"
+    );
+}
+
 #[test]
 fn constrained_mpc_satisfies_active_constraints() {
     let s = settings();
     let jerk_max = 5.0;
-    let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max }).unwrap();
+    let bounds = MpcBounds { jerk_max };
     // The reference asks for a CoP at 0.3 m, the box allows only [−0.05, 0.05] around the foothold at 0:
     // the CoP constraint and the jerk bound must both become active and hold.
     let p_ref = vec![0.3; s.horizon];
     let lo = vec![-0.05; s.horizon];
     let hi = vec![0.05; s.horizon];
-    let status = qp.solve(&[0.0, 0.0, 0.0], &p_ref, &lo, &hi);
-    assert!(
-        matches!(status, MpcStatus::Solved | MpcStatus::AlmostSolved),
-        "status {status:?}"
+    let x0 = [0.0; 3];
+    for form in [QpForm::Sparse, QpForm::Condensed] {
+        let mut qp = ClarabelMpc::new(s, bounds, form).unwrap();
+        let status = qp.solve(&x0, &p_ref, &lo, &hi);
+        assert!(
+            matches!(status, MpcStatus::Solved | MpcStatus::AlmostSolved),
+            "{form:?}: status {status:?}"
+        );
+        check_active_box_and_jerk(
+            &format!("clarabel {form:?}"),
+            &qp.predicted_cops(&x0),
+            qp.jerks(),
+            jerk_max,
+        );
+    }
+    let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
+    let info = dual.solve(&x0, &p_ref, &lo, &hi).expect("feasible");
+    check_active_box_and_jerk(
+        "dual active set",
+        dual.predicted_cops(),
+        dual.jerks(),
+        jerk_max,
     );
-    let cops = qp.predicted_cops();
-    let max_cop = cops.iter().copied().fold(f64::MIN, f64::max);
-    let min_cop = cops.iter().copied().fold(f64::MAX, f64::min);
-    // Solver feasibility tolerance 1e-8 on scaled data: 1e-6 m is a safe bound.
-    assert!(
-        max_cop <= 0.05 + 1e-6 && min_cop >= -0.05 - 1e-6,
-        "CoPs in [{min_cop}, {max_cop}], box [−0.05, 0.05]"
-    );
-    assert!(
-        max_cop > 0.05 - 1e-4,
-        "the upper CoP bound must be active: max {max_cop}"
-    );
-    let jmax = qp.jerks().iter().map(|u| u.abs()).fold(0.0, f64::max);
-    assert!(
-        jmax <= jerk_max + 1e-6,
-        "largest jerk {jmax} > bound {jerk_max}"
-    );
-    assert!(
-        jmax > jerk_max - 1e-3,
-        "the jerk bound must be active: {jmax}"
-    );
+    assert!(info.active > 0, "active constraints: {}", info.active);
     // The closed form ignores the box: it would leave it.
     let u_cf = LipmMpc::new(s).unwrap().jerk(&[0.0; 3], &p_ref);
     assert!(
@@ -138,15 +176,70 @@ fn constrained_mpc_satisfies_active_constraints() {
 }
 
 #[test]
-fn constrained_mpc_reports_bad_lengths_and_keeps_last_jerk() {
+fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
     let s = settings();
-    let mut qp = ConstrainedMpc::new(s, MpcBounds { jerk_max: 100.0 }).unwrap();
+    let n = s.horizon;
+    let bounds = MpcBounds { jerk_max: 100.0 };
+    let mut qp = ClarabelMpc::new(s, bounds, QpForm::Sparse).unwrap();
     assert_eq!(
         qp.solve(&[0.0; 3], &[0.0; 3], &[0.0; 3], &[0.0; 3]),
         MpcStatus::Failed
     );
     assert_eq!(qp.jerk(), 0.0);
-    assert!(ConstrainedMpc::new(s, MpcBounds { jerk_max: f64::NAN }).is_err());
+    assert!(ClarabelMpc::new(s, MpcBounds { jerk_max: f64::NAN }, QpForm::Sparse).is_err());
+    assert!(ConstrainedMpc::new(s, MpcBounds { jerk_max: -1.0 }).is_err());
+
+    let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
+    let (r, lo, hi) = (vec![0.1; n], vec![-0.2; n], vec![0.2; n]);
+    dual.solve(&[0.0; 3], &r, &lo, &hi).expect("feasible");
+    let u_before = dual.jerk();
+    assert!(
+        u_before > 0.0,
+        "the reference at 0.1 m pulls forward: {u_before}"
+    );
+    let e = dual.solve(&[0.0; 3], &r[..3], &lo, &hi).unwrap_err();
+    assert_eq!(
+        e,
+        MpcError::WrongLength {
+            what: "p_ref",
+            len: 3,
+            expected: n
+        }
+    );
+    let mut bad = hi.clone();
+    bad[7] = f64::NAN;
+    let e = dual.solve(&[0.0; 3], &r, &lo, &bad).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MpcError::NotFinite {
+                what: "hi",
+                index: 7,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = dual
+        .solve(&[0.0, f64::INFINITY, 0.0], &r, &lo, &hi)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MpcError::NotFinite {
+                what: "x0",
+                index: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let mut empty = lo.clone();
+    empty[3] = 0.5;
+    let e = dual.solve(&[0.0; 3], &r, &empty, &hi).unwrap_err();
+    assert!(matches!(e, MpcError::EmptyBox { sample: 3, .. }), "{e}");
+    assert!(e.to_string().contains("sample 3"), "{e}");
+    assert_eq!(dual.jerk(), u_before, "a failed solve keeps the last jerk");
 }
 
 #[test]

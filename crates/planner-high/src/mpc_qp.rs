@@ -1,0 +1,217 @@
+//! The constrained LIPM MPC as a condensed QP (Eq. 2–3 plus bounds), shared by both solvers.
+//!
+//! Per axis, with `e = P^ref − P_x x̂_k` and `H = Q P_uᵀP_u + R I` (constant):
+//!
+//! `min_U ½ Uᵀ H U − Q eᵀ P_u U` subject to `lo_i − (P_x x̂_k)_i ≤ (P_u U)_i ≤ hi_i − (P_x x̂_k)_i` (CoP box,
+//! Eq. 2) and `−j_max ≤ U_i ≤ j_max`. The jerks are the only variables; both constraint families are rows of
+//! `D = [P_u; I]` (2N × N) with two-sided bounds. The x and y axes are two independent QPs of this form.
+
+use crate::mpc::{AxisState, MpcSettings, lipm_cop, lipm_step};
+use crate::settings::SettingsError;
+
+/// Bounds of the constrained MPC.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MpcBounds {
+    /// Largest jerk magnitude `[m/s³]`, > 0.
+    pub jerk_max: f64,
+}
+
+impl MpcBounds {
+    /// Checks `jerk_max` is finite and > 0.
+    ///
+    /// # Errors
+    /// [`SettingsError::OutOfRange`] naming `jerk_max`.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        if self.jerk_max.is_finite() && self.jerk_max > 0.0 {
+            Ok(())
+        } else {
+            Err(SettingsError::OutOfRange {
+                name: "jerk_max",
+                value: self.jerk_max,
+                lo: 0.0,
+                hi: f64::INFINITY,
+            })
+        }
+    }
+}
+
+/// Which family a constraint of the constrained MPC belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MpcConstraint {
+    /// The CoP box at horizon sample `i` (0-based: sample k+1+i).
+    Cop(usize),
+    /// The jerk bound on `u_{k+i}`.
+    Jerk(usize),
+}
+
+impl std::fmt::Display for MpcConstraint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Cop(i) => write!(f, "CoP box at horizon sample {i}"),
+            Self::Jerk(i) => write!(f, "jerk bound on u[{i}]"),
+        }
+    }
+}
+
+/// Errors of a constrained MPC solve (the previous jerk is kept).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MpcError {
+    /// An input slice has the wrong length.
+    #[error("`{what}` has length {len}, expected the horizon N = {expected}")]
+    WrongLength {
+        /// Which input.
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// N.
+        expected: usize,
+    },
+    /// An input is NaN or infinite.
+    #[error("`{what}`[{index}] = {value} is not finite")]
+    NotFinite {
+        /// Which input.
+        what: &'static str,
+        /// Index of the bad entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A CoP box is empty.
+    #[error("CoP box at horizon sample {sample} is empty: lo = {lo} > hi = {hi} [m]")]
+    EmptyBox {
+        /// Horizon sample.
+        sample: usize,
+        /// Lower bound `[m]`.
+        lo: f64,
+        /// Upper bound `[m]`.
+        hi: f64,
+    },
+    /// The constraints cannot all hold: this one cannot be met together with those already active.
+    #[error(
+        "the QP is infeasible: the {constraint} cannot be met with the other active constraints"
+    )]
+    Infeasible {
+        /// The constraint found unsatisfiable.
+        constraint: MpcConstraint,
+    },
+    /// The active-set iterations did not finish.
+    #[error("no solution after {iterations} active-set iterations")]
+    MaxIterations {
+        /// Iterations done.
+        iterations: usize,
+    },
+}
+
+/// The constant data of the condensed QP (Model): Eq. (2)'s `P_x` rows and `P_u` (lower-triangular Toeplitz,
+/// stored as its first column) and the Hessian `H = Q P_uᵀP_u + R I`.
+#[derive(Debug, Clone)]
+pub(crate) struct CondensedQp {
+    pub(crate) n: usize,
+    pub(crate) q: f64,
+    /// Rows of `P_x`.
+    pub(crate) px: Vec<[f64; 3]>,
+    /// First column of `P_u`: `P_u[i][j] = pu_col[i − j]`.
+    pub(crate) pu_col: Vec<f64>,
+    /// `H`, column-major N × N.
+    pub(crate) hess: Vec<f64>,
+}
+
+impl CondensedQp {
+    pub(crate) fn new(s: &MpcSettings) -> Self {
+        let (t, n, h) = (s.period, s.horizon, s.com_height / s.gravity);
+        let px = (1..=n)
+            .map(|i| {
+                let i = i as f64;
+                [1.0, i * t, i * i * t * t / 2.0 - h]
+            })
+            .collect();
+        let pu_col: Vec<f64> = (0..n)
+            .map(|d| {
+                let d = d as f64;
+                (1.0 + 3.0 * d + 3.0 * d * d) * t * t * t / 6.0 - t * h
+            })
+            .collect();
+        // H[a][b] = Q Σ_{i ≥ max(a,b)} P_u[i][a] P_u[i][b] + R δ_ab.
+        let mut hess = vec![0.0; n * n];
+        for a in 0..n {
+            for b in a..n {
+                let mut acc = 0.0;
+                for i in b..n {
+                    acc += pu_col[i - a] * pu_col[i - b];
+                }
+                let v = s.q * acc + if a == b { s.r } else { 0.0 };
+                hess[a * n + b] = v;
+                hess[b * n + a] = v;
+            }
+        }
+        Self {
+            n,
+            q: s.q,
+            px,
+            pu_col,
+            hess,
+        }
+    }
+
+    /// `(P_x x̂)_i` `[m]`: the CoP at sample k+1+i with zero jerk.
+    pub(crate) fn free_cop(&self, x0: &AxisState, i: usize) -> f64 {
+        let r = &self.px[i];
+        r[0] * x0[0] + r[1] * x0[1] + r[2] * x0[2]
+    }
+
+    /// `out = P_u u` (O(N²/2)).
+    pub(crate) fn pu_times(&self, u: &[f64], out: &mut [f64]) {
+        for i in 0..self.n {
+            let mut acc = 0.0;
+            for j in 0..=i {
+                acc += self.pu_col[i - j] * u[j];
+            }
+            out[i] = acc;
+        }
+    }
+}
+
+/// Eq. (3)'s cost `½Q Σ (p_{k+i} − p^ref_i)² + ½R Σ u_i²` of a jerk sequence, by rolling Eq. (1) forward
+/// from `x0` (independent of the prediction matrices). Used to compare solvers.
+pub fn eq3_cost(s: &MpcSettings, x0: &AxisState, p_ref: &[f64], jerks: &[f64]) -> f64 {
+    let mut x = *x0;
+    let mut cost = 0.0;
+    for (u, r) in jerks.iter().zip(p_ref) {
+        x = lipm_step(&x, *u, s.period);
+        let e = lipm_cop(&x, s.com_height, s.gravity) - r;
+        cost += 0.5 * s.q * e * e + 0.5 * s.r * u * u;
+    }
+    cost
+}
+
+/// Checks the solve inputs: lengths N, finite values, non-empty boxes.
+pub(crate) fn check_inputs(
+    n: usize,
+    x0: &AxisState,
+    p_ref: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+) -> Result<(), MpcError> {
+    for (what, v) in [("p_ref", p_ref), ("lo", lo), ("hi", hi)] {
+        if v.len() != n {
+            return Err(MpcError::WrongLength {
+                what,
+                len: v.len(),
+                expected: n,
+            });
+        }
+    }
+    for (what, v) in [("x0", &x0[..]), ("p_ref", p_ref), ("lo", lo), ("hi", hi)] {
+        if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(MpcError::NotFinite { what, index, value });
+        }
+    }
+    if let Some(sample) = (0..n).find(|&i| lo[i] > hi[i]) {
+        return Err(MpcError::EmptyBox {
+            sample,
+            lo: lo[sample],
+            hi: hi[sample],
+        });
+    }
+    Ok(())
+}
