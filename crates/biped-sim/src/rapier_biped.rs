@@ -59,6 +59,11 @@ pub struct RapierBiped {
     pub(crate) actuated: Vec<usize>,
     /// Passive joints carrying the swing spring: (moving-joint index, foot index).
     pub(crate) spring_joints: Vec<(usize, usize)>,
+    /// Moving joints with position limits: (moving-joint index, lower, upper `[rad]`).
+    pub(crate) limited_joints: Vec<(usize, f64, f64)>,
+    /// Put a joint's limit constraint into rapier's solver only near the limit (see
+    /// `step::gate_joint_limits`). Always true outside the test that shows it changes nothing.
+    pub(crate) gate_limits: bool,
     /// Per moving joint: torque for the next step `[N·m]` (clamped command; springs added at step).
     pub(crate) tau: Vec<f64>,
     /// Per moving joint: torque applied during the last step `[N·m]`.
@@ -175,6 +180,9 @@ impl RapierBiped {
         world.gravity = Vector::new(0.0, 0.0, settings.gravity_z);
         world.integration_parameters.dt = settings.dt;
         world.integration_parameters.num_solver_iterations = settings.solver_iterations;
+        // No CCD anywhere: at 1 ms and walking speeds nothing moves a collider's size per step,
+        // and 0 also skips rapier's per-body "moving fast" test against fixed colliders.
+        world.integration_parameters.max_ccd_substeps = 0;
 
         // Bodies at their initial forward-kinematics poses (the multibody re-derives them anyway).
         let link_poses = link_pose_fk(&spec, &initial.iso_world_torso, &initial.joint_positions);
@@ -374,6 +382,12 @@ impl RapierBiped {
                     .map(|f| (j, f))
             })
             .collect();
+        let limited_joints: Vec<(usize, f64, f64)> = spec
+            .joints
+            .iter()
+            .enumerate()
+            .filter_map(|(j, joint)| joint.limits.map(|(lo, hi)| (j, lo, hi)))
+            .collect();
         let joint_info = spec
             .joints
             .iter()
@@ -399,6 +413,8 @@ impl RapierBiped {
             body_colliders,
             actuated,
             spring_joints,
+            limited_joints,
+            gate_limits: true,
             tau: vec![0.0; n_joints],
             tau_applied: vec![0.0; n_joints],
             clamped: IndexMask::default(),

@@ -2,6 +2,7 @@
 //! fault detection, and the [`Plant`] implementation.
 
 use nalgebra::Vector3;
+use rapier3d_f64::dynamics::JointAxesMask;
 use rapier3d_f64::utils::OrthonormalBasis;
 
 use crate::Plant;
@@ -203,6 +204,32 @@ impl RapierBiped {
         }
     }
 
+    /// Puts each joint's position limit into rapier's solver only while the joint is within reach
+    /// of it.
+    ///
+    /// rapier builds one limit constraint per limited DoF in every substep, with an `M⁻¹`
+    /// solve for its Jacobian, and gives it non-zero impulse bounds only when the joint is
+    /// already past the limit at the start of the substep (`unit_joint_limit_constraint`). A
+    /// joint farther than `LIMIT_REACH + 2·|q̇|·dt` from both of its limits cannot get past one
+    /// within this step, so its constraint would have bounds [0, 0] and apply nothing: leaving it
+    /// out changes no number (tested bit for bit) and saves its cost.
+    fn gate_joint_limits(&mut self) {
+        const LIMIT_REACH: f64 = 0.1; // [rad]
+        let dt = self.settings.dt;
+        let gate = self.gate_limits;
+        let Some(multibody) = self.world.multibody_joints.get_multibody_mut(self.mb) else {
+            return;
+        };
+        for &(j, lo, hi) in &self.limited_joints {
+            let q = self.truth.joint_positions[j];
+            let reach = LIMIT_REACH + 2.0 * self.truth.joint_velocities[j].abs() * dt;
+            let near = !gate || q - lo < reach || hi - q < reach || !q.is_finite();
+            if let Some(link) = multibody.link_mut(self.link_id[self.spec.joints[j].child]) {
+                link.joint.data.limit_axes.set(JointAxesMask::ANG_X, near);
+            }
+        }
+    }
+
     /// Adds the active pushes' forces (at their points) and ages them.
     fn apply_pushes(&mut self) {
         let dt = self.settings.dt;
@@ -310,6 +337,7 @@ impl Plant for RapierBiped {
         self.add_ankle_springs();
         self.apply_joint_torques();
         self.apply_pushes();
+        self.gate_joint_limits();
         let was_in_contact = {
             let mut m = IndexMask::default();
             for (f, c) in self.truth.feet.iter().enumerate() {
@@ -415,5 +443,61 @@ mod tests {
         }
         assert_eq!(p.sensed(), &good, "the last good state must stay readable");
         assert!(matches!(p.step(), Err(SimError::Stopped { .. })));
+    }
+
+    /// Bit pattern of the sensed state, for exact comparisons.
+    fn bits(s: &Sensed) -> Vec<u64> {
+        let mut out: Vec<u64> = Vec::new();
+        out.extend(s.p_world_torso.iter().map(|v| v.to_bits()));
+        out.extend(s.q_world_torso.coords.iter().map(|v| v.to_bits()));
+        out.extend(s.v_world_torso.iter().map(|v| v.to_bits()));
+        out.extend(s.w_world_torso.iter().map(|v| v.to_bits()));
+        out.extend(s.joint_positions.iter().map(|v| v.to_bits()));
+        out.extend(s.joint_velocities.iter().map(|v| v.to_bits()));
+        for f in &s.feet {
+            out.extend(f.f_world.iter().map(|v| v.to_bits()));
+        }
+        out
+    }
+
+    #[test]
+    fn gating_joint_limits_changes_no_number_also_when_a_joint_hits_its_limit() {
+        // Standing on the ground, the knees driven hard towards their upper limit (2.4 rad) and
+        // the hip rolls towards theirs: over 600 steps the gated and the always-on limit
+        // constraints must give bit-identical histories, and the knees must really reach the
+        // limit (else the test would show nothing about the gate opening).
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf");
+        let run = |gate: bool| {
+            let mut p = RapierBiped::from_urdf_path(
+                &path,
+                SimSettings::default(),
+                &World::default(),
+                &InitialState::biped_standing(),
+            )
+            .expect("builds");
+            p.gate_limits = gate;
+            let mut history = Vec::new();
+            let mut knee_max = f64::NEG_INFINITY;
+            for _ in 0..600 {
+                let q = &p.sensed().joint_positions;
+                knee_max = knee_max.max(q[2]);
+                let tau = [40.0, -30.0, 60.0, -40.0, -30.0, 60.0];
+                p.set_torques(&tau).expect("torques");
+                p.step().expect("steps");
+                history.extend(bits(p.sensed()));
+            }
+            (history, knee_max)
+        };
+        let (gated, knee_max) = run(true);
+        let (always, _) = run(false);
+        assert!(
+            knee_max > 2.4 - 0.02,
+            "the left knee reached {knee_max} rad, expected its limit 2.4 rad"
+        );
+        let first_diff = gated.iter().zip(&always).position(|(x, y)| x != y);
+        assert_eq!(
+            first_diff, None,
+            "gated and always-on limits differ at entry {first_diff:?}"
+        );
     }
 }
