@@ -40,7 +40,7 @@ pub fn assert_scenario_meets_expectations(name: &str) -> runner::Summary {
         );
     }
     assert!(
-        report.files.report.is_file() && report.files.log.is_file(),
+        report.files.report.is_file() && report.files.log.is_file() && report.files.steps.is_file(),
         "outputs written: {:?}",
         report.files
     );

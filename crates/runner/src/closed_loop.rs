@@ -10,12 +10,15 @@ use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, Stanc
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use wbos_low::controller::{Stance, WbosController, WbosSettings};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
-use wbos_low::{DynamicsData, LinkId, RobotModel};
+use wbos_low::{
+    DynamicsData, FootPlacementInput, FootPlacementSettings, LinkId, PlannedStep, RobotModel,
+    place_foot_on_plan,
+};
 
 use crate::error::RunError;
-use crate::gait::{ANKLE_HEIGHT, Foot, GaitSettings, place_foot, swing_reference};
-use crate::plan::{StepPlan, make_plan};
-use crate::record::{StepRecord, Support, TickRow};
+use crate::gait::{ANKLE_HEIGHT, Foot, GaitSettings, swing_reference};
+use crate::plan::{RoutePlanner, StepPlan, make_plan};
+use crate::record::{ReplanRecord, StepRecord, Support, TickRow};
 use crate::scenario::Scenario;
 
 /// Walking phase (a state machine whose transitions are contact events and the standing timer).
@@ -58,12 +61,48 @@ impl std::fmt::Display for Stop {
     }
 }
 
+/// A plan the loop followed, for the report: when it was made, its path and its planned footholds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanTrace {
+    /// Time the plan was made [s] (0 for the first plan).
+    pub t: f64,
+    /// The planned path with its arcs, sampled every 5 cm [m]; empty for stepping in place.
+    pub path: Vec<[f64; 2]>,
+    /// The planned footholds (without the stepping in place after the end) [m].
+    pub footholds: Vec<[f64; 2]>,
+    /// The planned CoM path [m].
+    pub com: Vec<[f64; 2]>,
+}
+
+impl PlanTrace {
+    fn of(t: f64, p: &StepPlan) -> Self {
+        Self {
+            t,
+            path: p
+                .walk_plan
+                .as_ref()
+                .map(|w| planner_high::Path::new(w.segments.clone()).sample(0.05))
+                .unwrap_or_default(),
+            footholds: p.footholds[..p.planned].to_vec(),
+            com: p.com.clone(),
+        }
+    }
+}
+
 /// Everything the loop owns.
 #[derive(Debug)]
 pub struct ClosedLoop {
     scenario: Scenario,
     /// The plan being followed.
     pub plan: StepPlan,
+    /// The planner, for replanning (walks with a plan only).
+    pub route: Option<RoutePlanner>,
+    /// Every plan followed, the first one first.
+    pub plans: Vec<PlanTrace>,
+    /// Every replanning attempt.
+    pub replans: Vec<ReplanRecord>,
+    last_replan_t: f64,
+    placement: FootPlacementSettings,
     plant: RapierBiped,
     model: RobotModel,
     data: DynamicsData,
@@ -102,7 +141,7 @@ impl ClosedLoop {
     /// Sets up the plan, the plant, the model, the controllers.
     pub fn new(s: &Scenario, scenario_path: &Path) -> Result<Self, RunError> {
         let robot = s.resolve(scenario_path, "robot", &s.robot)?;
-        let plan = make_plan(s, scenario_path)?;
+        let (plan, route) = make_plan(s, scenario_path)?;
         let model = RobotModel::from_urdf_path(&robot).map_err(|e| setup("wbos-low", e))?;
         let [x, y, yaw] = s.route.start_pose();
         let mut initial = InitialState::biped_standing();
@@ -171,10 +210,25 @@ impl ClosedLoop {
             StanceSide::Left,
         )
         .map_err(|e| setup("com-mid", e))?;
+        let placement = FootPlacementSettings {
+            reach: gait.reach,
+            min_width: gait.min_width,
+            max_width: gait.max_width,
+            max_step_length: gait.max_step,
+            position_decay: w.position_decay,
+            gravity: gait.gravity,
+            ..FootPlacementSettings::default()
+        };
+        placement.validate().map_err(|e| setup("wbos-low", e))?;
         let n = (s.duration_s / 1e-3).ceil() as usize + 1;
         Ok(Self {
             scenario: s.clone(),
+            plans: vec![PlanTrace::of(0.0, &plan)],
             plan,
+            route,
+            replans: Vec::new(),
+            last_replan_t: f64::NEG_INFINITY,
+            placement,
             data: DynamicsData::new(&model),
             q: DVector::zeros(model.nq()),
             v: DVector::zeros(model.nv()),
@@ -267,6 +321,78 @@ impl ClosedLoop {
         self.land = self.swing_start;
     }
 
+    /// At the touchdown that starts step `k` on `stance`: replans from the robot's stance foot and CoM when
+    /// either has drifted beyond the scenario's `[replan]` thresholds from the plan. Returns whether a new
+    /// plan is followed (step 0 of it is the current step).
+    fn maybe_replan(
+        &mut self,
+        t: f64,
+        stance: Foot,
+        k: usize,
+        p_feet: &[Vector3<f64>; 2],
+        c: &Vector3<f64>,
+        c_dot: &Vector3<f64>,
+    ) -> bool {
+        let rp = &self.scenario.replan;
+        let Some(route) = &self.route else {
+            return false;
+        };
+        if !rp.enabled
+            || k + rp.min_steps_left as usize >= self.plan.planned
+            || t - self.last_replan_t < rp.min_interval_s
+        {
+            return false;
+        }
+        let ps = p_feet[stance.index()];
+        let Some(&f) = self.plan.footholds.get(k) else {
+            return false;
+        };
+        let stance_error_m = (ps.x - f[0]).hypot(ps.y - f[1]);
+        let com_error_m = self
+            .plan
+            .com_at_foothold(k)
+            .map_or(0.0, |p| (c.x - p[0]).hypot(c.y - p[1]));
+        if stance_error_m <= rp.stance_foot_m && com_error_m <= rp.com_m {
+            return false;
+        }
+        self.last_replan_t = t;
+        let heading = self.plan.heading(k);
+        match route.replan(
+            stance == Foot::Left,
+            [ps.x, ps.y],
+            [c.x, c_dot.x, 0.0],
+            [c.y, c_dot.y, 0.0],
+            0.0,
+            heading,
+        ) {
+            Ok(plan) => {
+                self.replans.push(ReplanRecord {
+                    t,
+                    stance_error_m,
+                    com_error_m,
+                    ok: true,
+                    error: None,
+                });
+                self.plan = plan;
+                self.plans.push(PlanTrace::of(t, &self.plan));
+                if let Phase::Single { k, .. } = &mut self.phase {
+                    *k = 0;
+                }
+                true
+            }
+            Err(e) => {
+                self.replans.push(ReplanRecord {
+                    t,
+                    stance_error_m,
+                    com_error_m,
+                    ok: false,
+                    error: Some(e.to_string()),
+                });
+                false
+            }
+        }
+    }
+
     /// One control tick and one plant step. Returns false when the run must stop.
     fn tick(&mut self) -> bool {
         let t_ctrl = Instant::now();
@@ -306,6 +432,7 @@ impl ClosedLoop {
         let (roll, pitch, yaw) = self.plant.sensed().q_world_torso.euler_angles();
 
         // Phase transitions (contact events, standing timer).
+        let mut replanned = false;
         match self.phase {
             Phase::Stand { until } if t >= until => {
                 let half = 0.5 * self.gait.step_time;
@@ -326,6 +453,14 @@ impl ClosedLoop {
                         .get(k + 1)
                         .copied()
                         .unwrap_or([f64::NAN; 2]);
+                    let td = [p_feet[swing.index()].x, p_feet[swing.index()].y];
+                    let (in_free_space, clearance_m) = match &self.route {
+                        Some(r) if r.has_map => (
+                            Some(r.inflated().is_free_world(td)),
+                            Some(r.inflated().clearance_world(td)),
+                        ),
+                        _ => (None, None),
+                    };
                     self.steps.push(StepRecord {
                         swing: if swing == Foot::Left {
                             Support::Left
@@ -334,11 +469,14 @@ impl ClosedLoop {
                         },
                         t_start: t0,
                         t_end: t,
-                        p_world_touchdown: [p_feet[swing.index()].x, p_feet[swing.index()].y],
+                        p_world_touchdown: td,
                         p_world_target: [self.land.x, self.land.y],
                         p_world_planned: planned,
+                        in_free_space,
+                        clearance_m,
                     });
                     self.start_step(swing, t, self.gait.step_time, 0.0, k + 1, &p_feet);
+                    replanned = self.maybe_replan(t, swing, k + 1, &p_feet, &c, &c_dot);
                 }
             }
             Phase::Stand { .. } => {}
@@ -362,6 +500,7 @@ impl ClosedLoop {
                 let ground = 0.5 * (p_feet[0].z + p_feet[1].z) - ANKLE_HEIGHT;
                 targets.com_height = ScalarTarget::hold(ground + z_n);
                 targets.torso_yaw = ScalarTarget::hold(self.plan.start_heading);
+                row.heading_plan = self.plan.start_heading;
                 // Shift the CoM toward the first stance (left) foot to the mid-stance point of the periodic
                 // orbit, d / cosh(ωT/2) from the foot, with a smooth (min-jerk) ramp.
                 let h = self.plan.start_heading;
@@ -396,6 +535,7 @@ impl ClosedLoop {
                 let ps = p_feet[stance.index()];
                 let cop_z = ps.z - ANKLE_HEIGHT;
                 let heading = self.plan.heading(k);
+                row.heading_plan = heading;
                 let (ch, sh) = (heading.cos(), heading.sin());
                 // Lateral state relative to the stance CoP, heading frame.
                 let y_rel = -sh * (c.x - ps.x) + ch * (c.y - ps.y);
@@ -419,19 +559,45 @@ impl ClosedLoop {
                 row.y_rel = y_rel;
                 row.p_world_cop = [ps.x, ps.y];
                 if t_in < self.gait.freeze_fraction * duration {
-                    let next_len = self.plan.step_length(k + 1);
-                    let p = place_foot(
-                        &self.gait,
-                        swing,
-                        &Vector2::new(ps.x, ps.y),
-                        &p_torso,
-                        &Vector2::new(c.x, c.y),
-                        &Vector2::new(c_dot.x, c_dot.y),
-                        duration - t_in,
-                        heading,
-                        next_len,
+                    let f = self
+                        .plan
+                        .footholds
+                        .get(k + 1)
+                        .or(self.plan.footholds.last())
+                        .copied()
+                        .unwrap_or([ps.x, ps.y]);
+                    let xi = self
+                        .plan
+                        .xi_end
+                        .get(k)
+                        .or(self.plan.xi_end.last())
+                        .copied()
+                        .unwrap_or(f);
+                    let p = place_foot_on_plan(
+                        &self.placement,
+                        &FootPlacementInput {
+                            p_stance: Vector3::new(ps.x, ps.y, cop_z),
+                            com: c,
+                            com_vel: c_dot,
+                            p_torso,
+                            heading,
+                            swing_side: if swing == Foot::Left {
+                                wbos_low::Side::Left
+                            } else {
+                                wbos_low::Side::Right
+                            },
+                            t_remaining: duration - t_in,
+                            step_time: self.gait.step_time,
+                            step_length: self.plan.step_length(k + 1),
+                            half_width: self.gait.half_width,
+                            landing_z: cop_z + ANKLE_HEIGHT,
+                        },
+                        &PlannedStep {
+                            p_world_foothold: Vector2::new(f[0], f[1]),
+                            xi_end_nominal: Vector2::new(xi[0], xi[1]),
+                        },
                     );
-                    self.land = Vector3::new(p.x, p.y, cop_z);
+                    self.land = Vector3::new(p.target.x, p.target.y, cop_z);
                 }
                 let stretch = self.gait.reference_duration() / self.gait.step_time;
                 let sw = swing_reference(
@@ -497,6 +663,7 @@ impl ClosedLoop {
         row.f_normal = [sensed.feet[0].normal_force, sensed.feet[1].normal_force];
         row.tau = self.tau;
         row.rpy_torso = [roll, pitch, yaw];
+        row.replanned = replanned;
         row.controller_us = controller_us;
         row.plant_us = plant_us;
         self.rows.push(row);

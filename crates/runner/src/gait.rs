@@ -1,12 +1,12 @@
-//! The stepping glue between the levels: walking phases driven by contact events, the swing-foot
-//! trajectory, and the capture-point foot placement of Eq. (45) with the periodic-gait offsets of
-//! DESIGN.md ("The closed loop, as we expect it to work").
+//! The stepping glue between the levels: the settings of the walking phases driven by contact events and
+//! the swing-foot trajectory. Foot placement (Eq. 45, tracking the plan's footholds) is wbos-low's
+//! [`wbos_low::place_foot_on_plan`].
 //!
 //! Frames: world x forward, y left, z up; the *heading frame* of a step is the world frame turned by the
 //! step's heading about z. Points are those of the wbos-low tasks: the foot link origin on the ankle axis,
 //! `ANKLE_HEIGHT` above the sole.
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector3;
 
 /// Height of the ankle axis (the task and contact point) above the sole [m] (docs/robot.md).
 pub const ANKLE_HEIGHT: f64 = 0.01;
@@ -163,57 +163,6 @@ pub fn swing_reference(
     SwingTarget { pos, vel, acc }
 }
 
-/// Foot placement, Eq. (45) with the capture point predicted to the end of the step: ξ = c + ċ/ω,
-/// ξ_end = p + (ξ − p) e^(ω t_rem); the landing point is ξ_end shifted by the periodic-gait offsets
-/// δ_x = ℓ/(e^(ωT) − 1) backward and δ_y = 2d/(e^(ωT) + 1) toward the swing side (heading frame), then
-/// clamped to the step limits relative to the stance foot and to the reach l from the torso.
-///
-/// `p_stance` and `p_torso` are world positions; `c`, `c_dot` the CoM's horizontal state; `heading` the step's
-/// heading [rad]; `next_length` the planned length ℓ of the step after this one [m]. Returns the world
-/// landing point (x, y).
-#[allow(clippy::too_many_arguments)]
-pub fn place_foot(
-    g: &GaitSettings,
-    swing: Foot,
-    p_stance: &Vector2<f64>,
-    p_torso: &Vector3<f64>,
-    c: &Vector2<f64>,
-    c_dot: &Vector2<f64>,
-    t_rem: f64,
-    heading: f64,
-    next_length: f64,
-) -> Vector2<f64> {
-    let w = g.omega();
-    let xi = c + c_dot / w;
-    let xi_end = p_stance + (xi - p_stance) * (w * t_rem.max(0.0)).exp();
-    let e = (w * g.step_time).exp();
-    let (ch, sh) = (heading.cos(), heading.sin());
-    let fwd = Vector2::new(ch, sh);
-    let left = Vector2::new(-sh, ch);
-    let target = xi_end - fwd * (next_length / (e - 1.0))
-        + left * (swing.sign() * 2.0 * g.half_width / (e + 1.0));
-    // Clamp in the heading frame relative to the stance foot.
-    let rel = target - p_stance;
-    let mut along = rel.dot(&fwd).clamp(-g.max_step, g.max_step);
-    let across = (rel.dot(&left) * swing.sign()).clamp(g.min_width, g.max_width) * swing.sign();
-    // Reach: ‖r_foot − r_torso‖ < l with the foot on the ground at the ankle height.
-    let dz = p_torso.z - ANKLE_HEIGHT;
-    let horiz_max = (g.reach * g.reach - dz * dz).max(0.0).sqrt();
-    let mut p = p_stance + fwd * along + left * across;
-    let torso_xy = Vector2::new(p_torso.x, p_torso.y);
-    let from_torso = p - torso_xy;
-    if from_torso.norm() > horiz_max {
-        // Pull the point back toward the torso along the heading (keeps the lateral placement).
-        let lat = (p - torso_xy).dot(&left);
-        let max_along = (horiz_max * horiz_max - lat * lat).max(0.0).sqrt();
-        let cur = (p - torso_xy).dot(&fwd);
-        let new = cur.clamp(-max_along, max_along);
-        along += new - cur;
-        p = p_stance + fwd * along + left * across;
-    }
-    p
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,96 +182,6 @@ mod tests {
             min_swing_fraction: 0.4,
             freeze_fraction: 0.85,
         }
-    }
-
-    /// On the periodic lateral LIPM orbit, placement returns the mirror foothold: the stance foot at +d, the
-    /// CoM starting at the midline with ẏ₀ = ω d tanh(ωT/2) toward it (com-mid's periodic orbit); at the start
-    /// of the step (t_rem = T) the rule must aim at −d. Tolerance: rounding of exp/tanh.
-    #[test]
-    fn periodic_orbit_lands_on_the_mirror_foothold() {
-        let g = settings();
-        let w = g.omega();
-        let ydot0 = w * g.half_width * (0.5 * w * g.step_time).tanh();
-        let p = place_foot(
-            &g,
-            Foot::Right,
-            &Vector2::new(0.0, 0.1),
-            &Vector3::new(0.0, 0.0, 0.76),
-            &Vector2::new(0.0, 0.0),
-            &Vector2::new(0.0, ydot0),
-            g.step_time,
-            0.0,
-            0.0,
-        );
-        assert!(
-            (p.y + 0.1).abs() < 1e-9 && p.x.abs() < 1e-12,
-            "landing {p:?}, expected (0, -0.1)"
-        );
-    }
-
-    /// Walking at ℓ per step on the periodic sagittal orbit: the capture point starts ℓ/(e^{ωT} − 1) ahead of
-    /// the stance foot, so the rule lands exactly ℓ ahead.
-    #[test]
-    fn periodic_sagittal_orbit_lands_one_step_ahead() {
-        let g = settings();
-        let w = g.omega();
-        let l = 0.1;
-        let a = l / ((w * g.step_time).exp() - 1.0);
-        // CoM at the stance foot with velocity w·a puts the capture point a ahead.
-        let p = place_foot(
-            &g,
-            Foot::Left,
-            &Vector2::new(0.0, -0.1),
-            &Vector3::new(0.0, 0.0, 0.76),
-            &Vector2::new(0.0, 0.0),
-            &Vector2::new(w * a, 0.0),
-            g.step_time,
-            0.0,
-            l,
-        );
-        let ydot = 0.0;
-        let _ = ydot;
-        assert!((p.x - l).abs() < 1e-9, "landing x {} expected {l}", p.x);
-    }
-
-    #[test]
-    fn placement_never_crosses_the_legs_and_respects_reach() {
-        let g = settings();
-        // A CoM rushing toward the swing side would call for a crossing step: clamped to min_width.
-        let p = place_foot(
-            &g,
-            Foot::Right,
-            &Vector2::new(0.0, 0.1),
-            &Vector3::new(0.0, 0.0, 0.76),
-            &Vector2::new(0.0, 0.05),
-            &Vector2::new(0.0, 1.0),
-            0.3,
-            0.0,
-            0.0,
-        );
-        assert!(
-            (0.1 - p.y - g.min_width).abs() < 1e-12,
-            "lateral gap {} expected {}",
-            0.1 - p.y,
-            g.min_width
-        );
-        // A huge forward capture point is pulled back inside the reach.
-        let torso = Vector3::new(0.0, 0.0, 0.76);
-        let p = place_foot(
-            &g,
-            Foot::Right,
-            &Vector2::new(0.0, 0.1),
-            &torso,
-            &Vector2::new(0.0, 0.0),
-            &Vector2::new(3.0, 0.0),
-            0.3,
-            0.0,
-            0.0,
-        );
-        let r =
-            ((p.x - torso.x).powi(2) + (p.y - torso.y).powi(2) + (torso.z - ANKLE_HEIGHT).powi(2))
-                .sqrt();
-        assert!(r <= g.reach + 1e-9, "reach {r} > {}", g.reach);
     }
 
     /// Velocity and acceleration of the swing reference are the derivatives of its position (central

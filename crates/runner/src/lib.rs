@@ -9,6 +9,7 @@ pub mod convert;
 pub mod error;
 pub mod gait;
 pub mod height;
+pub mod map_plot;
 pub mod outputs;
 pub mod plan;
 pub mod plots;
@@ -20,7 +21,7 @@ pub mod summary;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
-pub use record::{StepRecord, Support, TickRow};
+pub use record::{ReplanRecord, StepRecord, Support, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, HeightControllerKind, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};

@@ -1,4 +1,5 @@
-//! Writes all outputs of a run into one folder: `summary.json`, `log.csv`, the PNG plots, `report.html`.
+//! Writes all outputs of a run into one folder: `summary.json`, `log.csv`, `steps.csv`, the PNG plots,
+//! `report.html`.
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +16,8 @@ pub struct OutputFiles {
     pub summary: PathBuf,
     /// `log.csv`.
     pub log: PathBuf,
+    /// `steps.csv` (one line per step).
+    pub steps: PathBuf,
     /// The PNG plots.
     pub plots: Vec<PathBuf>,
     /// `report.html`.
@@ -38,6 +41,10 @@ pub struct OutputInputs<'a> {
     pub plan_footholds: &'a [[f64; 2]],
     /// Push times [s].
     pub push_times: &'a [f64],
+    /// The planner's map around the walk, when the run had one.
+    pub map: Option<&'a crate::map_plot::MapRaster>,
+    /// The plans followed (the first, then each replan).
+    pub plans: &'a [crate::closed_loop::PlanTrace],
 }
 
 /// Writes every output into `dir` (created if needed). The summary is written first, so that it exists
@@ -51,12 +58,16 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     o.summary.write_json(&summary)?;
     let log = dir.join("log.csv");
     record::write_csv(o.rows, &log)?;
+    let steps = dir.join("steps.csv");
+    record::write_steps_csv(o.steps, &steps)?;
     let plot_inputs = PlotInputs {
         rows: o.rows,
         steps: o.steps,
         plan_com: o.plan_com,
         plan_footholds: o.plan_footholds,
         push_times: o.push_times,
+        map: o.map,
+        plans: o.plans,
     };
     let plots = plots::write_all(&plot_inputs, dir)?;
     let report = dir.join("report.html");
@@ -64,6 +75,7 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     Ok(OutputFiles {
         summary,
         log,
+        steps,
         plots,
         report,
     })
@@ -114,6 +126,8 @@ mod tests {
                 p_world_touchdown: [0.0, if i % 2 == 0 { 0.1 } else { -0.1 }],
                 p_world_target: [0.0; 2],
                 p_world_planned: [0.0; 2],
+                in_free_space: None,
+                clearance_m: None,
             })
             .collect();
         let summary = summarize(RunFacts {
@@ -125,6 +139,8 @@ mod tests {
             wall_time_s: 0.05,
             controller_faults: 0,
             sim_time_s: 2.0,
+            replans: &[],
+            inflation_radius_m: None,
         });
         let dir = std::env::temp_dir().join(format!("runner-outputs-{}", std::process::id()));
         let files = write_all(
@@ -136,6 +152,8 @@ mod tests {
                 plan_com: &[[0.0, 0.0]],
                 plan_footholds: &[[0.0, 0.1], [0.0, -0.1]],
                 push_times: &[],
+                map: None,
+                plans: &[],
             },
             &dir,
         )

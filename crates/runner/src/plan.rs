@@ -1,22 +1,37 @@
-//! The walk the runner follows: planner-high's [`WalkPlan`] converted into the footholds, step lengths and
-//! headings the stepping glue needs ([`StepPlan`]); stepping in place needs no planner.
+//! The walk the runner follows: planner-high's [`WalkPlan`] converted into the footholds, headings and
+//! nominal end-of-step capture points the stepping glue needs ([`StepPlan`]); stepping in place needs no
+//! planner. [`RoutePlanner`] keeps the planner of a map run so that the loop can replan from the robot's
+//! current stance foot and CoM (`PlanStart::Walking`).
 
 use std::path::Path;
 
+use nalgebra::Vector2;
 use planner_high::{
-    FootstepPlanner, OccupancyGrid, PlanStart, Planner, PlannerSettings, Side, WalkPlan,
+    AxisState, FootstepPlanner, InflatedGrid, OccupancyGrid, PlanStart, Planner, PlannerSettings,
+    Side, WalkPlan,
 };
 
 use crate::error::RunError;
 use crate::scenario::Scenario;
 
 /// Footholds in walking order with the facts the stepping glue needs.
+///
+/// Step `k` stands on `footholds[k]` and lands on `footholds[k + 1]`. After the planned footholds the list
+/// goes on stepping in place on the last two (the robot has no standing-still phase at the end of a walk).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepPlan {
     /// Foothold (CoP) positions, world frame [m]; `footholds[0]` is the first stance foot.
     pub footholds: Vec<[f64; 2]>,
     /// Whether each foothold is a left foot.
     pub left: Vec<bool>,
+    /// Number of footholds that come from the plan; the rest step in place on the last two.
+    pub planned: usize,
+    /// Heading of step `k` [rad] (midpoint direction, Eq. 5; the last heading with motion where a step has
+    /// none).
+    pub headings: Vec<f64>,
+    /// Nominal capture point at the end of step `k`, world frame [m]
+    /// ([`wbos_low::end_of_step_capture_points`]); one fewer than the footholds.
+    pub xi_end: Vec<[f64; 2]>,
     /// Planned CoM path, world frame [m] (for plots).
     pub com: Vec<[f64; 2]>,
     /// Heading of the walk at the start [rad].
@@ -25,41 +40,71 @@ pub struct StepPlan {
     pub walk_plan: Option<WalkPlan>,
 }
 
+fn mid(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+}
+
 impl StepPlan {
-    /// Heading [rad] of step `k` (from foothold `k` to foothold `k + 1`, midpoints of Eq. 5 when available):
-    /// the direction of the midpoint path; the start heading where the step has no length.
-    pub fn heading(&self, k: usize) -> f64 {
-        let n = self.footholds.len();
-        if n < 3 || k + 2 >= n {
-            return self.last_heading();
+    /// Builds the plan from footholds and sides: extends it by stepping in place on the last two footholds up
+    /// to `total` footholds, and computes headings and nominal capture points for a pendulum with `omega`
+    /// [1/s] and steps of `step_time` [s].
+    pub fn new(
+        mut footholds: Vec<[f64; 2]>,
+        mut left: Vec<bool>,
+        total: usize,
+        start_heading: f64,
+        omega: f64,
+        step_time: f64,
+    ) -> Self {
+        let planned = footholds.len();
+        if planned >= 2 {
+            while footholds.len() < total {
+                let j = footholds.len() - 2;
+                footholds.push(footholds[j]);
+                left.push(left[j]);
+            }
         }
-        let m0 = mid(self.footholds[k], self.footholds[k + 1]);
-        let m1 = mid(self.footholds[k + 1], self.footholds[k + 2]);
-        let (dx, dy) = (m1[0] - m0[0], m1[1] - m0[1]);
-        if dx.hypot(dy) < 1e-6 {
-            self.last_heading_before(k)
-        } else {
-            dy.atan2(dx)
+        let n = footholds.len();
+        let mut headings = Vec::with_capacity(n);
+        let mut last = start_heading;
+        for k in 0..n {
+            if k + 2 < n {
+                let m0 = mid(footholds[k], footholds[k + 1]);
+                let m1 = mid(footholds[k + 1], footholds[k + 2]);
+                let (dx, dy) = (m1[0] - m0[0], m1[1] - m0[1]);
+                if dx.hypot(dy) >= 1e-6 {
+                    last = dy.atan2(dx);
+                }
+            }
+            headings.push(last);
+        }
+        let pts: Vec<Vector2<f64>> = footholds.iter().map(|p| Vector2::new(p[0], p[1])).collect();
+        let xi_end = wbos_low::end_of_step_capture_points(&pts, omega, step_time)
+            .iter()
+            .map(|v| [v.x, v.y])
+            .collect();
+        Self {
+            footholds,
+            left,
+            planned,
+            headings,
+            xi_end,
+            com: Vec::new(),
+            start_heading,
+            walk_plan: None,
         }
     }
 
-    fn last_heading_before(&self, k: usize) -> f64 {
-        (0..k.min(self.footholds.len().saturating_sub(2)))
-            .rev()
-            .find_map(|j| {
-                let m0 = mid(self.footholds[j], self.footholds[j + 1]);
-                let m1 = mid(self.footholds[j + 1], *self.footholds.get(j + 2)?);
-                let (dx, dy) = (m1[0] - m0[0], m1[1] - m0[1]);
-                (dx.hypot(dy) >= 1e-6).then(|| dy.atan2(dx))
-            })
+    /// Heading [rad] of step `k` (the last one past the end).
+    pub fn heading(&self, k: usize) -> f64 {
+        self.headings
+            .get(k)
+            .or(self.headings.last())
+            .copied()
             .unwrap_or(self.start_heading)
     }
 
-    fn last_heading(&self) -> f64 {
-        self.last_heading_before(self.footholds.len())
-    }
-
-    /// Step length [m] of step `k` along its heading (foothold `k` to `k + 1`); 0 past the plan's end.
+    /// Step length [m] of step `k` along its heading (foothold `k` to `k + 1`); 0 past the end.
     pub fn step_length(&self, k: usize) -> f64 {
         match (self.footholds.get(k), self.footholds.get(k + 1)) {
             (Some(a), Some(b)) => {
@@ -69,13 +114,17 @@ impl StepPlan {
             _ => 0.0,
         }
     }
+
+    /// The planned CoM [m] at the planned touchdown of foothold `k` (`None` without a planner's plan).
+    pub fn com_at_foothold(&self, k: usize) -> Option<[f64; 2]> {
+        let wp = self.walk_plan.as_ref()?;
+        let f = wp.footsteps.get(k)?;
+        let c = wp.com_at(f.t)?;
+        Some([c.x, c.y])
+    }
 }
 
-fn mid(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
-}
-
-/// Planner settings from the scenario's walking parameters.
+/// Planner settings from the scenario's walking parameters (and the route's inflation radius).
 pub fn planner_settings(s: &Scenario) -> PlannerSettings {
     let w = &s.walking;
     let d = PlannerSettings::default();
@@ -90,6 +139,7 @@ pub fn planner_settings(s: &Scenario) -> PlannerSettings {
         min_step_width: d.min_step_width.min(w.step_width_m),
         max_step_width: d.max_step_width.max(w.step_width_m),
         mpc_period: w.step_time_s / 10.0,
+        inflation_radius: s.route.inflation_m.unwrap_or(d.inflation_radius),
         ..d
     }
 }
@@ -118,30 +168,102 @@ fn free_map(start: [f64; 2], goal: [f64; 2]) -> Result<OccupancyGrid, RunError> 
     })
 }
 
+fn planner_error(e: impl std::fmt::Display) -> RunError {
+    RunError::Setup {
+        level: "planner-high",
+        message: e.to_string(),
+    }
+}
+
+/// The planner of a walking scenario, kept for replanning.
+#[derive(Debug, Clone)]
+pub struct RoutePlanner {
+    planner: Planner,
+    /// The goal [m].
+    pub goal: [f64; 2],
+    /// Whether the scenario has a real map (not the free map around a straight walk).
+    pub has_map: bool,
+    omega: f64,
+    step_time: f64,
+    total: usize,
+}
+
+impl RoutePlanner {
+    /// The inflated foothold grid (footholds must lie in its free cells).
+    pub fn inflated(&self) -> &InflatedGrid {
+        self.planner.inflated()
+    }
+
+    fn to_step_plan(&self, plan: WalkPlan, start_heading: f64) -> StepPlan {
+        let footholds = plan.footsteps.iter().map(|f| [f.x, f.y]).collect();
+        let left = plan
+            .footsteps
+            .iter()
+            .map(|f| f.side == Side::Left)
+            .collect();
+        let mut sp = StepPlan::new(
+            footholds,
+            left,
+            self.total,
+            start_heading,
+            self.omega,
+            self.step_time,
+        );
+        sp.com = plan.com.iter().map(|c| [c.x, c.y]).collect();
+        sp.walk_plan = Some(plan);
+        sp
+    }
+
+    /// A new plan from the robot's current stance foot and CoM state (`PlanStart::Walking`), `time_in_step`
+    /// [s] after the stance foot touched down.
+    pub fn replan(
+        &self,
+        left_stance: bool,
+        p_world_stance: [f64; 2],
+        com_x: AxisState,
+        com_y: AxisState,
+        time_in_step: f64,
+        heading: f64,
+    ) -> Result<StepPlan, planner_high::PlanError> {
+        let plan = self.planner.plan(
+            &PlanStart::Walking {
+                stance_side: if left_stance { Side::Left } else { Side::Right },
+                p_world_stance,
+                com_x,
+                com_y,
+                time_in_step,
+            },
+            self.goal,
+        )?;
+        Ok(self.to_step_plan(plan, heading))
+    }
+}
+
+/// Number of footholds a run of the scenario can use (the planned ones are extended by stepping in place).
+fn total_footholds(s: &Scenario) -> usize {
+    ((s.duration_s / (0.5 * s.walking.step_time_s)).ceil() as usize + 8).min(200_000)
+}
+
 /// Makes the plan of a scenario: planner-high on the scenario's map (or on a free map around a straight
-/// walk when the scenario has a goal or a step length but no map); footholds in place otherwise.
-pub fn make_plan(s: &Scenario, scenario_path: &Path) -> Result<StepPlan, RunError> {
+/// walk when the scenario has a goal or a step length but no map); footholds in place otherwise. Returns the
+/// planner too when there is one (for replanning).
+pub fn make_plan(
+    s: &Scenario,
+    scenario_path: &Path,
+) -> Result<(StepPlan, Option<RoutePlanner>), RunError> {
     let [x, y, yaw] = s.route.start_pose();
     let d = 0.5 * s.walking.step_width_m;
     let (c, sn) = (yaw.cos(), yaw.sin());
+    let omega = (9.81 / s.walking.com_height_m).sqrt();
+    let step_time = s.walking.step_time_s;
+    let total = total_footholds(s);
     let walking = s.walking.step_length_m > 0.0 || s.route.goal.is_some() || s.route.map.is_some();
     if !walking {
         // Stepping in place: the left foot stays down first; footholds alternate at ± d.
-        let n = ((s.duration_s / s.walking.step_time_s).ceil() as usize + 4).min(100_000);
-        let footholds = (0..n)
-            .map(|k| {
-                let side = if k % 2 == 0 { 1.0 } else { -1.0 };
-                [x - sn * side * d, y + c * side * d]
-            })
-            .collect();
-        let left = (0..n).map(|k| k % 2 == 0).collect();
-        return Ok(StepPlan {
-            footholds,
-            left,
-            com: vec![[x, y]],
-            start_heading: yaw,
-            walk_plan: None,
-        });
+        let footholds = vec![[x - sn * d, y + c * d], [x + sn * d, y - c * d]];
+        let mut sp = StepPlan::new(footholds, vec![true, false], total, yaw, omega, step_time);
+        sp.com = vec![[x, y]];
+        return Ok((sp, None));
     }
     let goal = s.route.goal.unwrap_or_else(|| {
         let speed = s.walking.step_length_m / s.walking.step_time_s;
@@ -159,11 +281,17 @@ pub fn make_plan(s: &Scenario, scenario_path: &Path) -> Result<StepPlan, RunErro
         }
         None => free_map([x, y], goal)?,
     };
-    let planner = Planner::new(&map, planner_settings(s)).map_err(|e| RunError::Setup {
-        level: "planner-high",
-        message: e.to_string(),
-    })?;
-    let plan = planner
+    let planner = Planner::new(&map, planner_settings(s)).map_err(planner_error)?;
+    let route = RoutePlanner {
+        planner,
+        goal,
+        has_map: s.route.map.is_some(),
+        omega,
+        step_time,
+        total,
+    };
+    let plan = route
+        .planner
         .plan(
             &PlanStart::Standstill {
                 p_world: [x, y],
@@ -171,22 +299,49 @@ pub fn make_plan(s: &Scenario, scenario_path: &Path) -> Result<StepPlan, RunErro
             },
             goal,
         )
-        .map_err(|e| RunError::Setup {
-            level: "planner-high",
-            message: e.to_string(),
-        })?;
-    let footholds = plan.footsteps.iter().map(|f| [f.x, f.y]).collect();
-    let left = plan
-        .footsteps
-        .iter()
-        .map(|f| f.side == Side::Left)
-        .collect();
-    let com = plan.com.iter().map(|c| [c.x, c.y]).collect();
-    Ok(StepPlan {
-        footholds,
-        left,
-        com,
-        start_heading: yaw,
-        walk_plan: Some(plan),
-    })
+        .map_err(planner_error)?;
+    let sp = route.to_step_plan(plan, yaw);
+    Ok((sp, Some(route)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Stepping in place: the list alternates the two feet, the headings stay the start heading, and the
+    /// nominal capture point of each step lies 2d/(E + 1) inside the landing foot (the periodic lateral
+    /// gait; far from the list's end the terminal condition has decayed). Tolerance: rounding.
+    #[test]
+    fn in_place_plan_alternates_and_has_the_periodic_capture_points() {
+        let (w, t, d) = ((9.81f64 / 0.78).sqrt(), 0.33, 0.1);
+        let sp = StepPlan::new(vec![[0.0, d], [0.0, -d]], vec![true, false], 60, 0.3, w, t);
+        assert_eq!(sp.footholds.len(), 60);
+        assert_eq!(sp.planned, 2);
+        assert!(sp.left.iter().enumerate().all(|(k, &l)| l == (k % 2 == 0)));
+        assert!(sp.headings.iter().all(|&h| h == 0.3));
+        let e = (w * t).exp();
+        for k in 0..10 {
+            let land = sp.footholds[k + 1];
+            let want = land[1] - land[1].signum() * 2.0 * d / (e + 1.0);
+            assert!(
+                (sp.xi_end[k][1] - want).abs() < 1e-12 && sp.xi_end[k][0].abs() < 1e-12,
+                "step {k}: {:?}, expected y {want}",
+                sp.xi_end[k]
+            );
+        }
+    }
+
+    #[test]
+    fn headings_follow_the_midpoints_and_hold_at_the_end() {
+        // Two steps east, then north; then side by side.
+        let f = vec![[0.0, 0.1], [0.1, -0.1], [0.2, 0.1], [0.3, -0.1], [0.3, 0.1]];
+        let sp = StepPlan::new(f, vec![true, false, true, false, true], 12, 1.0, 3.5, 0.33);
+        assert_eq!(sp.planned, 5);
+        assert!(sp.heading(0).abs() < 1e-12, "east: {}", sp.heading(0));
+        // The last planned step has no length: it keeps the last heading with motion.
+        let last = sp.heading(sp.planned - 1);
+        assert!((last - sp.heading(2)).abs() < 1e-12, "hold heading {last}");
+        assert_eq!(sp.footholds[5], sp.footholds[3]);
+        assert_eq!(sp.footholds[6], sp.footholds[4]);
+    }
 }

@@ -21,6 +21,10 @@ pub struct PlotInputs<'a> {
     pub plan_footholds: &'a [[f64; 2]],
     /// Push start times [s] (the phase portrait turns red after the first).
     pub push_times: &'a [f64],
+    /// The planner's map around the walk, when the run had one.
+    pub map: Option<&'a crate::map_plot::MapRaster>,
+    /// The plans followed (the first, then each replan).
+    pub plans: &'a [crate::closed_loop::PlanTrace],
 }
 
 const SIZE: (u32, u32) = (900, 600);
@@ -263,9 +267,16 @@ fn time_series(
     root.present().map_err(|e| out_err(path, e))
 }
 
-/// Writes every plot into `dir`; returns the files written, in report order.
+/// Writes every plot into `dir`; returns the files written, in report order (the walk on the map first,
+/// when there is a map).
 pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunError> {
     register_font();
+    let mut out = Vec::new();
+    if let Some(map) = p.map {
+        let f = dir.join("walk_map.png");
+        crate::map_plot::draw(map, p.plans, p.steps, p.rows, &f)?;
+        out.push(f);
+    }
     let files = [
         "com_path.png",
         "phase_portrait.png",
@@ -301,5 +312,6 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
             ("right knee", RGBColor(140, 86, 75), |r| r.tau[5]),
         ],
     )?;
-    Ok(files.to_vec())
+    out.extend(files);
+    Ok(out)
 }

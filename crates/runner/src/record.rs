@@ -65,6 +65,10 @@ pub struct TickRow {
     pub p_world_swing_target: [f64; 3],
     /// Torso roll, pitch, yaw [rad].
     pub rpy_torso: [f64; 3],
+    /// Heading of the planned step being walked [rad] (the torso has no hip yaw to follow it).
+    pub heading_plan: f64,
+    /// A new plan was made in this tick (replanning from the robot's state).
+    pub replanned: bool,
     /// Wall time of the controller part of the tick [µs].
     pub controller_us: f64,
     /// Wall time of the plant step [µs].
@@ -86,6 +90,25 @@ pub struct StepRecord {
     pub p_world_target: [f64; 2],
     /// The planned foothold of this step, world frame [m].
     pub p_world_planned: [f64; 2],
+    /// Whether the touchdown lies in a free cell of the planner's inflated map (`None` without a map).
+    pub in_free_space: Option<bool>,
+    /// Distance of the touchdown's map cell from the nearest obstacle cell [m] (`None` without a map).
+    pub clearance_m: Option<f64>,
+}
+
+/// One replanning (planner-high `PlanStart::Walking`) at a touchdown.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReplanRecord {
+    /// Time [s].
+    pub t: f64,
+    /// Distance of the new stance foot from its planned foothold [m].
+    pub stance_error_m: f64,
+    /// Distance of the CoM from the plan's CoM at that foothold [m].
+    pub com_error_m: f64,
+    /// Whether the planner returned a plan (otherwise the old plan is kept).
+    pub ok: bool,
+    /// The planner's error, if it failed.
+    pub error: Option<String>,
 }
 
 impl StepRecord {
@@ -100,7 +123,8 @@ pub const CSV_HEADER: &str = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lam
 stance,contact_left,contact_right,fz_left,fz_right,\
 tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
 err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
-swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,controller_us,plant_us";
+swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
+controller_us,plant_us";
 
 /// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
 pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
@@ -137,7 +161,46 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         {
             let _ = write!(out, ",{v:.6}");
         }
-        let _ = writeln!(out, ",{:.2},{:.2}", r.controller_us, r.plant_us);
+        let _ = writeln!(
+            out,
+            ",{:.6},{},{:.2},{:.2}",
+            r.heading_plan,
+            u8::from(r.replanned),
+            r.controller_us,
+            r.plant_us
+        );
+    }
+    std::fs::write(path, out).map_err(|e| RunError::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Writes one line per step: swing foot, times, touchdown, target, planned foothold, free-space check.
+pub fn write_steps_csv(steps: &[StepRecord], path: &Path) -> Result<(), RunError> {
+    let mut out = String::from(
+        "swing,t_start,t_end,touchdown_x,touchdown_y,target_x,target_y,planned_x,planned_y,error_m,in_free_space,clearance_m\n",
+    );
+    for s in steps {
+        let err = (s.p_world_touchdown[0] - s.p_world_planned[0])
+            .hypot(s.p_world_touchdown[1] - s.p_world_planned[1]);
+        let _ = writeln!(
+            out,
+            "{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{}",
+            s.swing.name(),
+            s.t_start,
+            s.t_end,
+            s.p_world_touchdown[0],
+            s.p_world_touchdown[1],
+            s.p_world_target[0],
+            s.p_world_target[1],
+            s.p_world_planned[0],
+            s.p_world_planned[1],
+            err,
+            s.in_free_space
+                .map_or(String::new(), |b| u8::from(b).to_string()),
+            s.clearance_m.map_or(String::new(), |c| format!("{c:.3}")),
+        );
     }
     std::fs::write(path, out).map_err(|e| RunError::Output {
         path: path.to_path_buf(),

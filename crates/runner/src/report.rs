@@ -64,7 +64,10 @@ pub fn write_html(
     );
     row(
         "distance walked",
-        format!("{:.3} m at {:.3} m/s", s.distance_m, s.mean_speed_mps),
+        format!(
+            "{:.3} m along the start heading at {:.3} m/s; CoM path {:.2} m",
+            s.distance_m, s.mean_speed_mps, s.com_path_length_m
+        ),
     );
     row(
         "lateral drift",
@@ -90,6 +93,52 @@ pub fn write_html(
         format!(
             "mean {:.1} µs (controller {:.1}, plant {:.1}), max {:.1} µs",
             s.mean_tick_us, s.mean_controller_us, s.mean_plant_us, s.max_tick_us
+        ),
+    );
+    row(
+        "heading drift (no hip yaw)",
+        format!(
+            "torso turned {:.3} rad; torso yaw − planned heading: end {:.3}, max |·| {:.3}, mean |·| {:.3} rad",
+            s.heading_change_rad,
+            s.heading_drift_final_rad,
+            s.heading_drift_max_abs_rad,
+            s.heading_drift_mean_abs_rad
+        ),
+    );
+    row(
+        "footholds",
+        format!(
+            "touchdown − planned foothold: mean {:.3} m, max {:.3} m",
+            s.foothold_error_mean_m, s.foothold_error_max_m
+        ),
+    );
+    if s.footholds_checked > 0 {
+        row(
+            "footholds in free space",
+            format!(
+                "{} of {} touchdowns outside the free cells of the map inflated by {:.2} m; smallest clearance {:.3} m",
+                s.footholds_outside_free_space,
+                s.footholds_checked,
+                s.inflation_radius_m.unwrap_or(f64::NAN),
+                s.min_foothold_clearance_m.unwrap_or(f64::NAN)
+            ),
+        );
+    }
+    row(
+        "replans",
+        format!(
+            "{} (at {} s){}",
+            s.replans,
+            s.replan_times_s
+                .iter()
+                .map(|t| format!("{t:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if s.replan_failures > 0 {
+                format!("; {} refused by the planner", s.replan_failures)
+            } else {
+                String::new()
+            }
         ),
     );
     row("controller faults", s.controller_faults.to_string());

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
+use crate::map_plot::MapRaster;
 use crate::outputs::{self, OutputFiles, OutputInputs};
 use crate::scenario::Scenario;
 use crate::summary::{RunFacts, Summary, summarize};
@@ -40,24 +41,42 @@ pub fn run_scenario(
         wall_time_s: sim.wall_time_s,
         controller_faults: sim.controller_faults,
         sim_time_s: sim.sim_time(),
+        replans: &sim.replans,
+        inflation_radius_m: sim
+            .route
+            .as_ref()
+            .filter(|r| r.has_map)
+            .map(|r| r.inflated().radius()),
     });
     let push_times: Vec<f64> = scenario.pushes.iter().map(|p| p.t_s).collect();
-    let footholds = sim
-        .plan
-        .footholds
-        .iter()
-        .take(sim.steps.len() + 2)
-        .copied()
-        .collect::<Vec<_>>();
+    // The com_path plot shows the first plan's footholds as far as the walk got.
+    let first = sim.plans.first();
+    let footholds = first
+        .map(|p| {
+            p.footholds
+                .iter()
+                .take(sim.steps.len() + 2)
+                .copied()
+                .collect::<Vec<_>>()
+        })
+        .unwrap_or_default();
+    let plan_com = first.map(|p| p.com.clone()).unwrap_or_default();
+    let map = sim
+        .route
+        .as_ref()
+        .filter(|r| r.has_map)
+        .map(|r| MapRaster::around(r.inflated(), &sim.plans, &sim.rows, 1.0));
     let files = outputs::write_all(
         &OutputInputs {
             summary: &summary,
             description: &scenario.description,
             rows: &sim.rows,
             steps: &sim.steps,
-            plan_com: &sim.plan.com,
+            plan_com: &plan_com,
             plan_footholds: &footholds,
             push_times: &push_times,
+            map: map.as_ref(),
+            plans: &sim.plans,
         },
         out_dir,
     )?;
@@ -92,13 +111,59 @@ pub fn summary_table(s: &Summary) -> String {
     row(
         "distance",
         format!(
-            "{:.3} m at {:.3} m/s; lateral drift {:.3} m",
-            s.distance_m, s.mean_speed_mps, s.lateral_drift_m
+            "{:.3} m along the start heading at {:.3} m/s; lateral drift {:.3} m; CoM path {:.2} m",
+            s.distance_m, s.mean_speed_mps, s.lateral_drift_m, s.com_path_length_m
         ),
     );
     if let Some(g) = s.goal_error_m {
         row("goal error", format!("{g:.3} m"));
     }
+    row(
+        "heading",
+        format!(
+            "torso turned {:.3} rad; drift from the planned heading: end {:.3}, max {:.3}, mean {:.3} rad",
+            s.heading_change_rad,
+            s.heading_drift_final_rad,
+            s.heading_drift_max_abs_rad,
+            s.heading_drift_mean_abs_rad
+        ),
+    );
+    row(
+        "footholds",
+        format!(
+            "touchdown vs plan: mean {:.3} m, max {:.3} m{}",
+            s.foothold_error_mean_m,
+            s.foothold_error_max_m,
+            if s.footholds_checked > 0 {
+                format!(
+                    "; {} of {} outside free space, min clearance {:.3} m (inflation {:.2} m)",
+                    s.footholds_outside_free_space,
+                    s.footholds_checked,
+                    s.min_foothold_clearance_m.unwrap_or(f64::NAN),
+                    s.inflation_radius_m.unwrap_or(f64::NAN)
+                )
+            } else {
+                String::new()
+            }
+        ),
+    );
+    row(
+        "replans",
+        format!(
+            "{} at [{}] s{}",
+            s.replans,
+            s.replan_times_s
+                .iter()
+                .map(|t| format!("{t:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if s.replan_failures > 0 {
+                format!(" ({} refused by the planner)", s.replan_failures)
+            } else {
+                String::new()
+            }
+        ),
+    );
     row(
         "steps",
         format!(

@@ -62,6 +62,9 @@ pub struct Scenario {
     /// Box obstacles the controller is not told about (`[[obstacle]]`).
     #[serde(default, rename = "obstacle")]
     pub obstacles: Vec<BoxObstacle>,
+    /// When the loop replans from the robot's current state (walks with a planner only).
+    #[serde(default)]
+    pub replan: Replan,
     /// What must hold at the end of the run.
     #[serde(default)]
     pub expect: Expect,
@@ -88,6 +91,10 @@ pub struct Walking {
     pub stand_s: f64,
     /// Steps over which the step length ramps up from zero, in [0, 100].
     pub ramp_steps: u32,
+    /// Foot placement on the plan: fraction of the capture-point error left after one step, in [0, 1]
+    /// (1 = the plain capture-point rule, which holds the velocity but lets the position drift; 0 = dead-beat;
+    /// `wbos_low::place_foot_on_plan`).
+    pub position_decay: f64,
 }
 
 impl Default for Walking {
@@ -101,6 +108,7 @@ impl Default for Walking {
             touchdown_depth_m: 0.03,
             stand_s: 0.5,
             ramp_steps: 6,
+            position_decay: 0.5,
         }
     }
 }
@@ -118,6 +126,39 @@ pub struct Route {
     /// Goal position `[x, y]` in the world frame [m].
     #[serde(default)]
     pub goal: Option<[f64; 2]>,
+    /// Inflation radius of the planner's map [m], in [0, 2]; default planner-high's (0.3 m).
+    #[serde(default)]
+    pub inflation_m: Option<f64>,
+}
+
+/// Replanning (planner-high's `PlanStart::Walking`) when the robot has drifted from its plan. Checked at each
+/// touchdown: the new stance foot against its planned foothold, the CoM against the plan's CoM at that
+/// foothold's planned touchdown.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Replan {
+    /// Whether to replan at all.
+    pub enabled: bool,
+    /// Largest distance of the stance foot from its planned foothold before replanning [m], in (0, 10].
+    pub stance_foot_m: f64,
+    /// Largest distance of the CoM from the plan's CoM before replanning [m], in (0, 10].
+    pub com_m: f64,
+    /// Least time between two replans [s], in [0, 100].
+    pub min_interval_s: f64,
+    /// No replanning when fewer planned steps than this remain, in [0, 1000].
+    pub min_steps_left: u32,
+}
+
+impl Default for Replan {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            stance_foot_m: 0.1,
+            com_m: 0.2,
+            min_interval_s: 1.0,
+            min_steps_left: 6,
+        }
+    }
 }
 
 impl Route {
@@ -289,6 +330,9 @@ pub struct Expect {
     /// After each push, the lateral CoM state must return to its bounded ball within this time [s].
     #[serde(default)]
     pub recover_within_s: Option<f64>,
+    /// Every touchdown must lie in a free cell of the planner's inflated map (needs `route.map`).
+    #[serde(default)]
+    pub footholds_in_free_space: Option<bool>,
 }
 
 impl Scenario {
@@ -350,6 +394,27 @@ impl Scenario {
             false,
         )?;
         check("walking.stand_s", w.stand_s, 0.0, 10.0, false)?;
+        check("walking.position_decay", w.position_decay, 0.0, 1.0, false)?;
+        if let Some(r) = self.route.inflation_m {
+            check("route.inflation_m", r, 0.0, 2.0, false)?;
+        }
+        let rp = &self.replan;
+        check("replan.stance_foot_m", rp.stance_foot_m, 0.0, 10.0, true)?;
+        check("replan.com_m", rp.com_m, 0.0, 10.0, true)?;
+        check(
+            "replan.min_interval_s",
+            rp.min_interval_s,
+            0.0,
+            100.0,
+            false,
+        )?;
+        check(
+            "replan.min_steps_left",
+            f64::from(rp.min_steps_left),
+            0.0,
+            1000.0,
+            false,
+        )?;
         if w.ramp_steps > 100 {
             return Err(bad(
                 "walking.ramp_steps",
@@ -456,6 +521,13 @@ impl Scenario {
                 path: path.to_path_buf(),
                 field: "expect.goal_tolerance_m".into(),
                 reason: "needs a goal: set route.goal".into(),
+            });
+        }
+        if e.footholds_in_free_space == Some(true) && self.route.map.is_none() {
+            return Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                field: "expect.footholds_in_free_space".into(),
+                reason: "needs a map: set route.map".into(),
             });
         }
         if e.recover_within_s.is_some() && self.pushes.is_empty() {
@@ -710,6 +782,29 @@ mod tests {
         assert!(msg.contains("route.goal"), "message: {msg}");
         let msg = err_text(&format!("{MINIMAL}[expect]\nrecover_within_s = 5.0\n"));
         assert!(msg.contains("push"), "message: {msg}");
+    }
+
+    #[test]
+    fn replan_and_free_space_fields_are_checked() {
+        let msg = err_text(&format!("{MINIMAL}[replan]\nstance_foot_m = 0.0\n"));
+        assert!(msg.contains("replan.stance_foot_m"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[replan]\ncom_mm = 0.1\n"));
+        assert!(msg.contains("com_mm"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[route]\ninflation_m = -0.1\n"));
+        assert!(msg.contains("route.inflation_m"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[walking]\nposition_decay = 1.2\n"));
+        assert!(msg.contains("walking.position_decay"), "message: {msg}");
+        let msg = err_text(&format!(
+            "{MINIMAL}[expect]\nfootholds_in_free_space = true\n"
+        ));
+        assert!(msg.contains("route.map"), "message: {msg}");
+        let s = parse(&format!(
+            "{MINIMAL}[route]\nmap = \"maps/depot.yaml\"\ninflation_m = 0.2\n[replan]\ncom_m = 0.3\n[expect]\nfootholds_in_free_space = true\n"
+        ))
+        .expect("parses");
+        assert_eq!(s.route.inflation_m, Some(0.2));
+        assert_eq!(s.replan.com_m, 0.3);
+        assert_eq!(s.replan.stance_foot_m, Replan::default().stance_foot_m);
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::RunError;
-use crate::record::{StepRecord, Support, TickRow};
+use crate::record::{ReplanRecord, StepRecord, Support, TickRow};
 use crate::scenario::Scenario;
 
 /// Outcome of one push.
@@ -53,12 +53,39 @@ pub struct Summary {
     pub realtime_factor: f64,
     /// Forward distance of the CoM along the start heading [m].
     pub distance_m: f64,
+    /// Length of the horizontal CoM path, sampled every 0.1 s (which averages out most of the sway) [m].
+    pub com_path_length_m: f64,
     /// Average forward speed after the standing phase [m/s].
     pub mean_speed_mps: f64,
     /// Lateral offset of the CoM from the start line at the end, averaged over the last second [m].
     pub lateral_drift_m: f64,
-    /// Change of the torso heading from start to end [rad].
+    /// Change of the torso heading from start to end, unwrapped [rad].
     pub heading_change_rad: f64,
+    /// Torso yaw minus the heading of the planned step at the end of the run, wrapped to (−π, π] [rad]
+    /// (the robot has no hip yaw: it follows the path by where it steps, not by turning its torso).
+    pub heading_drift_final_rad: f64,
+    /// Largest |torso yaw − planned step heading| over the walk [rad].
+    pub heading_drift_max_abs_rad: f64,
+    /// Mean |torso yaw − planned step heading| over the walk [rad].
+    pub heading_drift_mean_abs_rad: f64,
+    /// Mean distance of the touchdowns from their planned footholds [m] (steps with a planned foothold).
+    pub foothold_error_mean_m: f64,
+    /// Largest distance of a touchdown from its planned foothold [m].
+    pub foothold_error_max_m: f64,
+    /// Successful replans.
+    pub replans: usize,
+    /// Times of the successful replans [s].
+    pub replan_times_s: Vec<f64>,
+    /// Replanning attempts the planner refused (the old plan was kept).
+    pub replan_failures: usize,
+    /// Touchdowns checked against the planner's inflated map (0 without a map).
+    pub footholds_checked: usize,
+    /// Touchdowns outside the free cells of the inflated map.
+    pub footholds_outside_free_space: usize,
+    /// Smallest distance of a touchdown's cell from an obstacle cell [m] (`null` without a map).
+    pub min_foothold_clearance_m: Option<f64>,
+    /// The planner's inflation radius [m] (`null` without a map).
+    pub inflation_radius_m: Option<f64>,
     /// Distance of the final CoM from the goal [m]; `null` without a goal.
     pub goal_error_m: Option<f64>,
     /// Number of completed steps (touchdowns ending a swing).
@@ -123,6 +150,17 @@ pub struct RunFacts<'a> {
     pub controller_faults: usize,
     /// Simulated time reached at the end of the last step [s].
     pub sim_time_s: f64,
+    /// Replanning attempts.
+    pub replans: &'a [ReplanRecord],
+    /// The planner's inflation radius, when the run had a map [m].
+    pub inflation_radius_m: Option<f64>,
+}
+
+/// Wraps an angle to (−π, π] [rad].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a - t * (a / t).round();
+    if w <= -std::f64::consts::PI { w + t } else { w }
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -212,16 +250,61 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
     } else {
         -(end[0] - first[0]) * sn + (end[1] - first[1]) * c
     };
+    let com_path_length_m = rows
+        .iter()
+        .step_by(100)
+        .chain(rows.last())
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| {
+            (w[1].p_world_com[0] - w[0].p_world_com[0])
+                .hypot(w[1].p_world_com[1] - w[0].p_world_com[1])
+        })
+        .sum();
     let walking_time = (sim_time_s - s.walking.stand_s).max(1e-9);
     let mean_speed_mps = if sim_time_s > s.walking.stand_s {
         distance_m / walking_time
     } else {
         0.0
     };
-    let heading_change_rad = match (rows.first(), rows.last()) {
-        (Some(a), Some(b)) => b.rpy_torso[2] - a.rpy_torso[2],
-        _ => 0.0,
-    };
+    // Unwrapped torso yaw change; heading drift against the planned step heading.
+    let mut heading_change_rad = 0.0;
+    for w in rows.windows(2) {
+        heading_change_rad += wrap(w[1].rpy_torso[2] - w[0].rpy_torso[2]);
+    }
+    let drift: Vec<f64> = rows
+        .iter()
+        .map(|r| wrap(r.rpy_torso[2] - r.heading_plan))
+        .collect();
+    let heading_drift_final_rad = drift.last().copied().unwrap_or(0.0);
+    let heading_drift_max_abs_rad = drift.iter().map(|d| d.abs()).fold(0.0, f64::max);
+    let heading_drift_mean_abs_rad =
+        drift.iter().map(|d| d.abs()).sum::<f64>() / drift.len().max(1) as f64;
+    let errs: Vec<f64> = f
+        .steps
+        .iter()
+        .filter(|s| s.p_world_planned.iter().all(|v| v.is_finite()))
+        .map(|s| {
+            (s.p_world_touchdown[0] - s.p_world_planned[0])
+                .hypot(s.p_world_touchdown[1] - s.p_world_planned[1])
+        })
+        .collect();
+    let foothold_error_mean_m = errs.iter().sum::<f64>() / errs.len().max(1) as f64;
+    let foothold_error_max_m = errs.iter().copied().fold(0.0, f64::max);
+    let checked: Vec<&StepRecord> = f
+        .steps
+        .iter()
+        .filter(|s| s.in_free_space.is_some())
+        .collect();
+    let footholds_outside_free_space = checked
+        .iter()
+        .filter(|s| s.in_free_space == Some(false))
+        .count();
+    let min_foothold_clearance_m = checked
+        .iter()
+        .filter_map(|s| s.clearance_m)
+        .reduce(f64::min);
+    let replan_times_s: Vec<f64> = f.replans.iter().filter(|r| r.ok).map(|r| r.t).collect();
     let goal_error_m = s
         .route
         .goal
@@ -265,9 +348,22 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
             0.0
         },
         distance_m,
+        com_path_length_m,
         mean_speed_mps,
         lateral_drift_m,
         heading_change_rad,
+        heading_drift_final_rad,
+        heading_drift_max_abs_rad,
+        heading_drift_mean_abs_rad,
+        foothold_error_mean_m,
+        foothold_error_max_m,
+        replans: replan_times_s.len(),
+        replan_failures: f.replans.iter().filter(|r| !r.ok).count(),
+        replan_times_s,
+        footholds_checked: checked.len(),
+        footholds_outside_free_space,
+        min_foothold_clearance_m,
+        inflation_radius_m: f.inflation_radius_m,
         goal_error_m,
         steps: f.steps.len(),
         swing_times_s,
@@ -353,6 +449,15 @@ pub fn check_expectations(s: &Scenario, m: &Summary) -> Vec<ExpectationResult> {
             json!(lim),
         );
     }
+    if let Some(want) = e.footholds_in_free_space {
+        let ok = m.footholds_checked > 0 && m.footholds_outside_free_space == 0;
+        push(
+            "footholds_in_free_space",
+            !want || (ok && complete),
+            json!(m.footholds_outside_free_space),
+            json!(0),
+        );
+    }
     if let Some(lim) = e.recover_within_s {
         let worst = m
             .pushes
@@ -418,6 +523,8 @@ mod tests {
             wall_time_s: 0.1,
             controller_faults: 0,
             sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[],
+            inflation_radius_m: None,
         });
         // 3 s at 0.3 m/s; rounding of the sample times only.
         assert!(
@@ -456,6 +563,8 @@ mod tests {
             wall_time_s: 0.1,
             controller_faults: 0,
             sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[],
+            inflation_radius_m: None,
         });
         assert!(m.fell);
         let by_name = |n: &str| m.expectations.iter().find(|e| e.name == n).map(|e| e.ok);
@@ -479,6 +588,8 @@ mod tests {
             p_world_touchdown: [0.0; 2],
             p_world_target: [0.0; 2],
             p_world_planned: [0.0; 2],
+            in_free_space: None,
+            clearance_m: None,
         };
         let steps = [
             mk(1.0, 0.5),
@@ -497,6 +608,8 @@ mod tests {
             wall_time_s: 1.0,
             controller_faults: 0,
             sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[],
+            inflation_radius_m: None,
         });
         assert_eq!(m.steps, 6);
         assert!(
@@ -521,6 +634,8 @@ mod tests {
             wall_time_s: 1.0,
             controller_faults: 0,
             sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[],
+            inflation_radius_m: None,
         });
         // The run ends at (0.9, 0.01): 0.4 m from the goal.
         let err = m.goal_error_m.expect("goal given");

@@ -1,0 +1,304 @@
+//! The push sweep: for each push direction and swing phase, the largest horizontal impulse on the torso the
+//! closed loop survives, by bisection; cells in parallel (rayon).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::bisect::bisect_largest;
+use super::error::SweepError;
+use super::metrics::{HeightMetrics, height_metrics};
+use super::settings::PushSweepSettings;
+use crate::closed_loop::ClosedLoop;
+use crate::error::RunError;
+use crate::record::Support;
+use crate::scenario::{Expect, HeightControllerKind, HeightControllerSpec, Push, Scenario};
+
+/// The base of every trial: `s` without its pushes and expectations, with the height controller replaced
+/// by `controller` if given (its settings then take com-mid's defaults, unless the kind is unchanged).
+pub fn sweep_base(s: &Scenario, controller: Option<HeightControllerKind>) -> Scenario {
+    let mut b = s.clone();
+    b.pushes.clear();
+    b.expect = Expect::default();
+    if let Some(kind) = controller
+        && kind != b.height_controller.kind
+    {
+        b.height_controller = HeightControllerSpec {
+            kind,
+            settings: toml::Table::new(),
+        };
+    }
+    b
+}
+
+/// What the pilot run (no push) established.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PilotFacts {
+    /// Height controller.
+    pub controller: String,
+    /// Mass of the robot (URDF) [kg].
+    pub mass_kg: f64,
+    /// Lift-off of the pushed swing (left foot) [s].
+    pub pushed_swing_start_s: f64,
+    /// Touchdown of the pushed swing [s].
+    pub pushed_swing_end_s: f64,
+    /// Steps completed in the pilot.
+    pub steps: usize,
+    /// Mean swing time of the pilot's steps after the first two [s].
+    pub swing_time_mean_s: f64,
+    /// Height metrics of the pilot from `push_after_s` on.
+    pub height: HeightMetrics,
+}
+
+/// One trial: did the robot survive the push?
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialOutcome {
+    /// No fall within `settle_s` after the push started.
+    pub survived: bool,
+    /// The fall check that fired, if one did.
+    pub fall_reason: Option<String>,
+    /// Simulated time reached [s].
+    pub t_end_s: f64,
+}
+
+/// The result of one cell of the sweep (one row of `push_sweep.json`'s `results`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushResult {
+    /// Push direction in the horizontal plane [deg]: 0 forward (+x), 90 left (+y).
+    pub direction_deg: f64,
+    /// Fraction of the pushed swing at which the push starts.
+    pub phase: f64,
+    /// Largest impulse survived [N·s] (to within the bisection tolerance below `first_fall_ns`).
+    pub max_impulse_ns: f64,
+    /// Smallest impulse found to end in a fall [N·s]; `null` if the bisection's upper end was survived.
+    pub first_fall_ns: Option<f64>,
+    /// Start time of the push [s].
+    pub push_t_s: f64,
+    /// Trials (closed-loop runs) of this cell.
+    pub trials: usize,
+}
+
+/// `push_sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushSweepReport {
+    /// Height controller.
+    pub controller: String,
+    /// Mass of the robot [kg].
+    pub mass_kg: f64,
+    /// Base scenario.
+    pub scenario: String,
+    /// Push duration [s].
+    pub push_duration_s: f64,
+    /// Time after the push start without a fall that counts as survived [s].
+    pub settle_s: f64,
+    /// Bisection range [N·s] and tolerance [N·s].
+    pub bisection_max_ns: f64,
+    /// See `bisection_max_ns`.
+    pub tolerance_ns: f64,
+    /// The swinging foot during the pushed step.
+    pub swing_foot: String,
+    /// The pilot run.
+    pub pilot: PilotFacts,
+    /// Closed-loop runs of the sweep, pilot excluded.
+    pub trials: usize,
+    /// Wall time of the sweep, pilot included [s].
+    pub wall_time_s: f64,
+    /// One row per direction and phase, directions outer.
+    pub results: Vec<PushResult>,
+}
+
+impl PushSweepReport {
+    /// Writes the report as pretty JSON.
+    pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
+        let err = |m: String| RunError::Output {
+            path: path.to_path_buf(),
+            message: m,
+        };
+        let text = serde_json::to_string_pretty(self).map_err(|e| err(e.to_string()))?;
+        std::fs::write(path, text + "\n").map_err(|e| err(e.to_string()))
+    }
+}
+
+/// A push sweep set up on a base scenario: the pilot has run and timed the pushed swing.
+#[derive(Debug, Clone)]
+pub struct PushSweep {
+    base: Scenario,
+    path: PathBuf,
+    settings: PushSweepSettings,
+    pilot: PilotFacts,
+    pilot_wall_s: f64,
+}
+
+impl PushSweep {
+    /// Validates the settings, prepares the base ([`sweep_base`] of `scenario`, read from `scenario_path`)
+    /// and runs the pilot: `pilot_s` without a push, which must not fall and must contain a swing of the
+    /// left foot starting at or after `push_after_s`.
+    pub fn new(
+        scenario: &Scenario,
+        scenario_path: &Path,
+        controller: Option<HeightControllerKind>,
+        settings: PushSweepSettings,
+    ) -> Result<Self, SweepError> {
+        settings.validate()?;
+        let start = Instant::now();
+        let base = sweep_base(scenario, controller);
+        let robot = base.resolve(scenario_path, "robot", &base.robot)?;
+        let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot)
+            .map_err(|e| RunError::Setup {
+                level: "wbos-low",
+                message: e.to_string(),
+            })?
+            .total_mass();
+        let mut pilot = base.clone();
+        pilot.duration_s = settings.pilot_s;
+        let mut sim = ClosedLoop::new(&pilot, scenario_path)?;
+        sim.run(&mut |_| {});
+        if let Some(stop) = &sim.stop {
+            return Err(SweepError::PilotFell {
+                scenario: base.name.clone(),
+                controller: sim.controller_name().to_owned(),
+                t_s: sim.sim_time(),
+                reason: stop.to_string(),
+            });
+        }
+        let step = sim
+            .steps
+            .iter()
+            .find(|s| s.swing == Support::Left && s.t_start >= settings.push_after_s - 1e-9)
+            .copied()
+            .ok_or_else(|| SweepError::NoStepToPush {
+                scenario: base.name.clone(),
+                after_s: settings.push_after_s,
+                pilot_s: settings.pilot_s,
+            })?;
+        let swings: Vec<f64> = sim.steps.iter().skip(2).map(|s| s.swing_time()).collect();
+        let facts = PilotFacts {
+            controller: sim.controller_name().to_owned(),
+            mass_kg,
+            pushed_swing_start_s: step.t_start,
+            pushed_swing_end_s: step.t_end,
+            steps: sim.steps.len(),
+            swing_time_mean_s: swings.iter().sum::<f64>() / swings.len().max(1) as f64,
+            height: height_metrics(&sim.rows, settings.push_after_s),
+        };
+        Ok(Self {
+            base,
+            path: scenario_path.to_path_buf(),
+            settings,
+            pilot: facts,
+            pilot_wall_s: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// What the pilot established.
+    pub fn pilot(&self) -> &PilotFacts {
+        &self.pilot
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &PushSweepSettings {
+        &self.settings
+    }
+
+    /// Start time [s] of a push at `phase` (fraction) of the pushed swing.
+    pub fn push_time(&self, phase: f64) -> f64 {
+        let p = &self.pilot;
+        p.pushed_swing_start_s + phase * (p.pushed_swing_end_s - p.pushed_swing_start_s)
+    }
+
+    /// The trial's scenario: the base, a horizontal push of `impulse_ns` [N·s] toward `direction_deg` [deg]
+    /// on the torso at `phase` of the pushed swing, and a duration ending `settle_s` after the push start.
+    pub fn trial_scenario(&self, direction_deg: f64, phase: f64, impulse_ns: f64) -> Scenario {
+        let s = &self.settings;
+        let t_s = self.push_time(phase);
+        let f = impulse_ns / s.push_duration_s;
+        let (sn, c) = direction_deg.to_radians().sin_cos();
+        let mut scn = self.base.clone();
+        scn.duration_s = t_s + s.settle_s;
+        scn.pushes = vec![Push {
+            t_s,
+            link: "torso".to_owned(),
+            point_m: s.p_torso_point_m,
+            force_n: [f * c, f * sn, 0.0],
+            duration_s: s.push_duration_s,
+        }];
+        scn
+    }
+
+    /// Runs one trial.
+    pub fn trial(
+        &self,
+        direction_deg: f64,
+        phase: f64,
+        impulse_ns: f64,
+    ) -> Result<TrialOutcome, SweepError> {
+        let scn = self.trial_scenario(direction_deg, phase, impulse_ns);
+        let mut sim = ClosedLoop::new(&scn, &self.path)?;
+        sim.run(&mut |_| {});
+        Ok(TrialOutcome {
+            survived: sim.stop.is_none(),
+            fall_reason: sim.stop.as_ref().map(ToString::to_string),
+            t_end_s: sim.sim_time(),
+        })
+    }
+
+    /// Bisection of one cell on [0, max_impulse_ns].
+    pub fn cell(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
+        let s = &self.settings;
+        let b = bisect_largest(0.0, s.max_impulse_ns, s.tolerance_ns, |j| {
+            self.trial(direction_deg, phase, j).map(|o| o.survived)
+        })?;
+        Ok(PushResult {
+            direction_deg,
+            phase,
+            max_impulse_ns: b.max_survived,
+            first_fall_ns: b.min_failed,
+            push_t_s: self.push_time(phase),
+            trials: b.trials,
+        })
+    }
+
+    /// Every cell, in parallel; `progress(done, total)` is called as cells finish (from worker threads).
+    pub fn run(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<PushSweepReport, SweepError> {
+        let start = Instant::now();
+        let cells: Vec<(f64, f64)> = self
+            .settings
+            .directions_deg()
+            .into_iter()
+            .flat_map(|d| {
+                self.settings
+                    .phase_fractions()
+                    .into_iter()
+                    .map(move |p| (d, p))
+            })
+            .collect();
+        let total = cells.len();
+        let done = AtomicUsize::new(0);
+        let results = cells
+            .par_iter()
+            .map(|&(d, p)| {
+                let r = self.cell(d, p);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                r
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let s = &self.settings;
+        Ok(PushSweepReport {
+            controller: self.pilot.controller.clone(),
+            mass_kg: self.pilot.mass_kg,
+            scenario: self.base.name.clone(),
+            push_duration_s: s.push_duration_s,
+            settle_s: s.settle_s,
+            bisection_max_ns: s.max_impulse_ns,
+            tolerance_ns: s.tolerance_ns,
+            swing_foot: "left".to_owned(),
+            pilot: self.pilot.clone(),
+            trials: results.iter().map(|r| r.trials).sum(),
+            wall_time_s: self.pilot_wall_s + start.elapsed().as_secs_f64(),
+            results,
+        })
+    }
+}

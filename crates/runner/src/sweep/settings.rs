@@ -1,0 +1,154 @@
+//! Settings of the push sweep.
+
+use super::error::SweepError;
+
+/// How the push sweep pushes and judges. Defaults in [`Default`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushSweepSettings {
+    /// Push directions, evenly spaced over 360° starting at 0° (forward, +x; 90° = left, +y), in [1, 360].
+    pub directions: usize,
+    /// Swing phases per direction, in [1, 20]: phase j of n is the fraction (j + ½)/n of the pushed swing.
+    pub phases: usize,
+    /// Duration of a push [s], in (0, 0.5]. Default 2 ms, the paper's (Fig. 12): an impulsive push, the case of
+    /// the capture-point bound J/m = ω l e^(−ω Δt) (the CoM velocity jumps by J/m before the next step).
+    pub push_duration_s: f64,
+    /// The pushed swing is the first swing of the left foot (right foot in stance) that starts at or after
+    /// this time [s], in [0, 60]: late enough for the gait to be periodic.
+    pub push_after_s: f64,
+    /// Simulated time after the push start that must pass without a fall [s], in [0.5, 60].
+    pub settle_s: f64,
+    /// Duration of the pilot run without a push [s], ≥ push_after_s + 1: it times the pushed swing and gives
+    /// the height metrics.
+    pub pilot_s: f64,
+    /// Upper end of the bisection [N·s], in (0, 1000]; a cell surviving it is reported as capped.
+    pub max_impulse_ns: f64,
+    /// Bisection stops when the bracket is this narrow [N·s], in (0, max_impulse_ns).
+    pub tolerance_ns: f64,
+    /// Point of application in the torso frame [m]: the torso's CoM (docs/robot.md), so that the line of
+    /// action of every horizontal push passes through it (no yaw moment), as a push normal to a face would.
+    pub p_torso_point_m: [f64; 3],
+}
+
+impl Default for PushSweepSettings {
+    fn default() -> Self {
+        Self {
+            directions: 8,
+            phases: 3,
+            push_duration_s: 0.002,
+            push_after_s: 2.0,
+            settle_s: 3.0,
+            pilot_s: 6.0,
+            max_impulse_ns: 40.0,
+            tolerance_ns: 0.25,
+            p_torso_point_m: [0.0, 0.0, 0.25],
+        }
+    }
+}
+
+fn check(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<(), SweepError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SweepError::Invalid {
+            field,
+            value,
+            reason,
+        })
+    }
+}
+
+impl PushSweepSettings {
+    /// Checks every range of the field docs; the error names the field and its value.
+    pub fn validate(&self) -> Result<(), SweepError> {
+        let d = self.directions as f64;
+        check("directions", d, (1.0..=360.0).contains(&d), "must be in [1, 360]")?;
+        let p = self.phases as f64;
+        check("phases", p, (1.0..=20.0).contains(&p), "must be in [1, 20]")?;
+        let v = self.push_duration_s;
+        check("push_duration_s", v, v > 0.0 && v <= 0.5, "must be in (0, 0.5] s")?;
+        let v = self.push_after_s;
+        check("push_after_s", v, (0.0..=60.0).contains(&v), "must be in [0, 60] s")?;
+        let v = self.settle_s;
+        check("settle_s", v, (0.5..=60.0).contains(&v), "must be in [0.5, 60] s")?;
+        let v = self.pilot_s;
+        check(
+            "pilot_s",
+            v,
+            v >= self.push_after_s + 1.0 && v <= 120.0,
+            "must be at least push_after_s + 1 s and at most 120 s",
+        )?;
+        let v = self.max_impulse_ns;
+        check("max_impulse_ns", v, v > 0.0 && v <= 1000.0, "must be in (0, 1000] N·s")?;
+        let v = self.tolerance_ns;
+        check(
+            "tolerance_ns",
+            v,
+            v > 0.0 && v < self.max_impulse_ns,
+            "must be in (0, max_impulse_ns) N·s",
+        )?;
+        for (i, v) in self.p_torso_point_m.iter().enumerate() {
+            check(
+                ["p_torso_point_m[0]", "p_torso_point_m[1]", "p_torso_point_m[2]"][i],
+                *v,
+                v.abs() <= 1.0,
+                "must be within 1 m of the torso frame",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Push directions [deg].
+    pub fn directions_deg(&self) -> Vec<f64> {
+        (0..self.directions)
+            .map(|i| 360.0 * i as f64 / self.directions as f64)
+            .collect()
+    }
+
+    /// Swing phases (fractions of the pushed swing).
+    pub fn phase_fractions(&self) -> Vec<f64> {
+        (0..self.phases)
+            .map(|j| (j as f64 + 0.5) / self.phases as f64)
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_spread_evenly() {
+        let s = PushSweepSettings::default();
+        s.validate().expect("defaults valid");
+        assert_eq!(
+            s.directions_deg(),
+            vec![0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
+        );
+        let ph = s.phase_fractions();
+        assert_eq!(ph.len(), 3);
+        // (j + ½)/3; 1e-15 covers the rounding of the division.
+        for (got, want) in ph.iter().zip([1.0 / 6.0, 0.5, 5.0 / 6.0]) {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn each_bad_value_is_named() {
+        let cases: Vec<(&str, PushSweepSettings)> = vec![
+            ("directions", PushSweepSettings { directions: 0, ..Default::default() }),
+            ("phases", PushSweepSettings { phases: 21, ..Default::default() }),
+            ("push_duration_s", PushSweepSettings { push_duration_s: f64::NAN, ..Default::default() }),
+            ("settle_s", PushSweepSettings { settle_s: 0.1, ..Default::default() }),
+            ("pilot_s", PushSweepSettings { pilot_s: 2.5, ..Default::default() }),
+            ("max_impulse_ns", PushSweepSettings { max_impulse_ns: -1.0, ..Default::default() }),
+            ("tolerance_ns", PushSweepSettings { tolerance_ns: 50.0, ..Default::default() }),
+            ("p_torso_point_m[2]", PushSweepSettings { p_torso_point_m: [0.0, 0.0, 3.0], ..Default::default() }),
+        ];
+        for (field, s) in cases {
+            match s.validate() {
+                Err(SweepError::Invalid { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: expected Invalid, got {other:?}"),
+            }
+        }
+    }
+}
