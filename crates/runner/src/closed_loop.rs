@@ -554,6 +554,7 @@ impl ClosedLoop {
                 let d = self.height.diagnostics();
                 row.z_des = cop_z + cmd.z;
                 row.lambda = cmd.lambda;
+                row.zddot_des = cmd.zddot;
                 row.s = d.s;
                 row.v_lyap = d.v;
                 row.y_rel = y_rel;

@@ -42,6 +42,8 @@ pub struct TickRow {
     pub z_des: f64,
     /// λ of the height command, Eq. (13) [1/s²].
     pub lambda: f64,
+    /// Commanded CoM vertical acceleration z̈ of com-mid [m/s²] (0 in double support).
+    pub zddot_des: f64,
     /// Manifold distance s, Eq. (18) [m²].
     pub s: f64,
     /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
