@@ -9,14 +9,14 @@ use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
 use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, StanceSide};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use wbos_low::controller::{Stance, WbosController, WbosSettings};
-use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
+use wbos_low::tasks::{ScalarTarget, TaskTargets};
 use wbos_low::{
     DynamicsData, FootPlacementInput, FootPlacementSettings, LinkId, PlannedStep, RobotModel,
     place_foot_on_plan,
 };
 
 use crate::error::RunError;
-use crate::gait::{ANKLE_HEIGHT, Foot, GaitSettings, swing_reference};
+use crate::gait::{ANKLE_HEIGHT, Foot, GaitSettings};
 use crate::plan::{RoutePlanner, StepPlan, make_plan};
 use crate::record::{ReplanRecord, StepRecord, Support, TickRow};
 use crate::scenario::Scenario;
@@ -103,6 +103,9 @@ pub struct ClosedLoop {
     pub replans: Vec<ReplanRecord>,
     last_replan_t: f64,
     placement: FootPlacementSettings,
+    swing: wbos_low::SwingSettings,
+    /// Swing reference duration per unit step time (`SwingSettings::reference_duration(1)`).
+    swing_stretch: f64,
     plant: RapierBiped,
     model: RobotModel,
     data: DynamicsData,
@@ -220,6 +223,8 @@ impl ClosedLoop {
             ..FootPlacementSettings::default()
         };
         placement.validate().map_err(|e| setup("wbos-low", e))?;
+        let swing = gait.swing();
+        swing.validate().map_err(|e| setup("wbos-low", e))?;
         let n = (s.duration_s / 1e-3).ceil() as usize + 1;
         Ok(Self {
             scenario: s.clone(),
@@ -229,6 +234,8 @@ impl ClosedLoop {
             replans: Vec::new(),
             last_replan_t: f64::NEG_INFINITY,
             placement,
+            swing,
+            swing_stretch: swing.reference_duration(1.0),
             data: DynamicsData::new(&model),
             q: DVector::zeros(model.nq()),
             v: DVector::zeros(model.nv()),
@@ -600,19 +607,14 @@ impl ClosedLoop {
                     );
                     self.land = Vector3::new(p.target.x, p.target.y, cop_z);
                 }
-                let stretch = self.gait.reference_duration() / self.gait.step_time;
-                let sw = swing_reference(
-                    &self.gait,
+                let sw = wbos_low::swing_target(
+                    &self.swing,
                     &self.swing_start,
-                    &self.land,
+                    &Vector3::new(self.land.x, self.land.y, self.land.z + ANKLE_HEIGHT),
                     t_in,
-                    duration * stretch,
+                    duration * self.swing_stretch,
                 );
-                targets.swing_foot = PointTarget {
-                    pos: sw.pos,
-                    vel: sw.vel,
-                    acc: sw.acc,
-                };
+                targets.swing_foot = sw;
                 row.p_world_swing_target = [sw.pos.x, sw.pos.y, sw.pos.z];
             }
         }

@@ -145,7 +145,9 @@ impl PushSweep {
         settings.validate()?;
         let start = Instant::now();
         let base = sweep_base(scenario, controller);
-        let robot = base.resolve(scenario_path, "robot", &base.robot)?;
+        let robot = base
+            .resolve(scenario_path, "robot", &base.robot)
+            .map_err(RunError::from)?;
         let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot)
             .map_err(|e| RunError::Setup {
                 level: "wbos-low",
