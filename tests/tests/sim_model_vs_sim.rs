@@ -72,6 +72,34 @@ struct Residual {
     joint_acc: f64,
 }
 
+/// rapier's acceleration over one step in the model's coordinates.
+///
+/// Joints: `(q̇₁ − q̇₀)/dt`. Base: the model's base velocity is the twist in base axes,
+/// `[R₀ᵀ v_origin, R₀ᵀ ω]`, and its derivative at t₀ is `[R₀ᵀ a_origin − ω_b × v_b, R₀ᵀ ω̇]`. We
+/// difference the world-axes velocities and rotate them with R₀, the base orientation at t₀ where
+/// the model is evaluated. (Differencing the base-axes velocities instead, `R₁ᵀv₁ − R₀ᵀv₀`, puts
+/// the frame's rotation at the END of the step into the derivative: an extra `(ω₁ − ω₀) × v_b =
+/// dt·ω̇ × v_b`, which for the torso's large random angular accelerations was the largest
+/// term of the 1 ms residual, 1.8·10⁻² alone with only a base linear velocity.)
+fn finite_difference_acceleration(
+    s0: &biped_sim::Sensed,
+    s1: &biped_sim::Sensed,
+    v0: &DVector<f64>,
+    v1: &DVector<f64>,
+    dt: f64,
+) -> DVector<f64> {
+    let mut a = (v1 - v0) / dt;
+    let r0 = &s0.q_world_torso;
+    let v_b: Vector3<f64> = v0.fixed_rows::<3>(0).into_owned();
+    let w_b: Vector3<f64> = v0.fixed_rows::<3>(3).into_owned();
+    let a_origin = r0.inverse_transform_vector(&((s1.v_world_torso - s0.v_world_torso) / dt));
+    let w_dot = r0.inverse_transform_vector(&((s1.w_world_torso - s0.w_world_torso) / dt));
+    a.fixed_rows_mut::<3>(0)
+        .copy_from(&(a_origin - w_b.cross(&v_b)));
+    a.fixed_rows_mut::<3>(3).copy_from(&w_dot);
+    a
+}
+
 fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
     let init = InitialState {
         iso_world_torso: Isometry3::from_parts(
@@ -88,11 +116,13 @@ fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
     let mut plant =
         RapierBiped::from_urdf_path(&urdf(), settings(dt, iterations), &World::empty(), &init)
             .expect("plant builds");
-    let (q0, v0) = sensed_to_qv(plant.sensed()).expect("sizes");
+    let s0 = plant.sensed().clone();
+    let (q0, v0) = sensed_to_qv(&s0).expect("sizes");
     plant.set_torques(&c.tau).expect("six torques");
     plant.step().expect("steps");
-    let (_, v1) = sensed_to_qv(plant.sensed()).expect("sizes");
-    let a_sim = (&v1 - &v0) / dt;
+    let s1 = plant.sensed();
+    let (_, v1) = sensed_to_qv(s1).expect("sizes");
+    let a_sim = finite_difference_acceleration(&s0, s1, &v0, &v1, dt);
 
     let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
     let mut data = DynamicsData::new(&model);
@@ -125,7 +155,7 @@ fn model_and_simulator_agree_on_joint_order_and_actuation() {
     let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
     let plant = RapierBiped::from_urdf_path(
         &urdf(),
-        settings(1e-3, 2),
+        settings(1e-3, SimSettings::default().solver_iterations),
         &World::empty(),
         &InitialState::biped_in_air(2.0),
     )
@@ -141,15 +171,18 @@ fn model_and_simulator_agree_on_joint_order_and_actuation() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
-    /// At the default step (1 ms, 2 solver substeps) the finite difference (v₁ − v₀)/dt is the
-    /// mean acceleration over the step, a(t + dt/2) ≈ a₀ + ȧ·dt/2, and rapier solves each substep
-    /// semi-implicitly with M + h·∂(Coriolis + gyroscopic)/∂v: both are O(dt) integrator errors.
-    /// Measured over 48 random states: median 6·10⁻³, max 1.7·10⁻² of generalized-force residual
-    /// (‖A a_sim + b + g − Sᵀτ‖ relative to ‖Sᵀτ‖ + ‖b + g‖). Bound: 3·10⁻². The joint-by-joint
-    /// comparison is made at 10 µs below, where the O(dt) terms are 100 times smaller.
+    /// At the default step (1 ms, the default solver iterations) rapier solves the step
+    /// semi-implicitly with M + h·∂(Coriolis + gyroscopic)/∂v, and with several substeps the
+    /// finite difference is the mean acceleration over the step, a₀ + ȧ·dt/2: O(dt) integrator
+    /// errors that grow with the velocities (at zero velocity the residual is ≤ 1.4·10⁻³).
+    /// Measured over 400 random states (deterministic runner) with 1 iteration: median
+    /// 3.6·10⁻³, 99th percentile 1.4·10⁻², max 2.3·10⁻² of generalized-force residual
+    /// (‖A a_sim + b + g − Sᵀτ‖ relative to ‖Sᵀτ‖ + ‖b + g‖); 2 iterations: 3.2·10⁻³,
+    /// 1.4·10⁻², 2.4·10⁻². Bound: 3·10⁻². The joint-by-joint comparison is made at 10 µs below,
+    /// where the O(dt) terms are 100 times smaller.
     #[test]
     fn rapier_accelerations_match_the_model_at_1_ms(c in case()) {
-        let r = residual(&c, 1e-3, 2);
+        let r = residual(&c, 1e-3, SimSettings::default().solver_iterations);
         prop_assert!(r.force_rel < 3e-2, "generalized-force residual {} (relative), bound 3e-2", r.force_rel);
     }
 }
@@ -161,7 +194,7 @@ fn residual_shrinks_with_the_time_step() {
     let mut runner = proptest::test_runner::TestRunner::deterministic();
     for _ in 0..8 {
         let c = case().new_tree(&mut runner).expect("case").current();
-        let coarse = residual(&c, 1e-3, 2);
+        let coarse = residual(&c, 1e-3, SimSettings::default().solver_iterations);
         let fine = residual(&c, 1e-5, 1);
         assert!(
             fine.force_rel < 1e-3,

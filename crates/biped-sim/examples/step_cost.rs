@@ -1,5 +1,5 @@
-//! Cost of one plant step on a loaded machine: the standing robot (both feet in contact) and the
-//! robot in the air (no contact, the single-support stand-in for the multibody part), timed in
+//! Cost of one plant step on a loaded machine: the standing robot (both feet in contact), on one
+//! foot (the left leg lifted) and in the air (no contact: the multibody part alone), timed in
 //! batches of 100 steps; prints the median and the fastest batch mean. The fastest batch is the
 //! best estimate of the quiet-machine figure when other processes share the cores; the criterion
 //! bench (`benches/step.rs`) is the reference measurement. Also the binary to profile:
@@ -49,8 +49,8 @@ fn batch_means(settings: &SimSettings, init: &InitialState, batches: usize) -> V
         out.push(start.elapsed().as_secs_f64() * 1e6 / 100.0);
         if init.feet_on_ground {
             assert!(
-                plant.sensed().feet.iter().all(|f| f.in_contact),
-                "a foot lost contact"
+                plant.sensed().feet[1].in_contact,
+                "the right foot lost contact"
             );
         }
     }
@@ -66,8 +66,12 @@ fn main() {
         solver_iterations: iterations,
         ..Default::default()
     };
+    // Single support: the left leg lifted (hip pitch −0.6, knee 1.2, ankle −0.6 rad).
+    let mut one_leg = InitialState::biped_standing();
+    one_leg.joint_positions[1..4].copy_from_slice(&[-0.6, 1.2, -0.6]);
     for (name, init) in [
         ("double support", InitialState::biped_standing()),
+        ("single support", one_leg),
         ("in the air", InitialState::biped_in_air(3.0)),
     ] {
         let t = batch_means(&settings, &init, batches);

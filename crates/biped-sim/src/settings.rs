@@ -30,9 +30,10 @@ impl Default for AnkleSpring {
 pub struct SimSettings {
     /// Time step `[s]`, in (0, 0.01]. Default 0.001 (1 kHz, the control rate).
     pub dt: f64,
-    /// rapier solver iterations per step (each one is a substep of `dt / n`), in 1..=64.
-    /// Default 2: standing contact forces are equally right with 1, but the 1 ms model-vs-simulator
-    /// residual is half that of 1 iteration (see docs/biped-sim.md); the cost is linear in it.
+    /// rapier solver iterations per step (each one is a substep of `dt / n` with its own
+    /// multibody mass matrix and factorisations), in 1..=64. Default 1: the model-vs-simulator
+    /// residual and the standing contact forces are as good as with 2 (docs/biped-sim.md), and
+    /// the step costs about 60 % of a 2-iteration step.
     pub solver_iterations: usize,
     /// Gravity along world z `[m/s²]`, finite. Default −9.81.
     pub gravity_z: f64,
@@ -60,7 +61,7 @@ impl Default for SimSettings {
     fn default() -> Self {
         Self {
             dt: 1e-3,
-            solver_iterations: 2,
+            solver_iterations: 1,
             gravity_z: -9.81,
             ground_friction: 1.0,
             ankle_spring: AnkleSpring::default(),
