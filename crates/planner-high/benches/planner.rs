@@ -86,6 +86,28 @@ fn mpc(c: &mut Criterion) {
     // constraints at N = 64, w = 0.02 m about 12 (with 20 m/s³ the QP is infeasible: not the case to time).
     let x0 = [0.01, 0.2, 0.0];
     let bounds = MpcBounds { jerk_max: 200.0 };
+    // Closed-loop states of 56 ticks under the N = 64 constrained MPC, per box half-width.
+    let ticks64: std::collections::HashMap<u64, Vec<[f64; 3]>> = [0.03f64, 0.02]
+        .iter()
+        .map(|&w| {
+            let mut dual = ConstrainedMpc::new(s, bounds).expect("settings");
+            let mut x = x0;
+            let states = (0..56)
+                .map(|k| {
+                    let r: Vec<f64> = (0..s.horizon).map(|i| foothold(k + 1 + i)).collect();
+                    let lo: Vec<f64> = r.iter().map(|p| p - w).collect();
+                    let hi: Vec<f64> = r.iter().map(|p| p + w).collect();
+                    dual.solve(&x, &r, &lo, &hi)
+                        .expect("feasible tick at N = 64");
+                    dual.shift_warm_start(1);
+                    let here = x;
+                    x = lipm_step(&x, dual.jerk(), s.period);
+                    here
+                })
+                .collect();
+            (w.to_bits(), states)
+        })
+        .collect();
     let mut g = c.benchmark_group("mpc constrained");
     for n in [16usize, 32, 64] {
         let sn = MpcSettings { horizon: n, ..s };
@@ -123,21 +145,20 @@ fn mpc(c: &mut Criterion) {
                 |b| b.iter(|| black_box(dual.solve(black_box(&x0), r, &lo, &hi).is_ok())),
             );
             // Receding horizon: 56 consecutive ticks (4 steps) of the closed loop; each warm solve starts from
-            // the previous tick's active set shifted by one sample. Time per iteration = 56 solves.
-            let ticks: Vec<_> = {
-                let mut x = x0;
-                (0..56)
-                    .map(|k| {
-                        let r: Vec<f64> = (0..n).map(|i| foothold(k + 1 + i)).collect();
-                        let lo: Vec<f64> = r.iter().map(|p| p - w).collect();
-                        let hi: Vec<f64> = r.iter().map(|p| p + w).collect();
-                        dual.solve_cold(&x, &r, &lo, &hi).expect("feasible tick");
-                        let tick = (x, r, lo, hi);
-                        x = lipm_step(&x, dual.jerk(), sn.period);
-                        tick
-                    })
-                    .collect()
-            };
+            // the previous tick's active set shifted by one sample. Time per iteration = 56 solves. The states
+            // come from the N = 64 closed loop (feasible on every tick); a shorter horizon keeps a subset of its
+            // constraints, so every tick stays feasible.
+            let ticks: Vec<_> = ticks64[&w.to_bits()]
+                .iter()
+                .enumerate()
+                .map(|(k, x)| {
+                    let r: Vec<f64> = (0..n).map(|i| foothold(k + 1 + i)).collect();
+                    let lo: Vec<f64> = r.iter().map(|p| p - w).collect();
+                    let hi: Vec<f64> = r.iter().map(|p| p + w).collect();
+                    dual.solve_cold(x, &r, &lo, &hi).expect("feasible tick");
+                    (*x, r, lo, hi)
+                })
+                .collect();
             g.bench_function(
                 format!("dual receding 56 ticks warm, N = {n}, box ±{w}"),
                 |b| {
@@ -161,6 +182,29 @@ fn mpc(c: &mut Criterion) {
                 },
             );
         }
+    }
+    // Stress: nearly every constraint active (N = 64, boxes ±5 mm / ±1 mm, larger jerk bounds: 43 / 59 of the 64
+    // possible active constraints), the cost of a cold solve grows with the active set.
+    for (w, jerk_max) in [(0.005, 1000.0), (0.001, 5000.0)] {
+        let lo: Vec<f64> = p_ref.iter().map(|p| p - w).collect();
+        let hi: Vec<f64> = p_ref.iter().map(|p| p + w).collect();
+        let mut dual = ConstrainedMpc::new(s, MpcBounds { jerk_max }).expect("settings");
+        let info = dual
+            .solve_cold(&x0, &p_ref, &lo, &hi)
+            .expect("bench QP must be solvable");
+        g.bench_function(
+            format!(
+                "dual active set cold, stress N = 64, box ±{w}, j_max {jerk_max} ({} active)",
+                info.active
+            ),
+            |b| b.iter(|| black_box(dual.solve_cold(black_box(&x0), &p_ref, &lo, &hi).is_ok())),
+        );
+        g.bench_function(
+            format!(
+                "dual active set warm (same problem), stress N = 64, box ±{w}, j_max {jerk_max}"
+            ),
+            |b| b.iter(|| black_box(dual.solve(black_box(&x0), &p_ref, &lo, &hi).is_ok())),
+        );
     }
     g.finish();
 }

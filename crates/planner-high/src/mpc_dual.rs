@@ -321,12 +321,10 @@ impl ConstrainedMpc {
         }
         // D U⁰ = M[:, 0..N] (Q e).
         self.du.fill(0.0);
-        for c in 0..n {
-            let k = self.qe[c];
-            if k != 0.0 {
-                axpy(&mut self.du, k, model.mcol(c));
-            }
-        }
+        axpy_many(
+            &mut self.du,
+            self.qe.iter().enumerate().map(|(c, &k)| (k, model.mcol(c))),
+        );
         self.active.clear();
         self.is_active.fill(false);
         let mut warm_kept = 0;
@@ -415,9 +413,11 @@ impl ConstrainedMpc {
                     if sp < 0.0 {
                         self.dz.iter_mut().for_each(|x| *x = -*x);
                     }
-                    for (k, a) in self.active.iter().enumerate() {
-                        axpy(&mut self.dz, -a.sign * self.r[k], model.mcol(a.row));
-                    }
+                    axpy_many(
+                        &mut self.dz,
+                        (self.active.iter().zip(&self.r))
+                            .map(|(a, r)| (-a.sign * r, model.mcol(a.row))),
+                    );
                     axpy(&mut self.du, t, &self.dz);
                 }
                 for (k, a) in self.active.iter_mut().enumerate() {
@@ -443,19 +443,12 @@ impl ConstrainedMpc {
         }
         // U = U⁰ + Σ λ_j σ_j W[:, i_j]; CoPs = P_x x̂ + (D U)[0..N].
         self.jerks.fill(0.0);
-        for c in 0..n {
-            let k = self.qe[c];
-            if k != 0.0 {
-                axpy(&mut self.jerks, k, &model.w[c * n..(c + 1) * n]);
-            }
-        }
-        for a in &self.active {
-            axpy(
-                &mut self.jerks,
-                a.lambda * a.sign,
-                &model.w[a.row * n..(a.row + 1) * n],
-            );
-        }
+        let wcol = |j: usize| &model.w[j * n..(j + 1) * n];
+        axpy_many(
+            &mut self.jerks,
+            (self.qe.iter().enumerate().map(|(c, &k)| (k, wcol(c))))
+                .chain(self.active.iter().map(|a| (a.lambda * a.sign, wcol(a.row)))),
+        );
         for i in 0..n {
             self.cops[i] = self.du[i] + model.qp.free_cop(x0, i);
         }
@@ -528,11 +521,15 @@ impl ConstrainedMpc {
             self.drop_active(kmin);
         }
         let ma = self.active.len();
-        for k in 0..ma {
-            let a = &mut self.active[k];
-            a.lambda = self.r[k];
-            axpy(&mut self.du, a.lambda * a.sign, model.mcol(a.row));
+        for (a, &l) in self.active.iter_mut().zip(&self.r) {
+            a.lambda = l;
         }
+        axpy_many(
+            &mut self.du,
+            self.active
+                .iter()
+                .map(|a| (a.lambda * a.sign, model.mcol(a.row))),
+        );
         ma
     }
 
@@ -573,8 +570,50 @@ fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
     }
 }
 
+/// `y += Σ a_k x_k`, four columns per pass over y (one load and store of y per four columns); zero
+/// coefficients are skipped.
+fn axpy_many<'a>(y: &mut [f64], terms: impl Iterator<Item = (f64, &'a [f64])>) {
+    let empty: &[f64] = &[];
+    let mut buf = [(0.0, empty); 4];
+    let mut k = 0;
+    for t in terms.filter(|t| t.0 != 0.0) {
+        buf[k] = t;
+        k += 1;
+        if k == 4 {
+            let n = y.len();
+            let (x0, x1, x2, x3) = (
+                &buf[0].1[..n],
+                &buf[1].1[..n],
+                &buf[2].1[..n],
+                &buf[3].1[..n],
+            );
+            let (a0, a1, a2, a3) = (buf[0].0, buf[1].0, buf[2].0, buf[3].0);
+            for i in 0..n {
+                y[i] += a0 * x0[i] + a1 * x1[i] + a2 * x2[i] + a3 * x3[i];
+            }
+            k = 0;
+        }
+    }
+    for &(a, x) in &buf[..k] {
+        axpy(y, a, x);
+    }
+}
+
+/// Dot product with four independent partial sums (the adds pipeline instead of waiting on one another).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        s[0] += x[0] * y[0];
+        s[1] += x[1] * y[1];
+        s[2] += x[2] * y[2];
+        s[3] += x[3] * y[3];
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 /// Solves `L y = b` in place for the leading m × m block of the row-major (stride `ld`) lower factor.
