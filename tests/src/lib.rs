@@ -44,6 +44,21 @@ pub fn assert_scenario_meets_expectations(name: &str) -> runner::Summary {
         "outputs written: {:?}",
         report.files
     );
+    if scenario.route.map.is_some() {
+        // A walk on a map shows the map, the plan and the walked footholds, inlined in the report.
+        let first = report.files.plots.first().and_then(|p| p.file_name());
+        assert_eq!(
+            first.and_then(|n| n.to_str()),
+            Some("walk_map.png"),
+            "plots: {:?}",
+            report.files.plots
+        );
+        let html = std::fs::read_to_string(&report.files.report).unwrap_or_default();
+        assert!(
+            html.contains("<h3>walk_map.png</h3>"),
+            "the report shows the walk on the map"
+        );
+    }
     let _ = std::fs::remove_dir_all(&out);
     s
 }

@@ -191,3 +191,28 @@ pub fn draw(
         .map_err(|e| out_err(path, e))?;
     root.present().map_err(|e| out_err(path, e))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner_high::OccupancyGrid;
+
+    /// A 10 × 6 map at 0.1 m with one obstacle cell, inflated by 0.15 m: the crop classifies the obstacle (2),
+    /// its 4- and 8-neighbours within 0.15 m (1) and the rest free (0), and keeps the grid's geometry.
+    #[test]
+    fn crop_classifies_obstacle_inflation_and_free_cells() {
+        let text = "..........\n..........\n..........\n....#.....\n..........\n..........";
+        let map = OccupancyGrid::from_text(text, 0.1, [1.0, 2.0, 0.0]).expect("map");
+        let grid = InflatedGrid::new(&map, 0.15, true);
+        let r = MapRaster::crop(&grid, [1.0, 2.0], [1.99, 2.59]);
+        assert_eq!((r.width, r.height), (10, 6));
+        assert!((r.origin[0] - 1.0).abs() < 1e-12 && (r.origin[1] - 2.0).abs() < 1e-12);
+        // Row 3 from the top is row 2 from the bottom; column 4.
+        let at = |c: usize, row: usize| r.cells[row * r.width + c];
+        assert_eq!(at(4, 2), 2);
+        // Distance 0.1 and 0.141 m (≤ 0.15): inflated; 0.2 m: free.
+        assert_eq!((at(5, 2), at(5, 3), at(6, 2)), (1, 1, 0));
+        assert_eq!(r.cells.iter().filter(|&&c| c == 1).count(), 8);
+        assert!((r.inflation_radius - 0.15).abs() < 1e-12);
+    }
+}

@@ -642,4 +642,132 @@ mod tests {
         assert!((err - 0.4).abs() < 1e-9, "goal error {err} expected 0.4");
         assert!(m.all_ok());
     }
+
+    fn step(
+        planned: [f64; 2],
+        touchdown: [f64; 2],
+        free: Option<bool>,
+        clearance: f64,
+    ) -> StepRecord {
+        StepRecord {
+            swing: Support::Left,
+            t_start: 1.0,
+            t_end: 1.3,
+            p_world_touchdown: touchdown,
+            p_world_target: touchdown,
+            p_world_planned: planned,
+            in_free_space: free,
+            clearance_m: free.map(|_| clearance),
+        }
+    }
+
+    fn facts_summary(s: &Scenario, rows: &[TickRow], steps: &[StepRecord]) -> Summary {
+        summarize(RunFacts {
+            scenario: s,
+            controller: "constant",
+            fall_reason: None,
+            rows,
+            steps,
+            wall_time_s: 1.0,
+            controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[
+                ReplanRecord {
+                    t: 1.5,
+                    stance_error_m: 0.2,
+                    com_error_m: 0.1,
+                    ok: true,
+                    error: None,
+                },
+                ReplanRecord {
+                    t: 2.5,
+                    stance_error_m: 0.2,
+                    com_error_m: 0.1,
+                    ok: false,
+                    error: Some("start in obstacle".into()),
+                },
+            ],
+            inflation_radius_m: Some(0.3),
+        })
+    }
+
+    #[test]
+    fn footholds_outside_free_space_fail_the_expectation_and_are_counted() {
+        let s = scenario(
+            "[route]\nmap = \"maps/depot.yaml\"\n[expect]\nfootholds_in_free_space = true\n",
+        );
+        let rows = straight_rows(0.0, 4.0);
+        let good = [
+            step([0.0, 0.1], [0.0, 0.13], Some(true), 0.5),
+            step([0.1, -0.1], [0.14, -0.1], Some(true), 0.42),
+        ];
+        let m = facts_summary(&s, &rows, &good);
+        assert_eq!(
+            (m.footholds_checked, m.footholds_outside_free_space),
+            (2, 0)
+        );
+        assert_eq!(m.min_foothold_clearance_m, Some(0.42));
+        // Touchdown errors 0.03 and 0.04 m: mean 0.035, max 0.04 (rounding only).
+        assert!(
+            (m.foothold_error_mean_m - 0.035).abs() < 1e-12
+                && (m.foothold_error_max_m - 0.04).abs() < 1e-12,
+            "errors {} {}",
+            m.foothold_error_mean_m,
+            m.foothold_error_max_m
+        );
+        assert!(m.all_ok(), "{:?}", m.expectations);
+        assert_eq!((m.replans, m.replan_failures), (1, 1));
+        assert_eq!(m.replan_times_s, vec![1.5]);
+        let bad = [good[0], step([0.2, 0.1], [0.2, 0.1], Some(false), 0.25)];
+        let m = facts_summary(&s, &rows, &bad);
+        assert_eq!(m.footholds_outside_free_space, 1);
+        let e = m
+            .expectations
+            .iter()
+            .find(|e| e.name == "footholds_in_free_space")
+            .expect("checked");
+        assert!(!e.ok, "{e:?}");
+        // Nothing checked (no map information) is not a pass.
+        let unchecked = [step([0.0, 0.1], [0.0, 0.1], None, 0.0)];
+        let m = facts_summary(&s, &rows, &unchecked);
+        assert!(!m.all_ok(), "vacuous check must fail: {:?}", m.expectations);
+    }
+
+    /// A torso yaw going from 3.0 rad through ±π to −3.0 rad turned by 2π − 6 ≈ 0.283 rad (unwrapped), and its
+    /// drift from a planned heading of π is wrapped to (−π, π]. Tolerance: rounding.
+    #[test]
+    fn heading_change_is_unwrapped_and_drift_wrapped() {
+        let s = scenario("");
+        let rows: Vec<TickRow> = (0..=100)
+            .map(|k| {
+                let yaw = 3.0 + k as f64 * (std::f64::consts::TAU - 6.0) / 100.0;
+                let wrapped = if yaw > std::f64::consts::PI {
+                    yaw - std::f64::consts::TAU
+                } else {
+                    yaw
+                };
+                TickRow {
+                    t: k as f64 * 0.04,
+                    rpy_torso: [0.0, 0.0, wrapped],
+                    heading_plan: std::f64::consts::PI,
+                    ..TickRow::default()
+                }
+            })
+            .collect();
+        let m = facts_summary(&s, &rows, &[]);
+        let turn = std::f64::consts::TAU - 6.0;
+        assert!(
+            (m.heading_change_rad - turn).abs() < 1e-9,
+            "turned {} expected {turn}",
+            m.heading_change_rad
+        );
+        // End: yaw −3.0 vs heading π: drift π − 3 − ... = −3 − π + 2π = π − 3.
+        let want = std::f64::consts::PI - 3.0;
+        assert!(
+            (m.heading_drift_final_rad - want).abs() < 1e-9,
+            "final drift {} expected {want}",
+            m.heading_drift_final_rad
+        );
+        assert!(m.heading_drift_max_abs_rad <= std::f64::consts::PI - 3.0 + 1e-9);
+    }
 }
