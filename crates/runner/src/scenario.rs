@@ -20,6 +20,24 @@
 //! [expect]
 //! no_fall = true
 //! ```
+//!
+//! A walk on a map adds a route, optionally the replanning thresholds, and the free-space check:
+//!
+//! ```toml
+//! [route]
+//! map = "maps/depot.yaml"
+//! start = [3.0, 12.0, -0.3325]   # x, y [m], yaw [rad]: face the path's first segment
+//! goal = [25.0, 4.4]
+//! inflation_m = 0.3              # planner-high's inflation radius
+//!
+//! [replan]                       # at touchdowns, PlanStart::Walking from the robot's state
+//! stance_foot_m = 0.1
+//! com_m = 0.2
+//!
+//! [expect]
+//! goal_tolerance_m = 0.5
+//! footholds_in_free_space = true
+//! ```
 
 use std::path::{Path, PathBuf};
 
