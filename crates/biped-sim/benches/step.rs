@@ -5,7 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
+use biped_sim::{FootShape, InitialState, Plant, RapierBiped, SimSettings, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn urdf() -> std::path::PathBuf {
@@ -93,6 +93,15 @@ fn bench_step(c: &mut Criterion) {
             |b| b.iter_custom(|iters| time_steps(iters, &settings, &init, 200, 300, [true, true])),
         );
     }
+    // The URDF's 4-point box feet, for comparison with the default 2-point sole line.
+    let box_feet = SimSettings {
+        foot_shape: FootShape::UrdfBox,
+        ..Default::default()
+    };
+    let init = InitialState::biped_standing();
+    c.bench_function("step_1ms_double_support_1_iterations_box_feet", |b| {
+        b.iter_custom(|iters| time_steps(iters, &box_feet, &init, 200, 300, [true, true]))
+    });
     for iterations in [1usize, 2] {
         let settings = SimSettings {
             solver_iterations: iterations,

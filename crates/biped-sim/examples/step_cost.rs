@@ -4,12 +4,14 @@
 //! best estimate of the quiet-machine figure when other processes share the cores; the criterion
 //! bench (`benches/step.rs`) is the reference measurement. Also the binary to profile:
 //!
-//! `cargo run --release -p biped-sim --example step_cost -- [solver_iterations] [batches]`
+//! `cargo run --release -p biped-sim --example step_cost -- [solver_iterations] [batches] [box|line|point]`
 //! `perf record -g target/release/examples/step_cost 1 400`
+//!
+//! The third argument is the foot contact shape ([`FootShape`]); default: the plant's default.
 
 use std::time::Instant;
 
-use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
+use biped_sim::{FootShape, InitialState, Plant, RapierBiped, SimSettings, World};
 
 fn urdf() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf")
@@ -62,10 +64,18 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let iterations: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(1);
     let batches: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(40);
-    let settings = SimSettings {
+    let mut settings = SimSettings {
         solver_iterations: iterations,
         ..Default::default()
     };
+    match args.next().as_deref() {
+        Some("box") => settings.foot_shape = FootShape::UrdfBox,
+        Some("line") => settings.foot_shape = FootShape::SoleLine,
+        Some("point") => settings.foot_shape = FootShape::SolePoint,
+        Some(other) => panic!("foot shape '{other}': expected box, line or point"),
+        None => {}
+    }
+    println!("foot shape {:?}", settings.foot_shape);
     // Single support: the left leg lifted (hip pitch −0.6, knee 1.2, ankle −0.6 rad).
     let mut one_leg = InitialState::biped_standing();
     one_leg.joint_positions[1..4].copy_from_slice(&[-0.6, 1.2, -0.6]);

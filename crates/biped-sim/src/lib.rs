@@ -27,7 +27,7 @@ pub use push::Push;
 pub use rapier_biped::RapierBiped;
 pub use robot::{CollisionSpec, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
 pub use sensing::{FootContact, IndexMask, JointInfo, Sensed, StepEvents};
-pub use settings::{AnkleSpring, SimSettings};
+pub use settings::{AnkleSpring, FootShape, SimSettings};
 pub use world::{BoxObstacle, World};
 
 /// A simulated robot driven only by joint torques.

@@ -20,7 +20,7 @@ use crate::initial::InitialState;
 use crate::push::ActivePush;
 use crate::robot::{RobotSpec, ShapeSpec};
 use crate::sensing::{IndexMask, JointInfo, Sensed};
-use crate::settings::SimSettings;
+use crate::settings::{FootShape, SimSettings};
 use crate::world::World;
 
 /// The robot's colliders are in group 1 and meet only group 2 (the world): no self-collision.
@@ -49,8 +49,6 @@ pub struct RapierBiped {
     pub(crate) mb: MultibodyIndex,
     /// Number of base DoFs in rapier's generalized velocity (6 floating, 0 fixed).
     pub(crate) base_dofs: usize,
-    /// Per foot: link index.
-    pub(crate) feet: Vec<usize>,
     /// Per foot: its colliders.
     pub(crate) foot_colliders: Vec<Vec<ColliderHandle>>,
     /// Robot colliders that are not on a foot.
@@ -111,6 +109,46 @@ fn x_to_axis(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
 
 fn t(v: Vector3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(v), UnitQuaternion::identity())
+}
+
+/// rapier collider for a URDF collision shape, and the pose of rapier's shape in the URDF shape
+/// frame. `foot_shape` is `Some` for a foot's shapes: a foot box becomes the chosen contact shape.
+fn collider_shape(
+    shape: &ShapeSpec,
+    foot_shape: Option<FootShape>,
+) -> (ColliderBuilder, Isometry3<f64>) {
+    match *shape {
+        ShapeSpec::Box { size } => match foot_shape {
+            None | Some(FootShape::UrdfBox) => (
+                ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                Isometry3::identity(),
+            ),
+            Some(FootShape::SoleLine) => {
+                // Along the longest edge, radius half the shortest, spanning the box.
+                let long = size.imax();
+                let radius = size.min() / 2.0;
+                let mut half = Vector::ZERO;
+                half[long] = size[long] / 2.0 - radius;
+                (
+                    ColliderBuilder::capsule_from_endpoints(-half, half, radius),
+                    Isometry3::identity(),
+                )
+            }
+            Some(FootShape::SolePoint) => (
+                ColliderBuilder::ball(size.min() / 2.0),
+                Isometry3::identity(),
+            ),
+        },
+        ShapeSpec::Sphere { radius } => (ColliderBuilder::ball(radius), Isometry3::identity()),
+        // rapier's cylinders run along y, URDF's along z: a quarter turn about x.
+        ShapeSpec::Cylinder { radius, length } => (
+            ColliderBuilder::cylinder(length / 2.0, radius),
+            Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+            ),
+        ),
+    }
 }
 
 impl RapierBiped {
@@ -214,26 +252,8 @@ impl RapierBiped {
                 continue;
             }
             for c in &link.collisions {
-                let (builder, iso_shape_rapier) = match c.shape {
-                    ShapeSpec::Box { size } => (
-                        ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
-                        Isometry3::identity(),
-                    ),
-                    ShapeSpec::Sphere { radius } => {
-                        (ColliderBuilder::ball(radius), Isometry3::identity())
-                    }
-                    // rapier's cylinders run along y, URDF's along z: a quarter turn about x.
-                    ShapeSpec::Cylinder { radius, length } => (
-                        ColliderBuilder::cylinder(length / 2.0, radius),
-                        Isometry3::from_parts(
-                            Translation3::identity(),
-                            UnitQuaternion::from_axis_angle(
-                                &Vector3::x_axis(),
-                                std::f64::consts::FRAC_PI_2,
-                            ),
-                        ),
-                    ),
-                };
+                let foot_shape = foot_index.map(|_| settings.foot_shape);
+                let (builder, iso_shape_rapier) = collider_shape(&c.shape, foot_shape);
                 let iso_body_shape = t(-link.p_link_com) * c.iso_link_shape * iso_shape_rapier;
                 let collider = builder
                     .position(iso_to_glam(&iso_body_shape))
@@ -408,7 +428,6 @@ impl RapierBiped {
             dof,
             mb,
             base_dofs,
-            feet,
             foot_colliders,
             body_colliders,
             actuated,
@@ -436,41 +455,22 @@ impl RapierBiped {
         Ok(plant)
     }
 
-    /// Lowest z of any foot collision shape `[m]`.
+    /// Lowest z of any foot collider `[m]` (the support point of its shape towards −z).
     fn lowest_foot_point(&self) -> f64 {
         let mut z_min = f64::INFINITY;
-        for &link in &self.feet {
-            let iso_world_link = self.iso_world_link(link);
-            for c in &self.spec.links[link].collisions {
-                let iso = iso_world_link * c.iso_link_shape;
-                let z = match c.shape {
-                    ShapeSpec::Box { size } => {
-                        let mut z = f64::INFINITY;
-                        for sx in [-0.5, 0.5] {
-                            for sy in [-0.5, 0.5] {
-                                for sz in [-0.5, 0.5] {
-                                    let p = iso
-                                        * nalgebra::Point3::new(
-                                            sx * size.x,
-                                            sy * size.y,
-                                            sz * size.z,
-                                        );
-                                    z = z.min(p.z);
-                                }
-                            }
-                        }
-                        z
-                    }
-                    ShapeSpec::Sphere { radius } => iso.translation.vector.z - radius,
-                    ShapeSpec::Cylinder { radius, length } => {
-                        // Lowest point of each end disc: centre z − r·|horizontal part of the axis|.
-                        let axis = iso.rotation * Vector3::z();
-                        let rim = radius * (1.0 - axis.z * axis.z).max(0.0).sqrt();
-                        let c0 = iso.translation.vector.z;
-                        (c0 - 0.5 * length * axis.z).min(c0 + 0.5 * length * axis.z) - rim
-                    }
+        for colliders in &self.foot_colliders {
+            for &ch in colliders {
+                let Some(collider) = self.world.colliders.get(ch) else {
+                    continue;
                 };
-                z_min = z_min.min(z);
+                let Some(rb) = collider.parent().and_then(|h| self.world.bodies.get(h)) else {
+                    continue;
+                };
+                let pose =
+                    *rb.position() * collider.position_wrt_parent().copied().unwrap_or_default();
+                if let Some(shape) = collider.shape().as_support_map() {
+                    z_min = z_min.min(shape.support_point(&pose, -Vector::Z).z);
+                }
             }
         }
         z_min
@@ -573,4 +573,74 @@ fn validate_initial(spec: &RobotSpec, initial: &InitialState) -> Result<(), Buil
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Plant;
+
+    /// Contact points of each foot with the world in the solver's manifolds.
+    fn contact_points_per_foot(p: &RapierBiped) -> Vec<usize> {
+        p.foot_colliders
+            .iter()
+            .map(|colliders| {
+                colliders
+                    .iter()
+                    .flat_map(|&c| p.world.narrow_phase.contact_pairs_with(c))
+                    .flat_map(|pair| pair.solver_manifolds())
+                    .map(|m| m.points.len())
+                    .sum()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn foot_shapes_share_the_sole_and_touch_flat_ground_at_4_2_and_1_points() {
+        // Standing on flat ground with level feet: the box gives its 4 sole corners, the sole
+        // line its 2 ends, the sole point 1; all three are lowered onto the ground by the same
+        // amount (their lowest point is the URDF sole, 1 cm below the ankle axis), so the torso
+        // starts at the same height (to rounding: the support points are computed per shape).
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf");
+        let mut z_torso = Vec::new();
+        for (shape, points) in [
+            (FootShape::UrdfBox, 4),
+            (FootShape::SoleLine, 2),
+            (FootShape::SolePoint, 1),
+        ] {
+            let settings = SimSettings {
+                foot_shape: shape,
+                ..Default::default()
+            };
+            let mut p = RapierBiped::from_urdf_path(
+                &path,
+                settings,
+                &World::default(),
+                &InitialState::biped_standing(),
+            )
+            .expect("builds");
+            z_torso.push(p.sensed().p_world_torso.z);
+            for _ in 0..3 {
+                p.step().expect("steps");
+            }
+            assert_eq!(
+                contact_points_per_foot(&p),
+                vec![points; 2],
+                "{shape:?}: contact points per foot"
+            );
+        }
+        for z in &z_torso {
+            assert!(
+                (z - z_torso[0]).abs() < 1e-12,
+                "torso heights {z_torso:?} differ"
+            );
+        }
+        // Nominal stance: hip 0.80·cos 0.35 + 0.01 above the sole (docs/robot.md).
+        let expected = 0.80 * 0.35f64.cos() + 0.01;
+        assert!(
+            (z_torso[0] - expected).abs() < 1e-9,
+            "torso at {} m, expected {expected} m",
+            z_torso[0]
+        );
+    }
 }

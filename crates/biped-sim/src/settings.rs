@@ -25,6 +25,27 @@ impl Default for AnkleSpring {
     }
 }
 
+/// The contact geometry the plant gives a foot whose URDF collision shape is a box.
+///
+/// The paper's robot has point feet; ours have a small sole (6 × 2 × 1 cm box) under a passive
+/// ankle. On flat ground a box makes a 4-point contact manifold, and with a multibody every
+/// contact point costs rapier three `M⁻¹ Jᵀ` solves (normal and two friction directions) per
+/// substep, the second-largest cost of a step after the mass matrix (docs/biped-sim.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FootShape {
+    /// The URDF box as it is: up to 4 contact points per foot on flat ground.
+    UrdfBox,
+    /// A capsule inscribed in the box along its longest edge, with the radius half its shortest
+    /// edge: for our foot a 6 cm long, 1 cm thick rod along the sole's centre line whose bottom
+    /// is the sole. 2 contact points (toe and heel) on flat ground: the foot keeps its length
+    /// (yaw friction, fore-aft support of the flat foot) and carries no roll moment (the box's
+    /// 2 cm width carried at most ±0.01 m · F_z).
+    SoleLine,
+    /// A ball of radius half the box's shortest edge at the box centre: its bottom is the sole
+    /// centre. 1 contact point, a true point foot (no roll moment, no yaw friction torque).
+    SolePoint,
+}
+
 /// Settings of the rapier plant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimSettings {
@@ -55,6 +76,9 @@ pub struct SimSettings {
     /// Whether links other than the feet (the torso, if it has collision geometry) collide with
     /// the world, so that falls look like falls. Default true.
     pub body_collisions: bool,
+    /// Contact geometry of foot boxes (other foot shapes are used as the URDF gives them).
+    /// Default [`FootShape::SoleLine`].
+    pub foot_shape: FootShape,
 }
 
 impl Default for SimSettings {
@@ -69,6 +93,7 @@ impl Default for SimSettings {
             foot_links: vec!["left_foot".into(), "right_foot".into()],
             contact_force_threshold: 1.0,
             body_collisions: true,
+            foot_shape: FootShape::SoleLine,
         }
     }
 }
