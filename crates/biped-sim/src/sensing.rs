@@ -119,5 +119,15 @@ pub struct JointInfo {
 /// Turns the ground-truth state into the sensed state. Identity today; sensor noise and latency
 /// belong here (the plant calls it once per step, into a preallocated buffer).
 pub(crate) fn measure(truth: &Sensed, out: &mut Sensed) {
-    out.clone_from(truth);
+    // Field by field into the existing buffers (the derived `clone_from` would allocate new
+    // vectors every step).
+    out.time = truth.time;
+    out.p_world_torso = truth.p_world_torso;
+    out.q_world_torso = truth.q_world_torso;
+    out.v_world_torso = truth.v_world_torso;
+    out.w_world_torso = truth.w_world_torso;
+    out.joint_positions.clone_from(&truth.joint_positions);
+    out.joint_velocities.clone_from(&truth.joint_velocities);
+    out.feet.clone_from(&truth.feet);
+    out.body_contact = truth.body_contact;
 }
