@@ -225,7 +225,8 @@ impl ConstrainedMpc {
     /// [`Self::shift_warm_start`]). On error the previous jerk is kept.
     ///
     /// # Errors
-    /// [`MpcError`]: bad lengths, non-finite inputs, an empty box, an infeasible QP, or too many iterations.
+    /// [`MpcError`]: bad lengths, non-finite inputs, an empty box, an infeasible QP, non-finite intermediate
+    /// values, or too many iterations.
     pub fn solve(
         &mut self,
         x0: &AxisState,
@@ -437,7 +438,10 @@ impl ConstrainedMpc {
                     self.is_active[p] = true;
                     continue 'outer;
                 }
-                let k = drop.expect("t1 finite implies a constraint to drop");
+                // t1 < t2 implies a constraint to drop, unless a NaN got in.
+                let Some(k) = drop else {
+                    return Err(MpcError::Numerical { iterations });
+                };
                 self.drop_active(k);
             }
         }
@@ -451,6 +455,9 @@ impl ConstrainedMpc {
         );
         for i in 0..n {
             self.cops[i] = self.du[i] + model.qp.free_cop(x0, i);
+        }
+        if !(self.jerks.iter().chain(&self.cops)).all(|v| v.is_finite()) {
+            return Err(MpcError::Numerical { iterations });
         }
         self.jerk = self.jerks[0];
         self.warm.clear();

@@ -94,6 +94,14 @@ pub enum MpcError {
         /// The constraint found unsatisfiable.
         constraint: MpcConstraint,
     },
+    /// Non-finite intermediate values (e.g. inputs so large that products overflow).
+    #[error(
+        "numerical failure after {iterations} active-set iterations (non-finite values; inputs too large?)"
+    )]
+    Numerical {
+        /// Iterations done.
+        iterations: usize,
+    },
     /// The active-set iterations did not finish.
     #[error("no solution after {iterations} active-set iterations")]
     MaxIterations {

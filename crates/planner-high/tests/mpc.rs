@@ -239,6 +239,22 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
     let e = dual.solve(&[0.0; 3], &r, &empty, &hi).unwrap_err();
     assert!(matches!(e, MpcError::EmptyBox { sample: 3, .. }), "{e}");
     assert!(e.to_string().contains("sample 3"), "{e}");
+    // Finite but absurd inputs (products overflow): an error, never a panic or a NaN answer.
+    let huge = vec![1e300; n];
+    let neg_huge: Vec<f64> = huge.iter().map(|v| -v).collect();
+    for x0 in [[1e300, 0.0, 0.0], [0.0, -1e300, 1e300]] {
+        let r = dual.solve(&x0, &huge, &neg_huge, &huge);
+        if let Ok(info) = r {
+            assert!(
+                dual.jerks().iter().all(|u| u.is_finite()),
+                "Ok({info:?}) with non-finite jerks"
+            );
+        }
+    }
+    // The first solve had no warm start, so a cold re-solve repeats it operation for operation.
+    dual.solve_cold(&[0.0; 3], &r, &lo, &hi).expect("feasible");
+    assert_eq!(dual.jerk(), u_before, "same problem, same jerk");
+    let _ = dual.solve(&[0.0; 3], &r, &empty, &hi);
     assert_eq!(dual.jerk(), u_before, "a failed solve keeps the last jerk");
 }
 
