@@ -104,6 +104,10 @@ pub struct ClosedLoop {
     last_replan_t: f64,
     placement: FootPlacementSettings,
     swing: wbos_low::SwingSettings,
+    /// The integral of the touchdown errors in the heading frame (along, left) [m], added to the planned
+    /// foothold the placement aims at (one for both feet: per-foot integrators let the step width drift and
+    /// fell in closed loop).
+    foot_bias: Vector2<f64>,
     /// Swing reference duration per unit step time (`SwingSettings::reference_duration(1)`).
     swing_stretch: f64,
     plant: RapierBiped,
@@ -236,6 +240,7 @@ impl ClosedLoop {
             placement,
             swing,
             swing_stretch: swing.reference_duration(1.0),
+            foot_bias: Vector2::zeros(),
             data: DynamicsData::new(&model),
             q: DVector::zeros(model.nq()),
             v: DVector::zeros(model.nv()),
@@ -326,6 +331,26 @@ impl ClosedLoop {
         self.height.start_step(&self.orbit);
         self.swing_start = p_feet[stance.other().index()];
         self.land = self.swing_start;
+    }
+
+    /// Integral action on the touchdown error at the end of step `k` (landing on `planned`):
+    /// `β ← β + κ (touchdown − planned)` in the heading frame of the step, `|β| ≤ 0.1 m`. The placement aims at
+    /// `planned + β`; this removes the steady offset an unmodelled per-step bias leaves (docs/architecture.md).
+    fn learn_foot_bias(&mut self, k: usize, td: [f64; 2], planned: [f64; 2]) {
+        let kappa = self.scenario.walking.foothold_integral_gain;
+        if kappa <= 0.0 {
+            return;
+        }
+        let h = self.plan.heading(k);
+        let (ch, sh) = (h.cos(), h.sin());
+        let (ex, ey) = (td[0] - planned[0], td[1] - planned[1]);
+        let e = Vector2::new(ch * ex + sh * ey, -sh * ex + ch * ey);
+        let b = &mut self.foot_bias;
+        *b += e * kappa;
+        let n = b.norm();
+        if n > 0.1 {
+            *b *= 0.1 / n;
+        }
     }
 
     /// At the touchdown that starts step `k` on `stance`: replans from the robot's stance foot and CoM when
@@ -468,6 +493,9 @@ impl ClosedLoop {
                         ),
                         _ => (None, None),
                     };
+                    if planned.iter().all(|v| v.is_finite()) {
+                        self.learn_foot_bias(k, td, planned);
+                    }
                     self.steps.push(StepRecord {
                         swing: if swing == Foot::Left {
                             Support::Left
@@ -567,6 +595,9 @@ impl ClosedLoop {
                 row.y_rel = y_rel;
                 row.p_world_cop = [ps.x, ps.y];
                 if t_in < self.gait.freeze_fraction * duration {
+                    // The learned offset of this foot's touchdowns, heading frame → world.
+                    let bias = self.foot_bias;
+                    let (fwd, left) = (Vector2::new(ch, sh), Vector2::new(-sh, ch));
                     let f = self
                         .plan
                         .footholds
@@ -601,7 +632,9 @@ impl ClosedLoop {
                             landing_z: cop_z + ANKLE_HEIGHT,
                         },
                         &PlannedStep {
-                            p_world_foothold: Vector2::new(f[0], f[1]),
+                            p_world_foothold: Vector2::new(f[0], f[1])
+                                + fwd * bias.x
+                                + left * bias.y,
                             xi_end_nominal: Vector2::new(xi[0], xi[1]),
                         },
                     );

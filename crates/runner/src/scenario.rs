@@ -113,6 +113,10 @@ pub struct Walking {
     /// (1 = the plain capture-point rule, which holds the velocity but lets the position drift; 0 = dead-beat;
     /// `wbos_low::place_foot_on_plan`).
     pub position_decay: f64,
+    /// Integral gain κ on each foot's touchdown error (heading frame), in [0, 0.5]: the placement aims at the
+    /// planned foothold plus the learned offset, which removes the steady offset an unmodelled per-step drift
+    /// leaves; 0 switches it off.
+    pub foothold_integral_gain: f64,
 }
 
 impl Default for Walking {
@@ -126,7 +130,8 @@ impl Default for Walking {
             touchdown_depth_m: 0.03,
             stand_s: 0.5,
             ramp_steps: 6,
-            position_decay: 0.5,
+            position_decay: 0.3,
+            foothold_integral_gain: 0.05,
         }
     }
 }
@@ -413,6 +418,13 @@ impl Scenario {
         )?;
         check("walking.stand_s", w.stand_s, 0.0, 10.0, false)?;
         check("walking.position_decay", w.position_decay, 0.0, 1.0, false)?;
+        check(
+            "walking.foothold_integral_gain",
+            w.foothold_integral_gain,
+            0.0,
+            0.5,
+            false,
+        )?;
         if let Some(r) = self.route.inflation_m {
             check("route.inflation_m", r, 0.0, 2.0, false)?;
         }
