@@ -141,6 +141,15 @@ fn mpc(c: &mut Criterion) {
                 |b| b.iter(|| black_box(dual.solve_cold(black_box(&x0), r, &lo, &hi).is_ok())),
             );
             g.bench_function(
+                format!("dual active set first solve (crash start), N = {n}, box ±{w}"),
+                |b| {
+                    b.iter(|| {
+                        dual.clear_warm_start();
+                        black_box(dual.solve(black_box(&x0), r, &lo, &hi).is_ok())
+                    })
+                },
+            );
+            g.bench_function(
                 format!("dual active set warm (same problem), N = {n}, box ±{w}"),
                 |b| b.iter(|| black_box(dual.solve(black_box(&x0), r, &lo, &hi).is_ok())),
             );
@@ -198,6 +207,15 @@ fn mpc(c: &mut Criterion) {
                 info.active
             ),
             |b| b.iter(|| black_box(dual.solve_cold(black_box(&x0), &p_ref, &lo, &hi).is_ok())),
+        );
+        g.bench_function(
+            format!("dual active set first solve (crash start), stress N = 64, box ±{w}, j_max {jerk_max}"),
+            |b| {
+                b.iter(|| {
+                    dual.clear_warm_start();
+                    black_box(dual.solve(black_box(&x0), &p_ref, &lo, &hi).is_ok())
+                })
+            },
         );
         g.bench_function(
             format!(

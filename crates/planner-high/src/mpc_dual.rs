@@ -19,7 +19,9 @@
 //! Warm start: the previous active set (optionally shifted by the samples elapsed) is refactored, its
 //! multipliers solved from `S λ = −s_A`, and constraints with negative multipliers dropped until `λ ≥ 0`; that is
 //! a valid Goldfarb–Idnani starting point (primal optimal on its active set, dual feasible), so the iterations
-//! continue from it and the result is the same optimum as a cold solve.
+//! continue from it and the result is the same optimum as a cold solve. Without a previous active set (first
+//! solve, or after [`ConstrainedMpc::clear_warm_start`]) the guess is the set of constraints the unconstrained
+//! optimum violates ("crash start").
 
 use std::sync::Arc;
 
@@ -222,7 +224,8 @@ impl ConstrainedMpc {
 
     /// Solves the QP for state `x0`, references `p_ref` and CoP boxes `[lo_i, hi_i]` `[m]` (each of length N;
     /// index i applies to sample k+1+i), warm-started from the active set of the previous solve (see
-    /// [`Self::shift_warm_start`]). On error the previous jerk is kept.
+    /// [`Self::shift_warm_start`]), or, when there is none, from the constraints the unconstrained optimum
+    /// violates. On error the previous jerk is kept.
     ///
     /// # Errors
     /// [`MpcError`]: bad lengths, non-finite inputs, an empty box, an infeasible QP, non-finite intermediate
@@ -236,7 +239,8 @@ impl ConstrainedMpc {
     ) -> Result<MpcSolveInfo, MpcError> {
         self.solve_inner(x0, p_ref, lo, hi, true)
     }
-    /// As [`Self::solve`] but from the unconstrained optimum, ignoring the previous active set.
+    /// As [`Self::solve`] but the plain Goldfarb–Idnani iteration from the unconstrained optimum, with no
+    /// guessed active set.
     ///
     /// # Errors
     /// As [`Self::solve`].
@@ -329,6 +333,28 @@ impl ConstrainedMpc {
         self.active.clear();
         self.is_active.fill(false);
         let mut warm_kept = 0;
+        if warm && self.warm.is_empty() {
+            // Crash start: no previous active set, so guess the constraints the unconstrained optimum violates
+            // (at most N of them; the warm start drops the dependent ones and those with negative multipliers).
+            for j in 0..nn {
+                if self.warm.len() == n {
+                    break;
+                }
+                if self.du[j] < self.lo[j] - model.tol[j] {
+                    self.warm.push(Active {
+                        row: j,
+                        sign: 1.0,
+                        lambda: 0.0,
+                    });
+                } else if self.du[j] > self.hi[j] + model.tol[j] {
+                    self.warm.push(Active {
+                        row: j,
+                        sign: -1.0,
+                        lambda: 0.0,
+                    });
+                }
+            }
+        }
         if warm && !self.warm.is_empty() {
             warm_kept = self.warm_start(&model);
         }

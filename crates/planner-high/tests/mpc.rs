@@ -191,7 +191,7 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
 
     let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
     let (r, lo, hi) = (vec![0.1; n], vec![-0.2; n], vec![0.2; n]);
-    dual.solve(&[0.0; 3], &r, &lo, &hi).expect("feasible");
+    dual.solve_cold(&[0.0; 3], &r, &lo, &hi).expect("feasible");
     let u_before = dual.jerk();
     assert!(
         u_before > 0.0,
@@ -251,7 +251,7 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
             );
         }
     }
-    // The first solve had no warm start, so a cold re-solve repeats it operation for operation.
+    // A cold re-solve repeats the first (cold) solve operation for operation.
     dual.solve_cold(&[0.0; 3], &r, &lo, &hi).expect("feasible");
     assert_eq!(dual.jerk(), u_before, "same problem, same jerk");
     let _ = dual.solve(&[0.0; 3], &r, &empty, &hi);

@@ -268,6 +268,16 @@ proptest! {
                 "sample {}: reported CoP {} vs roll-out {}", i, dual.predicted_cops()[i], cops[i]);
         }
         check_kkt("dual", &c, &dual)?;
+        // The first `solve` starts from a guessed ("crash") active set; the plain iteration from the
+        // unconstrained optimum must reach the same optimum (1e-8 relative: round-off of the explicit inverse).
+        let mut plain = ConstrainedMpc::new(c.s, bounds).unwrap();
+        prop_assert!(plain.solve_cold(&c.x0, &c.p_ref, &c.lo, &c.hi).is_ok());
+        check_kkt("dual, cold", &c, &plain)?;
+        let scale = u.iter().map(|x| x.abs()).fold(1.0, f64::max);
+        for i in 0..c.s.horizon {
+            prop_assert!((plain.jerks()[i] - u[i]).abs() <= 1e-8 * scale,
+                "u[{}]: cold {} vs crash start {}", i, plain.jerks()[i], u[i]);
+        }
         let mut reference = ClarabelMpc::with_tolerance(c.s, bounds, QpForm::Condensed, 1e-10).unwrap();
         let status = reference.solve(&c.x0, &c.p_ref, &c.lo, &c.hi);
         prop_assume!(matches!(status, MpcStatus::Solved));
