@@ -274,9 +274,8 @@ proptest! {
         prop_assert!(plain.solve_cold(&c.x0, &c.p_ref, &c.lo, &c.hi).is_ok());
         check_kkt("dual, cold", &c, &plain)?;
         let scale = u.iter().map(|x| x.abs()).fold(1.0, f64::max);
-        for i in 0..c.s.horizon {
-            prop_assert!((plain.jerks()[i] - u[i]).abs() <= 1e-8 * scale,
-                "u[{}]: cold {} vs crash start {}", i, plain.jerks()[i], u[i]);
+        for (i, (a, b)) in plain.jerks().iter().zip(&u).enumerate() {
+            prop_assert!((a - b).abs() <= 1e-8 * scale, "u[{}]: cold {} vs crash start {}", i, a, b);
         }
         let mut reference = ClarabelMpc::with_tolerance(c.s, bounds, QpForm::Condensed, 1e-10).unwrap();
         let status = reference.solve(&c.x0, &c.p_ref, &c.lo, &c.hi);
