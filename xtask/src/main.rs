@@ -34,7 +34,8 @@ enum Command {
     Roa(roa::Args),
     /// Reproduce the paper's figures as PNG in docs/figures/.
     Figures(figures::Args),
-    /// Find the largest push the closed loop survives per direction and phase (push_sweep.json).
+    /// Find the largest push the closed loop survives per direction and phase (push_sweep.json, polar plot);
+    /// with --obstacle, the tallest unknown box it steps onto (obstacle_sweep.json).
     PushSweep(push_sweep::Args),
 }
 

@@ -1,17 +1,292 @@
-//! `cargo xtask push-sweep`. Not implemented yet: tracked in the robustness issue.
+//! `cargo xtask push-sweep`: the largest push the closed loop survives per push direction and swing phase
+//! (bisection on the impulse, cells in parallel), through [`runner::sweep::PushSweep`]; writes
+//! `push_sweep.json` and `push_sweep_polar.png`. With `--obstacle`, the obstacle-height sweep instead
+//! ([`runner::sweep::obstacle_height_sweep`]): the tallest unknown box stepped onto; writes `obstacle_sweep.json`.
+//!
+//! Exit code 0 when the sweep ran, 1 when the pilot run falls without any push (a result, printed), 2 for bad
+//! input (one-line error on stderr).
 
+mod plot;
+
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Mutex;
 
-/// Arguments (to be defined with the command).
+use indicatif::{ProgressBar, ProgressStyle};
+use runner::HeightControllerKind;
+use runner::sweep::{
+    ObstacleSweepSettings, PushSweep, PushSweepReport, PushSweepSettings, SweepError,
+    obstacle_height_sweep,
+};
+
+/// Arguments of `cargo xtask push-sweep`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Arguments of the command, unused until it is implemented.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// Push directions, evenly spaced from 0° (forward, +x) counter-clockwise (90° = left).
+    #[arg(long, default_value_t = 8)]
+    directions: usize,
+    /// Swing phases per direction: phase j of n pushes at the fraction (j + ½)/n of a left-foot swing.
+    #[arg(long, default_value_t = 3)]
+    phases: usize,
+    /// Height controller: constant, oscillation, smoothing or hybrid (default: the scenario's).
+    #[arg(long)]
+    controller: Option<String>,
+    /// Base scenario (name in scenarios/ or a path); default stepping_in_place (unknown_obstacle with
+    /// --obstacle). Its pushes and expectations are dropped.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Output folder (default runs/push_sweep/<controller>/ or runs/obstacle_sweep/<controller>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Push duration [s] (default 0.002, the paper's impulsive push).
+    #[arg(long)]
+    push_duration: Option<f64>,
+    /// Upper end of the bisection [N·s].
+    #[arg(long)]
+    max_impulse: Option<f64>,
+    /// Bisection tolerance [N·s].
+    #[arg(long)]
+    tolerance: Option<f64>,
+    /// Time after the push start that must pass without a fall [s].
+    #[arg(long)]
+    settle: Option<f64>,
+    /// Sweep the height of the scenario's obstacles instead of pushes.
+    #[arg(long)]
+    obstacle: bool,
+    /// Obstacle sweep: spacing of the heights tried [m].
+    #[arg(long)]
+    height_step: Option<f64>,
+    /// Obstacle sweep: tallest height tried [m].
+    #[arg(long)]
+    max_height: Option<f64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_controller(name: &str) -> Result<HeightControllerKind, String> {
+    [
+        HeightControllerKind::Constant,
+        HeightControllerKind::Oscillation,
+        HeightControllerKind::Smoothing,
+        HeightControllerKind::Hybrid,
+    ]
+    .into_iter()
+    .find(|k| k.name() == name)
+    .ok_or_else(|| {
+        format!("unknown controller `{name}` (expected constant, oscillation, smoothing or hybrid)")
+    })
+}
+
+fn bar(quiet: bool, prefix: String) -> ProgressBar {
+    let b = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1)
+    };
+    b.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    b.set_prefix(prefix);
+    b
 }
 
 /// Runs the command.
 pub fn run(args: Args) -> ExitCode {
-    let _ = args.rest;
-    crate::bad_input("`push-sweep` is not implemented yet (the robustness issue)")
+    let controller = match args.controller.as_deref().map(parse_controller).transpose() {
+        Ok(c) => c,
+        Err(e) => return crate::bad_input(e),
+    };
+    let default_scenario = if args.obstacle {
+        "unknown_obstacle"
+    } else {
+        "stepping_in_place"
+    };
+    let name = args
+        .scenario
+        .clone()
+        .unwrap_or_else(|| default_scenario.to_owned());
+    let path = match runner::scenario::locate(&name) {
+        Ok(p) => p,
+        Err(e) => return crate::bad_input(e),
+    };
+    let scenario = match runner::Scenario::load(&path) {
+        Ok(s) => s,
+        Err(e) => return crate::bad_input(e),
+    };
+    let kind = controller.unwrap_or(scenario.height_controller.kind);
+    if args.obstacle {
+        return run_obstacle(&args, &scenario, &path, controller, kind);
+    }
+    let d = PushSweepSettings::default();
+    let settings = PushSweepSettings {
+        directions: args.directions,
+        phases: args.phases,
+        push_duration_s: args.push_duration.unwrap_or(d.push_duration_s),
+        max_impulse_ns: args.max_impulse.unwrap_or(d.max_impulse_ns),
+        tolerance_ns: args.tolerance.unwrap_or(d.tolerance_ns),
+        settle_s: args.settle.unwrap_or(d.settle_s),
+        ..d
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        runner::workspace_root()
+            .join("runs/push_sweep")
+            .join(kind.name())
+    });
+    let sweep = match PushSweep::new(&scenario, &path, controller, settings) {
+        Ok(s) => s,
+        Err(e @ SweepError::PilotFell { .. }) => {
+            println!("{e}");
+            return ExitCode::from(1);
+        }
+        Err(e) => return crate::bad_input(e),
+    };
+    let pb = bar(args.quiet, format!("push-sweep {}", kind.name()));
+    pb.set_length((args.directions * args.phases) as u64);
+    let pb_lock = Mutex::new(pb);
+    let progress = |done: usize, _total: usize| {
+        if let Ok(b) = pb_lock.lock() {
+            b.set_position(done as u64);
+        }
+    };
+    let report = match sweep.run(&progress) {
+        Ok(r) => r,
+        Err(e) => return crate::bad_input(e),
+    };
+    if let Ok(b) = pb_lock.lock() {
+        b.finish_and_clear();
+    }
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        return crate::bad_input(format!("cannot create {}: {e}", out.display()));
+    }
+    let json = out.join("push_sweep.json");
+    let png = out.join("push_sweep_polar.png");
+    if let Err(e) = report.write_json(&json) {
+        return crate::bad_input(e);
+    }
+    if let Err(e) = plot::polar(&report, &png) {
+        return crate::bad_input(format!("cannot write {}: {e}", png.display()));
+    }
+    print!("{}", table(&report));
+    println!("outputs: {}, {}", json.display(), png.display());
+    ExitCode::SUCCESS
+}
+
+/// The results as a text table, one line per direction, one column per phase.
+fn table(r: &PushSweepReport) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "push sweep: {} on {} ({:.1} kg), push {} ms, survive {} s; {} trials in {:.1} s wall",
+        r.controller,
+        r.scenario,
+        r.mass_kg,
+        r.push_duration_s * 1e3,
+        r.settle_s,
+        r.trials,
+        r.wall_time_s
+    );
+    let h = &r.pilot.height;
+    let _ = writeln!(
+        t,
+        "pilot: swing {:.3} s, chattering {:.2} m/s³, height error rms {:.4} m (max {:.4} m)",
+        r.pilot.swing_time_mean_s, h.chattering_m_s3, h.height_rms_error_m, h.height_max_error_m
+    );
+    let mut phases: Vec<f64> = r.results.iter().map(|x| x.phase).collect();
+    phases.dedup();
+    phases.sort_by(f64::total_cmp);
+    phases.dedup();
+    let _ = write!(t, "  direction");
+    for p in &phases {
+        let _ = write!(t, "   phase {p:.2}");
+    }
+    let _ = writeln!(t);
+    let mut dirs: Vec<f64> = r.results.iter().map(|x| x.direction_deg).collect();
+    dirs.sort_by(f64::total_cmp);
+    dirs.dedup();
+    for d in dirs {
+        let _ = write!(t, "  {d:>7.1}°");
+        for p in &phases {
+            match r
+                .results
+                .iter()
+                .find(|x| x.direction_deg == d && x.phase == *p)
+            {
+                Some(x) => {
+                    let cap = if x.first_fall_ns.is_none() { "+" } else { " " };
+                    let _ = write!(t, "  {:>7.2} N·s{cap}", x.max_impulse_ns);
+                }
+                None => {
+                    let _ = write!(t, "  {:>12}", "-");
+                }
+            }
+        }
+        let _ = writeln!(t);
+    }
+    t
+}
+
+fn run_obstacle(
+    args: &Args,
+    scenario: &runner::Scenario,
+    path: &std::path::Path,
+    controller: Option<HeightControllerKind>,
+    kind: HeightControllerKind,
+) -> ExitCode {
+    let d = ObstacleSweepSettings::default();
+    let settings = ObstacleSweepSettings {
+        step_m: args.height_step.unwrap_or(d.step_m),
+        max_height_m: args.max_height.unwrap_or(d.max_height_m),
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        runner::workspace_root()
+            .join("runs/obstacle_sweep")
+            .join(kind.name())
+    });
+    let report = match obstacle_height_sweep(scenario, path, controller, &settings) {
+        Ok(r) => r,
+        Err(e) => return crate::bad_input(e),
+    };
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        return crate::bad_input(format!("cannot create {}: {e}", out.display()));
+    }
+    let json = out.join("obstacle_sweep.json");
+    if let Err(e) = report.write_json(&json) {
+        return crate::bad_input(e);
+    }
+    println!(
+        "obstacle sweep: {} on {}; {} heights in {:.1} s wall",
+        report.controller,
+        report.scenario,
+        report.outcomes.len(),
+        report.wall_time_s
+    );
+    for o in &report.outcomes {
+        println!(
+            "  {:.3} m  {}  touchdowns on the box {:>2}, first swing on it {} (flat {:.3} s){}",
+            o.height_m,
+            if o.passed { "passed" } else { "FAILED" },
+            o.touchdowns_on_box,
+            o.swing_times_on_box_s
+                .first()
+                .map_or("-".to_owned(), |s| format!("{s:.3} s")),
+            o.swing_time_before_s,
+            o.fall_reason
+                .as_deref()
+                .map(|r| format!(": {r}"))
+                .unwrap_or_default()
+        );
+    }
+    println!(
+        "tallest box stepped onto (this and every lower height passed): {:.3} m; first failure: {}",
+        report.max_height_m,
+        report
+            .first_failure_m
+            .map_or("none".to_owned(), |h| format!("{h:.3} m"))
+    );
+    println!("output: {}", json.display());
+    ExitCode::SUCCESS
 }

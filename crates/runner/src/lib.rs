@@ -18,6 +18,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod summary;
+pub mod sweep;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
@@ -25,6 +26,7 @@ pub use record::{ReplanRecord, StepRecord, Support, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, HeightControllerKind, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};
+pub use sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError};
 
 /// Where the repository's top-level folders are, resolved from this crate's location at build time.
 pub fn workspace_root() -> std::path::PathBuf {

@@ -61,14 +61,19 @@ mod tests {
         for tol in [0.01, 0.25, 1.0, 3.0] {
             for i in 1..200 {
                 let x_star = lo + (hi - lo) * f64::from(i) / 200.0 + 1e-3;
-                let b = bisect_largest::<Never>(lo, hi, tol, |x| Ok(x <= x_star)).expect("infallible");
+                let b =
+                    bisect_largest::<Never>(lo, hi, tol, |x| Ok(x <= x_star)).expect("infallible");
                 let failed = b.min_failed.expect("hi fails");
                 assert!(
                     b.max_survived <= x_star && x_star < failed,
                     "{} <= {x_star} < {failed}",
                     b.max_survived
                 );
-                assert!(failed - b.max_survived <= tol, "gap {} > tol {tol}", failed - b.max_survived);
+                assert!(
+                    failed - b.max_survived <= tol,
+                    "gap {} > tol {tol}",
+                    failed - b.max_survived
+                );
                 let bound = 1 + ((hi - lo) / tol).log2().ceil() as usize;
                 assert!(b.trials <= bound, "{} trials > {bound}", b.trials);
             }

@@ -16,7 +16,9 @@ pub enum SweepError {
         reason: &'static str,
     },
     /// The pilot run (no push) fell: nothing to push.
-    #[error("the pilot run of `{scenario}` ({controller}) fell without a push at t = {t_s:.3} s: {reason}")]
+    #[error(
+        "the pilot run of `{scenario}` ({controller}) fell without a push at t = {t_s:.3} s: {reason}"
+    )]
     PilotFell {
         /// Base scenario.
         scenario: String,
@@ -28,7 +30,9 @@ pub enum SweepError {
         reason: String,
     },
     /// The pilot run has no swing of the pushed foot starting after `push_after_s`.
-    #[error("the pilot run of `{scenario}` has no left-foot swing starting at or after {after_s} s that ends within {pilot_s} s")]
+    #[error(
+        "the pilot run of `{scenario}` has no left-foot swing starting at or after {after_s} s that ends within {pilot_s} s"
+    )]
     NoStepToPush {
         /// Base scenario.
         scenario: String,

@@ -5,9 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::record::{Support, TickRow};
 
-/// Gravity used by the runner [m/s²].
-const GRAVITY: f64 = 9.81;
-
 /// Height metrics over the single-support ticks of a run from a start time on.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct HeightMetrics {
@@ -20,13 +17,6 @@ pub struct HeightMetrics {
     pub height_max_error_m: f64,
     /// Single-support time the metrics cover [s].
     pub stance_time_s: f64,
-}
-
-/// The commanded z̈ of a single-support tick [m/s²], from λ = (z̈ + g)/z (Eq. 13) with z the commanded height
-/// above the stance CoP: z̈ = λ z − g. The log holds the height target above the world (z_des = z_CoP + z);
-/// z_CoP is taken as 0, exact on flat ground at z = 0 (the sweeps' pilots), off by z_CoP·Δλ per tick on a box.
-fn commanded_zddot(r: &TickRow) -> f64 {
-    r.lambda * r.z_des - GRAVITY
 }
 
 /// Metrics over the single-support rows with t ≥ `from_t` [s]. Consecutive rows belong to the same stance
@@ -44,7 +34,7 @@ pub fn height_metrics(rows: &[TickRow], from_t: f64) -> HeightMetrics {
     for w in rows.windows(2) {
         let (a, b) = (&w[0], &w[1]);
         if single(a) && a.support == b.support && b.t - a.t <= 1.5 * dt {
-            tv += (commanded_zddot(b) - commanded_zddot(a)).abs();
+            tv += (b.zddot_des - a.zddot_des).abs();
             time += b.t - a.t;
         }
     }
@@ -66,18 +56,20 @@ pub fn height_metrics(rows: &[TickRow], from_t: f64) -> HeightMetrics {
 mod tests {
     use super::*;
 
-    /// Rows of two stance phases (left then right), 1 ms apart, with commanded height z(t) = z_des and λ
-    /// chosen so that the commanded z̈ is `zdd(t)`, and a height error `err(t)`.
+    /// Rows of two stance phases (left then right), 1 ms apart, with commanded z̈ `zdd(t)` and a height error
+    /// `err(t)`.
     fn rows(zdd: impl Fn(f64) -> f64, err: impl Fn(f64) -> f64) -> Vec<TickRow> {
         (0..1000)
             .map(|k| {
                 let t = k as f64 * 1e-3;
-                let z = 0.78;
                 TickRow {
                     t,
-                    z_des: z,
-                    lambda: (zdd(t) + GRAVITY) / z,
-                    support: if k < 500 { Support::Left } else { Support::Right },
+                    zddot_des: zdd(t),
+                    support: if k < 500 {
+                        Support::Left
+                    } else {
+                        Support::Right
+                    },
                     task_err: [err(t), 0.0, 0.0, 0.0, 0.0, 0.0],
                     ..TickRow::default()
                 }
@@ -89,8 +81,7 @@ mod tests {
     fn constant_command_does_not_chatter_and_the_switch_is_excluded() {
         // z̈ = 0 in the first stance, 5 m/s² in the second: the jump sits at the stance switch and is not counted.
         let m = height_metrics(&rows(|t| if t < 0.5 { 0.0 } else { 5.0 }, |_| 0.01), 0.0);
-        // Only float rounding of λ z − g remains (≈ 1e-15 per tick).
-        assert!(m.chattering_m_s3 < 1e-9, "chattering {}", m.chattering_m_s3);
+        assert_eq!(m.chattering_m_s3, 0.0, "{m:?}");
         assert!((m.height_rms_error_m - 0.01).abs() < 1e-12, "{m:?}");
         assert!((m.height_max_error_m - 0.01).abs() < 1e-12, "{m:?}");
         // 1000 single-support rows of 1 ms.
@@ -102,7 +93,13 @@ mod tests {
         // z̈ flips between ±a every 10 ms: each flip adds 2a of variation; 49 flips per 0.5 s stance (the flip at
         // 0.5 s is the stance switch) — independent route: count the flips.
         let a = 1.2;
-        let zdd = |t: f64| if ((t * 1000.0).round() as i64 / 10) % 2 == 0 { a } else { -a };
+        let zdd = |t: f64| {
+            if ((t * 1000.0).round() as i64 / 10) % 2 == 0 {
+                a
+            } else {
+                -a
+            }
+        };
         let m = height_metrics(&rows(zdd, |t| if t < 0.5 { 0.02 } else { -0.02 }), 0.0);
         let flips = (1..1000)
             .filter(|&k| k != 500 && zdd(k as f64 * 1e-3) != zdd((k - 1) as f64 * 1e-3))

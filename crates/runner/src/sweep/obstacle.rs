@@ -37,12 +37,25 @@ impl Default for ObstacleSweepSettings {
 impl ObstacleSweepSettings {
     /// Checks the ranges; the error names the field.
     pub fn validate(&self) -> Result<(), SweepError> {
-        let bad = |field, value, reason| Err(SweepError::Invalid { field, value, reason });
+        let bad = |field, value, reason| {
+            Err(SweepError::Invalid {
+                field,
+                value,
+                reason,
+            })
+        };
         if !(self.step_m.is_finite() && (0.001..=0.1).contains(&self.step_m)) {
             return bad("step_m", self.step_m, "must be in [0.001, 0.1] m");
         }
-        if !(self.max_height_m.is_finite() && self.max_height_m >= self.step_m && self.max_height_m <= 0.5) {
-            return bad("max_height_m", self.max_height_m, "must be in [step_m, 0.5] m");
+        if !(self.max_height_m.is_finite()
+            && self.max_height_m >= self.step_m
+            && self.max_height_m <= 0.5)
+        {
+            return bad(
+                "max_height_m",
+                self.max_height_m,
+                "must be in [step_m, 0.5] m",
+            );
         }
         Ok(())
     }
@@ -197,7 +210,13 @@ mod tests {
             step_m: 0.0,
             ..Default::default()
         };
-        assert!(matches!(bad.validate(), Err(SweepError::Invalid { field: "step_m", .. })));
+        assert!(matches!(
+            bad.validate(),
+            Err(SweepError::Invalid {
+                field: "step_m",
+                ..
+            })
+        ));
     }
 
     #[test]

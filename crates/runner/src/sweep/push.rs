@@ -264,7 +264,10 @@ impl PushSweep {
     }
 
     /// Every cell, in parallel; `progress(done, total)` is called as cells finish (from worker threads).
-    pub fn run(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<PushSweepReport, SweepError> {
+    pub fn run(
+        &self,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<PushSweepReport, SweepError> {
         let start = Instant::now();
         let cells: Vec<(f64, f64)> = self
             .settings

@@ -45,7 +45,12 @@ impl Default for PushSweepSettings {
     }
 }
 
-fn check(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<(), SweepError> {
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    reason: &'static str,
+) -> Result<(), SweepError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
@@ -61,15 +66,35 @@ impl PushSweepSettings {
     /// Checks every range of the field docs; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SweepError> {
         let d = self.directions as f64;
-        check("directions", d, (1.0..=360.0).contains(&d), "must be in [1, 360]")?;
+        check(
+            "directions",
+            d,
+            (1.0..=360.0).contains(&d),
+            "must be in [1, 360]",
+        )?;
         let p = self.phases as f64;
         check("phases", p, (1.0..=20.0).contains(&p), "must be in [1, 20]")?;
         let v = self.push_duration_s;
-        check("push_duration_s", v, v > 0.0 && v <= 0.5, "must be in (0, 0.5] s")?;
+        check(
+            "push_duration_s",
+            v,
+            v > 0.0 && v <= 0.5,
+            "must be in (0, 0.5] s",
+        )?;
         let v = self.push_after_s;
-        check("push_after_s", v, (0.0..=60.0).contains(&v), "must be in [0, 60] s")?;
+        check(
+            "push_after_s",
+            v,
+            (0.0..=60.0).contains(&v),
+            "must be in [0, 60] s",
+        )?;
         let v = self.settle_s;
-        check("settle_s", v, (0.5..=60.0).contains(&v), "must be in [0.5, 60] s")?;
+        check(
+            "settle_s",
+            v,
+            (0.5..=60.0).contains(&v),
+            "must be in [0.5, 60] s",
+        )?;
         let v = self.pilot_s;
         check(
             "pilot_s",
@@ -78,7 +103,12 @@ impl PushSweepSettings {
             "must be at least push_after_s + 1 s and at most 120 s",
         )?;
         let v = self.max_impulse_ns;
-        check("max_impulse_ns", v, v > 0.0 && v <= 1000.0, "must be in (0, 1000] N·s")?;
+        check(
+            "max_impulse_ns",
+            v,
+            v > 0.0 && v <= 1000.0,
+            "must be in (0, 1000] N·s",
+        )?;
         let v = self.tolerance_ns;
         check(
             "tolerance_ns",
@@ -88,7 +118,11 @@ impl PushSweepSettings {
         )?;
         for (i, v) in self.p_torso_point_m.iter().enumerate() {
             check(
-                ["p_torso_point_m[0]", "p_torso_point_m[1]", "p_torso_point_m[2]"][i],
+                [
+                    "p_torso_point_m[0]",
+                    "p_torso_point_m[1]",
+                    "p_torso_point_m[2]",
+                ][i],
                 *v,
                 v.abs() <= 1.0,
                 "must be within 1 m of the torso frame",
@@ -135,14 +169,62 @@ mod tests {
     #[test]
     fn each_bad_value_is_named() {
         let cases: Vec<(&str, PushSweepSettings)> = vec![
-            ("directions", PushSweepSettings { directions: 0, ..Default::default() }),
-            ("phases", PushSweepSettings { phases: 21, ..Default::default() }),
-            ("push_duration_s", PushSweepSettings { push_duration_s: f64::NAN, ..Default::default() }),
-            ("settle_s", PushSweepSettings { settle_s: 0.1, ..Default::default() }),
-            ("pilot_s", PushSweepSettings { pilot_s: 2.5, ..Default::default() }),
-            ("max_impulse_ns", PushSweepSettings { max_impulse_ns: -1.0, ..Default::default() }),
-            ("tolerance_ns", PushSweepSettings { tolerance_ns: 50.0, ..Default::default() }),
-            ("p_torso_point_m[2]", PushSweepSettings { p_torso_point_m: [0.0, 0.0, 3.0], ..Default::default() }),
+            (
+                "directions",
+                PushSweepSettings {
+                    directions: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "phases",
+                PushSweepSettings {
+                    phases: 21,
+                    ..Default::default()
+                },
+            ),
+            (
+                "push_duration_s",
+                PushSweepSettings {
+                    push_duration_s: f64::NAN,
+                    ..Default::default()
+                },
+            ),
+            (
+                "settle_s",
+                PushSweepSettings {
+                    settle_s: 0.1,
+                    ..Default::default()
+                },
+            ),
+            (
+                "pilot_s",
+                PushSweepSettings {
+                    pilot_s: 2.5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "max_impulse_ns",
+                PushSweepSettings {
+                    max_impulse_ns: -1.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "tolerance_ns",
+                PushSweepSettings {
+                    tolerance_ns: 50.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "p_torso_point_m[2]",
+                PushSweepSettings {
+                    p_torso_point_m: [0.0, 0.0, 3.0],
+                    ..Default::default()
+                },
+            ),
         ];
         for (field, s) in cases {
             match s.validate() {
