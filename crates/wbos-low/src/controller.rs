@@ -149,6 +149,9 @@ pub struct WbosController {
     jt_dot_v: DVector<f64>,
     u: DVector<f64>,
     out: WbosOutput,
+    /// `data` holds the terms of the state given to the last successful [`WbosController::prepare`], not yet
+    /// used by [`WbosController::compute_prepared`].
+    prepared: bool,
 }
 
 impl WbosController {
@@ -198,6 +201,7 @@ impl WbosController {
                 contact_force: [0.0; 6],
                 qdd: DVector::zeros(nv),
             },
+            prepared: false,
             model: model.clone(),
             settings,
         })
@@ -277,14 +281,46 @@ impl WbosController {
         stance: Stance,
         targets: &TaskTargets,
     ) -> &WbosOutput {
+        if let Err(reason) = self.prepare(q, v) {
+            return self.fail(reason, stance);
+        }
+        self.compute_prepared(v, stance, targets)
+    }
+
+    /// The first half of [`Self::compute`]: checks (q, v) and computes their kinematics and dynamics (poses, A,
+    /// b + g, CoM and its Jacobian) into the controller's data. Afterwards [`Self::dynamics`] and
+    /// [`Self::foot_position`] describe (q, v) — a caller that needs the CoM or the feet to build its targets
+    /// reads them there instead of computing them again — and [`Self::compute_prepared`] finishes the tick.
+    pub fn prepare(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+    ) -> Result<&DynamicsData, FailReason> {
+        self.prepared = false;
         if q.len() != self.model.nq()
             || v.len() != self.model.nv()
             || !q.iter().chain(v.iter()).all(|x| x.is_finite())
         {
-            return self.fail(FailReason::NonFinite, stance);
+            return Err(FailReason::NonFinite);
         }
         if compute_all_terms(&self.model, &mut self.data, q, v).is_err() {
-            return self.fail(FailReason::NonFinite, stance);
+            return Err(FailReason::NonFinite);
+        }
+        self.prepared = true;
+        Ok(&self.data)
+    }
+
+    /// The second half of [`Self::compute`], on the state of the last [`Self::prepare`]; `v` must be the
+    /// velocity given to it. Without a successful `prepare` since the last tick it fails with
+    /// [`FailReason::NotPrepared`] and keeps the last torques.
+    pub fn compute_prepared(
+        &mut self,
+        v: &DVector<f64>,
+        stance: Stance,
+        targets: &TaskTargets,
+    ) -> &WbosOutput {
+        if !std::mem::take(&mut self.prepared) || v.len() != self.model.nv() {
+            return self.fail(FailReason::NotPrepared, stance);
         }
         let nv = self.model.nv();
         let cp = self.settings.contact_point;

@@ -56,6 +56,8 @@ pub enum FailReason {
     NoActuation,
     /// A non-finite number in an input or a result.
     NonFinite,
+    /// `WbosController::compute_prepared` was called without a successful `prepare` of the tick's state.
+    NotPrepared,
 }
 
 /// Settings of the numerical treatment.

@@ -78,6 +78,23 @@ fn controller_tick_does_not_allocate_after_warm_up() {
         after - before
     );
 
+    // The same tick split in two (prepare, then compute_prepared), as the runner calls it.
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for _ in 0..50 {
+        for stance in [Stance::Left, Stance::Right, Stance::Double] {
+            sum += c.prepare(&q, &v).map_or(f64::NAN, |d| d.com().z);
+            sum += c.compute_prepared(&v, stance, &targets).tau[0];
+        }
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(sum.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 150 prepared ticks",
+        after - before
+    );
+
     // The walking controller around it (state machine, foot placement, swing) — in the same test function,
     // since the counter is global and tests of one binary run on parallel threads.
     let mut w = WalkingController::new(&model, WalkingSettings::default(), 0.0)
