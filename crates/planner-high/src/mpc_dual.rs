@@ -174,7 +174,12 @@ pub struct ConstrainedMpc {
     r: Vec<f64>,
     dz: Vec<f64>,
     x_rank: Vec<f64>,
+    /// The warm start for the next solve (the last solution's active set, possibly shifted).
     warm: Vec<Active>,
+    /// The crash-start guess (scratch).
+    crash: Vec<Active>,
+    /// The active set of the last successful solve, as reported.
+    last_active: Vec<Active>,
     jerks: Vec<f64>,
     cops: Vec<f64>,
     jerk: f64,
@@ -207,6 +212,8 @@ impl ConstrainedMpc {
             dz: vec![0.0; nn],
             x_rank: vec![0.0; n],
             warm: Vec::with_capacity(n),
+            crash: Vec::with_capacity(n),
+            last_active: Vec::with_capacity(n),
             jerks: vec![0.0; n],
             cops: vec![0.0; n],
             jerk: 0.0,
@@ -293,7 +300,7 @@ impl ConstrainedMpc {
     /// units of J per unit of the constraint, `[1/m]` for a CoP, `[s³/m]` for a jerk).
     pub fn active_constraints(&self) -> impl Iterator<Item = (MpcConstraint, f64, f64)> + '_ {
         let n = self.model.qp.n;
-        self.warm.iter().map(move |a| {
+        self.last_active.iter().map(move |a| {
             let c = if a.row < n {
                 MpcConstraint::Cop(a.row)
             } else {
@@ -333,21 +340,23 @@ impl ConstrainedMpc {
         self.active.clear();
         self.is_active.fill(false);
         let mut warm_kept = 0;
-        if warm && self.warm.is_empty() {
+        let crash = warm && self.warm.is_empty();
+        self.crash.clear();
+        if crash {
             // Crash start: no previous active set, so guess the constraints the unconstrained optimum violates
             // (at most N of them; the warm start drops the dependent ones and those with negative multipliers).
             for j in 0..nn {
-                if self.warm.len() == n {
+                if self.crash.len() == n {
                     break;
                 }
                 if self.du[j] < self.lo[j] - model.tol[j] {
-                    self.warm.push(Active {
+                    self.crash.push(Active {
                         row: j,
                         sign: 1.0,
                         lambda: 0.0,
                     });
                 } else if self.du[j] > self.hi[j] + model.tol[j] {
-                    self.warm.push(Active {
+                    self.crash.push(Active {
                         row: j,
                         sign: -1.0,
                         lambda: 0.0,
@@ -355,8 +364,8 @@ impl ConstrainedMpc {
                 }
             }
         }
-        if warm && !self.warm.is_empty() {
-            warm_kept = self.warm_start(&model);
+        if warm {
+            warm_kept = self.warm_start(&model, crash);
         }
         let max_iter = 10 * nn;
         let mut iterations = 0;
@@ -488,6 +497,8 @@ impl ConstrainedMpc {
         self.jerk = self.jerks[0];
         self.warm.clear();
         self.warm.extend_from_slice(&self.active);
+        self.last_active.clear();
+        self.last_active.extend_from_slice(&self.active);
         Ok(MpcSolveInfo {
             iterations,
             active: self.active.len(),
@@ -495,12 +506,17 @@ impl ConstrainedMpc {
         })
     }
 
-    /// Installs the warm-start active set; returns how many constraints it kept.
-    fn warm_start(&mut self, model: &ConstrainedMpcModel) -> usize {
+    /// Installs the warm start (`self.warm`, or `self.crash` if `crash`); returns how many constraints it kept.
+    fn warm_start(&mut self, model: &ConstrainedMpcModel, crash: bool) -> usize {
         let n = model.qp.n;
         // Factor S row by row, skipping dependent rows.
-        for wi in 0..self.warm.len() {
-            let cand = self.warm[wi];
+        let count = if crash {
+            self.crash.len()
+        } else {
+            self.warm.len()
+        };
+        for wi in 0..count {
+            let cand = if crash { self.crash[wi] } else { self.warm[wi] };
             let ma = self.active.len();
             if ma == n || self.is_active[cand.row] {
                 continue;

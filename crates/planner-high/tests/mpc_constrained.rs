@@ -268,6 +268,13 @@ proptest! {
                 "sample {}: reported CoP {} vs roll-out {}", i, dual.predicted_cops()[i], cops[i]);
         }
         check_kkt("dual", &c, &dual)?;
+        // A failed solve (an empty box) leaves the reported solution and active set as they were.
+        let before: Vec<_> = dual.active_constraints().collect();
+        let mut empty = c.lo.clone();
+        empty[0] = c.hi[0] + 1.0;
+        prop_assert!(dual.solve(&c.x0, &c.p_ref, &empty, &c.hi).is_err());
+        prop_assert_eq!(&dual.active_constraints().collect::<Vec<_>>(), &before);
+        prop_assert_eq!(dual.jerks(), &u[..]);
         // The first `solve` starts from a guessed ("crash") active set; the plain iteration from the
         // unconstrained optimum must reach the same optimum (1e-8 relative: round-off of the explicit inverse).
         let mut plain = ConstrainedMpc::new(c.s, bounds).unwrap();
