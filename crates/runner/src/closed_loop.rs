@@ -11,8 +11,7 @@ use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector
 use wbos_low::controller::{Stance, WbosController, WbosSettings};
 use wbos_low::tasks::{ScalarTarget, TaskTargets};
 use wbos_low::{
-    DynamicsData, FootPlacementInput, FootPlacementSettings, LinkId, PlannedStep, RobotModel,
-    place_foot_on_plan,
+    FootPlacementInput, FootPlacementSettings, PlannedStep, RobotModel, place_foot_on_plan,
 };
 
 use crate::error::RunError;
@@ -86,12 +85,9 @@ pub struct ClosedLoop {
     /// Swing reference duration per unit step time (`SwingSettings::reference_duration(1)`).
     swing_stretch: f64,
     plant: RapierBiped,
-    model: RobotModel,
-    data: DynamicsData,
     wbos: WbosController,
     height: AnyController,
     gait: GaitSettings,
-    feet: [LinkId; 2],
     q: DVector<f64>,
     v: DVector<f64>,
     tau: [f64; 6],
@@ -163,12 +159,11 @@ impl ClosedLoop {
         ws.gains.swing_foot = wbos_low::tasks::Pd::new(g.swing_kp, g.swing_kd);
         let wbos = WbosController::new(&model, ws).map_err(|e| setup("wbos-low", e))?;
         let height = crate::height::build(s, scenario_path)?;
-        let link = |n: &str| {
-            model
-                .link_id(n)
-                .ok_or_else(|| setup("wbos-low", format!("no link {n}")))
-        };
-        let feet = [link("left_foot")?, link("right_foot")?];
+        for n in ["left_foot", "right_foot"] {
+            if model.link_id(n).is_none() {
+                return Err(setup("wbos-low", format!("no link {n}")));
+            }
+        }
         let w = &s.walking;
         let gait = GaitSettings {
             step_time: w.step_time_s,
@@ -216,15 +211,12 @@ impl ClosedLoop {
             swing,
             swing_stretch: swing.reference_duration(1.0),
             foot_bias: Vector2::zeros(),
-            data: DynamicsData::new(&model),
             q: DVector::zeros(model.nq()),
             v: DVector::zeros(model.nv()),
-            model,
             plant,
             wbos,
             height,
             gait,
-            feet,
             tau: [0.0; 6],
             phase: Phase::Stand { until: w.stand_s },
             orbit,
@@ -316,28 +308,25 @@ impl ClosedLoop {
             return false;
         }
         let t = self.plant.time();
-        // Kinematics of the sensed state: CoM, its velocity, the feet.
-        let (c, c_dot) = match wbos_low::com_jacobian(&self.model, &mut self.data, &self.q, &self.v)
-        {
-            Ok((j, _)) => {
+        // Kinematics of the sensed state, computed once: the WBOS's first half (compute_all_terms) gives the
+        // CoM, its Jacobian (ċ = J v) and the feet, which the targets need; compute_prepared finishes the tick.
+        let (c, c_dot) = match self.wbos.prepare(&self.q, &self.v) {
+            Ok(d) => {
+                let j = d.com_jacobian();
                 let mut cd = Vector3::zeros();
                 for r in 0..3 {
                     cd[r] = (0..self.v.len()).map(|k| j[(r, k)] * self.v[k]).sum();
                 }
-                (self.data.com(), cd)
+                (d.com(), cd)
             }
             Err(e) => {
-                self.stop = Some(Stop::SimFault(format!("kinematics: {e}")));
+                self.stop = Some(Stop::SimFault(format!("kinematics: {e:?}")));
                 return false;
             }
         };
-        let zero = Vector3::zeros();
-        let pf = |l: LinkId, d: &DynamicsData, m: &RobotModel| {
-            wbos_low::point_position(m, d, l, &zero).unwrap_or(zero)
-        };
         let p_feet = [
-            pf(self.feet[0], &self.data, &self.model),
-            pf(self.feet[1], &self.data, &self.model),
+            self.wbos.foot_position(true),
+            self.wbos.foot_position(false),
         ];
         let contact = [
             self.plant.sensed().feet[0].in_contact,
@@ -534,7 +523,7 @@ impl ClosedLoop {
                 row.p_world_swing_target = [sw.pos.x, sw.pos.y, sw.pos.z];
             }
         }
-        let out = self.wbos.compute(&self.q, &self.v, stance_mode, &targets);
+        let out = self.wbos.compute_prepared(&self.v, stance_mode, &targets);
         if matches!(
             out.status.solve,
             wbos_low::projection::SolveStatus::Failed(_)
