@@ -3,7 +3,8 @@
 //! `cargo bench -p runner --bench closed_loop -- --warm-up-time 1 --measurement-time 3`
 //! One iteration = 100 ticks (0.1 s simulated) of `stepping_in_place` from a fresh start after 0.5 s of
 //! stepping; the real-time factor is 0.1 s divided by the time per iteration. The controller / plant split
-//! is printed from the loop's own per-tick timing.
+//! is printed from the loop's own per-tick timing (means, and medians after the standing phase, which the
+//! preemption spikes of a shared machine do not move).
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -44,6 +45,17 @@ fn bench(c: &mut Criterion) {
         l.rows.len(),
         1000.0 / (ctrl + plant),
         l.stop
+    );
+    // Medians after the standing phase: robust to the preemption spikes of a shared machine.
+    let median = |f: fn(&runner::TickRow) -> f64| {
+        let mut v: Vec<f64> = l.rows.iter().skip(500).map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let (mc, mp) = (median(|r| r.controller_us), median(|r| r.plant_us));
+    eprintln!(
+        "medians after 0.5 s: controller {mc:.2} µs, plant {mp:.2} µs, real-time factor {:.1}",
+        1000.0 / (mc + mp)
     );
 }
 
