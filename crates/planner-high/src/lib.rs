@@ -4,7 +4,8 @@
 //! into a [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4b), footholds
 //! (CoPs) alternating left and right and their midpoints (Eq. 5), optimised turning footholds (Eq. 6, a convex
 //! QP), and the CoM reference of the LIPM jerk MPC (Eq. 1–4; [`LipmMpc`] closed form, [`ConstrainedMpc`]
-//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference). The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
+//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference).
+//! The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
 //! The formulation of each step is written out in `docs/planner.md`.
 #![deny(missing_docs)]
 // Numeric loops index several parallel arrays at once; iterator chains would hide the equations.
