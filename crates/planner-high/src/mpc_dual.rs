@@ -43,7 +43,7 @@ const FEAS_TOL: f64 = 1e-9;
 
 /// The constant part of the dual active-set MPC (Model): shared by the x and y axes, which are two independent
 /// QPs with the same matrices.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct ConstrainedMpcModel {
     settings: MpcSettings,
     bounds: MpcBounds,
@@ -134,6 +134,15 @@ impl ConstrainedMpcModel {
     }
 }
 
+impl std::fmt::Debug for ConstrainedMpcModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ConstrainedMpcModel")
+            .field("settings", &self.settings)
+            .field("bounds", &self.bounds)
+            .finish_non_exhaustive()
+    }
+}
+
 /// One active constraint: row `row` of D, lower (`sign` = +1) or upper (−1) bound, multiplier `lambda ≥ 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Active {
@@ -156,7 +165,7 @@ pub struct MpcSolveInfo {
 /// The constrained MPC of Eq. (3) (CoP inside a box around the planned foothold, `|u| ≤ j_max`), one axis,
 /// solved by the dual active-set method of this module. The per-solve buffers are allocated once; a solve
 /// allocates nothing and never panics on numerical failure.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct ConstrainedMpc {
     model: Arc<ConstrainedMpcModel>,
     /// Bounds on D U for the current problem: CoP rows shifted by `P_x x̂`, then the jerk bounds.
@@ -610,6 +619,16 @@ impl ConstrainedMpc {
                 l[i * n + j] = lij;
             }
         }
+    }
+}
+
+impl std::fmt::Debug for ConstrainedMpc {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ConstrainedMpc")
+            .field("model", &self.model)
+            .field("jerk", &self.jerk)
+            .field("active", &self.last_active.len())
+            .finish_non_exhaustive()
     }
 }
 
