@@ -344,4 +344,69 @@ mod tests {
         assert_eq!(sp.footholds[5], sp.footholds[3]);
         assert_eq!(sp.footholds[6], sp.footholds[4]);
     }
+
+    /// A replan from a walking state on the depot map (`PlanStart::Walking`): the current stance foot is kept as
+    /// foothold 0, the sides alternate from it, every new foothold lies in free space of the inflated map, the
+    /// list is extended by stepping in place, and the nominal capture points come with it.
+    #[test]
+    fn replan_on_the_depot_keeps_the_stance_foot_and_stays_in_free_space() {
+        let path = crate::workspace_root().join("scenarios/replan_test.toml");
+        let s = Scenario::from_toml_str(
+            "robot = \"robots/biped.urdf\"\nduration_s = 80.0\n[walking]\nstep_length_m = 0.12\n\
+             [route]\nmap = \"maps/depot.yaml\"\nstart = [3.0, 12.0, -0.3325]\ngoal = [25.0, 4.4]\n",
+            &path,
+        )
+        .expect("scenario parses");
+        let (first, route) = make_plan(&s, &path).expect("plans");
+        let route = route.expect("a planner for a map walk");
+        assert!(
+            route.has_map && first.planned > 100,
+            "{} footholds",
+            first.planned
+        );
+        // The robot 20 steps in, standing on its (left) foothold displaced by 6 cm, CoM between the feet moving
+        // along the path.
+        let k = 20;
+        assert!(first.left[k]);
+        let stance = [first.footholds[k][0] + 0.04, first.footholds[k][1] - 0.045];
+        let mid = [
+            0.5 * (first.footholds[k][0] + first.footholds[k + 1][0]),
+            0.5 * (first.footholds[k][1] + first.footholds[k + 1][1]),
+        ];
+        let h = first.heading(k);
+        let v = 0.35;
+        let sp = route
+            .replan(
+                true,
+                stance,
+                [mid[0], v * h.cos(), 0.0],
+                [mid[1], v * h.sin(), 0.0],
+                0.0,
+                h,
+            )
+            .expect("replans");
+        assert_eq!(sp.footholds[0], stance, "the stance foot is foothold 0");
+        assert!(
+            sp.left[0] && !sp.left[1],
+            "sides alternate from the stance foot"
+        );
+        assert!(sp.left.windows(2).all(|w| w[0] != w[1]));
+        let grid = route.inflated();
+        for (j, f) in sp.footholds[1..sp.planned].iter().enumerate() {
+            assert!(
+                grid.is_free_world(*f),
+                "foothold {} at {f:?} blocked",
+                j + 1
+            );
+        }
+        assert_eq!(sp.footholds.len(), first.footholds.len());
+        assert_eq!(sp.xi_end.len(), sp.footholds.len() - 1);
+        // The first new step is a normal step from the stance foot (no start ramp): 10–35 cm away.
+        let d = (sp.footholds[1][0] - stance[0]).hypot(sp.footholds[1][1] - stance[1]);
+        assert!((0.1..0.35).contains(&d), "first step {d} m");
+        // It still ends at the goal: the last planned foothold within a step width of it.
+        let last = sp.footholds[sp.planned - 1];
+        let g = (last[0] - 25.0).hypot(last[1] - 4.4);
+        assert!(g < 0.2, "last foothold {g} m from the goal");
+    }
 }
