@@ -172,11 +172,11 @@ impl ClosedLoop {
             touchdown_depth: w.touchdown_depth_m,
             com_height: w.com_height_m,
             gravity: 9.81,
-            reach: 0.85,
+            reach: w.reach_m,
             min_width: 0.08,
-            max_width: 0.45,
-            max_step: 0.4,
-            min_swing_fraction: 0.4,
+            max_width: w.max_width_m,
+            max_step: w.max_step_m,
+            min_swing_fraction: w.min_swing_fraction,
             freeze_fraction: 0.85,
         };
         let orbit = NominalOrbit::periodic(

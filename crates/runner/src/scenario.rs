@@ -117,6 +117,18 @@ pub struct Walking {
     /// planned foothold plus the learned offset, which removes the steady offset an unmodelled per-step drift
     /// leaves; 0 switches it off.
     pub foothold_integral_gain: f64,
+    /// Foot placement limit: largest lateral distance between the feet at touchdown (heading frame) [m], in
+    /// [0.1, 1].
+    pub max_width_m: f64,
+    /// Foot placement limit: largest step along the heading, forward or backward, from the stance foot [m], in
+    /// (0, 1].
+    pub max_step_m: f64,
+    /// Foot placement limit: reach l of Eq. (45), ‖r_foot − r_torso‖ < l [m], in (0.5, 1.2] (the leg is 0.81 m,
+    /// docs/robot.md).
+    pub reach_m: f64,
+    /// Fraction of the step time before which a contact of the swing foot is not taken as touchdown (lift-off
+    /// scuffs), in [0, 1].
+    pub min_swing_fraction: f64,
 }
 
 impl Default for Walking {
@@ -132,6 +144,10 @@ impl Default for Walking {
             ramp_steps: 6,
             position_decay: 0.3,
             foothold_integral_gain: 0.05,
+            max_width_m: 0.45,
+            max_step_m: 0.4,
+            reach_m: 0.85,
+            min_swing_fraction: 0.4,
         }
     }
 }
@@ -423,6 +439,16 @@ impl Scenario {
             w.foothold_integral_gain,
             0.0,
             0.5,
+            false,
+        )?;
+        check("walking.max_width_m", w.max_width_m, 0.1, 1.0, false)?;
+        check("walking.max_step_m", w.max_step_m, 0.0, 1.0, true)?;
+        check("walking.reach_m", w.reach_m, 0.5, 1.2, true)?;
+        check(
+            "walking.min_swing_fraction",
+            w.min_swing_fraction,
+            0.0,
+            1.0,
             false,
         )?;
         if let Some(r) = self.route.inflation_m {
@@ -822,6 +848,15 @@ mod tests {
         assert!(msg.contains("com_mm"), "message: {msg}");
         let msg = err_text(&format!("{MINIMAL}[route]\ninflation_m = -0.1\n"));
         assert!(msg.contains("route.inflation_m"), "message: {msg}");
+        for (key, value) in [
+            ("max_width_m", "0.05"),
+            ("max_step_m", "0.0"),
+            ("reach_m", "2.0"),
+            ("min_swing_fraction", "1.5"),
+        ] {
+            let msg = err_text(&format!("{MINIMAL}[walking]\n{key} = {value}\n"));
+            assert!(msg.contains(&format!("walking.{key}")), "{key}: {msg}");
+        }
         let msg = err_text(&format!("{MINIMAL}[walking]\nposition_decay = 1.2\n"));
         assert!(msg.contains("walking.position_decay"), "message: {msg}");
         let msg = err_text(&format!(
