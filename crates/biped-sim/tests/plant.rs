@@ -472,3 +472,61 @@ fn initial_velocities_are_sensed_back() {
     }
     assert!((s.q_world_torso.angle_to(&init.iso_world_torso.rotation)) < 1e-12);
 }
+
+/// Yaw of the right foot after 50 settling steps and after a yaw couple `torque` `[N·m]` held on
+/// the torso for 0.2 s, the actuated joints held by the PD, from `init`.
+fn foot_yaw_change_under_a_yaw_couple(init: &InitialState, torque: f64) -> f64 {
+    let mut p = biped(SimSettings::default(), &World::default(), init);
+    let q_ref = init.joint_positions.clone();
+    let step = |p: &mut RapierBiped| {
+        let tau = hold_torques(p, &q_ref);
+        p.set_torques(&tau).expect("six torques");
+        p.step().expect("steps");
+    };
+    for _ in 0..50 {
+        step(&mut p);
+    }
+    let yaw = |p: &RapierBiped| {
+        let r = p.iso_world_link_named("right_foot").expect("foot").rotation;
+        let x = r * Vector3::x();
+        x.y.atan2(x.x)
+    };
+    let yaw0 = yaw(&p);
+    // A pure couple: ±F along y at x = ±0.1 m of the torso frame.
+    let f = torque / 0.2;
+    for (x, fy) in [(0.1, f), (-0.1, -f)] {
+        p.push(&Push {
+            link: "torso".into(),
+            p_link_point: Vector3::new(x, 0.0, 0.25),
+            f_world: Vector3::new(0.0, fy, 0.0),
+            duration: 0.2,
+        })
+        .expect("push accepted");
+    }
+    for _ in 0..200 {
+        step(&mut p);
+    }
+    yaw(&p) - yaw0
+}
+
+#[test]
+fn foot_friction_holds_a_yaw_couple_below_its_capacity_and_slips_above() {
+    // The robot has no hip yaw: only the feet's friction holds its heading. Standing on both
+    // feet 0.2 m apart, their friction can hold μ·m g·0.1 m ≈ 29 N·m of yaw (μ = 1); a 3 N·m
+    // couple must not turn the feet beyond the solver's creep (measured 6·10⁻⁴ rad in 0.2 s).
+    let hold = foot_yaw_change_under_a_yaw_couple(&InitialState::biped_standing(), 3.0);
+    assert!(
+        hold.abs() < 2e-3,
+        "3 N·m couple in double support turned the foot by {hold} rad in 0.2 s (bound 2e-3)"
+    );
+    // On one foot (left leg lifted) the sole line's 2 points, 5 cm apart, can hold at most
+    // μ·(m g / 2)·0.05 m ≈ 7 N·m (equal toe and heel loads; less otherwise): 10 N·m must
+    // turn it (measured 0.16 rad in 0.2 s).
+    let mut one_leg = InitialState::biped_standing();
+    one_leg.joint_positions[1..4].copy_from_slice(&[-0.6, 1.2, -0.6]);
+    let slip = foot_yaw_change_under_a_yaw_couple(&one_leg, 10.0);
+    assert!(
+        slip > 0.05,
+        "10 N·m couple on one foot turned it by only {slip} rad in 0.2 s (expected > 0.05)"
+    );
+}
