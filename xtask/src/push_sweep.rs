@@ -50,6 +50,10 @@ pub struct Args {
     /// Time after the push start that must pass without a fall [s].
     #[arg(long)]
     settle: Option<f64>,
+    /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude);
+    /// default com-mid's (0.04 m).
+    #[arg(long)]
+    height_band: Option<f64>,
     /// Sweep the height of the scenario's obstacles instead of pushes.
     #[arg(long)]
     obstacle: bool,
@@ -116,7 +120,21 @@ pub fn run(args: Args) -> ExitCode {
         Ok(s) => s,
         Err(e) => return crate::bad_input(e),
     };
+    let mut scenario = scenario;
     let kind = controller.unwrap_or(scenario.height_controller.kind);
+    let controller = match args.height_band {
+        Some(band) if band.is_finite() && band > 0.0 && band < 0.2 => {
+            match band_settings(kind, band) {
+                Ok(spec) => scenario.height_controller = spec,
+                Err(e) => return crate::bad_input(e),
+            }
+            None
+        }
+        Some(band) => {
+            return crate::bad_input(format!("--height-band {band}: must be in (0, 0.2) m"));
+        }
+        None => controller,
+    };
     if args.obstacle {
         return run_obstacle(&args, &scenario, &path, controller, kind);
     }
@@ -174,6 +192,31 @@ pub fn run(args: Args) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// The scenario's `[height_controller]` for `kind` with the height band (and the oscillation amplitude) set to
+/// `band` [m], every other setting com-mid's default; parsed from TOML like a scenario file's table.
+fn band_settings(
+    kind: HeightControllerKind,
+    band: f64,
+) -> Result<runner::scenario::HeightControllerSpec, String> {
+    let osc = format!("{{ height = {{ band = {band:?} }}, amplitude = {band:?} }}");
+    let smooth = format!("{{ height = {{ band = {band:?} }} }}");
+    let settings = match kind {
+        HeightControllerKind::Constant => format!("{{ band = {band:?} }}"),
+        HeightControllerKind::Oscillation => osc,
+        HeightControllerKind::Smoothing => smooth,
+        HeightControllerKind::Hybrid => format!("{{ oscillation = {osc}, smoothing = {smooth} }}"),
+    };
+    let text = format!(
+        "robot = \"robots/biped.urdf\"\nduration_s = 1.0\n[height_controller]\nkind = \"{}\"\nsettings = {settings}\n",
+        kind.name()
+    );
+    let path = std::path::Path::new("--height-band");
+    let scn = runner::Scenario::from_toml_str(&text, path).map_err(|e| e.to_string())?;
+    // com-mid validates the settings (e.g. |A|ω² ≤ g) when it builds the controller.
+    runner::height::build(&scn, path).map_err(|e| e.to_string())?;
+    Ok(scn.height_controller)
+}
+
 /// The results as a text table, one line per direction, one column per phase.
 fn table(r: &PushSweepReport) -> String {
     use std::fmt::Write as _;
@@ -199,9 +242,13 @@ fn table(r: &PushSweepReport) -> String {
     phases.dedup();
     phases.sort_by(f64::total_cmp);
     phases.dedup();
+    let _ = writeln!(
+        t,
+        "largest survived impulse [N·s] by bisection [conservative: every impulse tried up to it survived]; + = capped"
+    );
     let _ = write!(t, "  direction");
     for p in &phases {
-        let _ = write!(t, "   phase {p:.2}");
+        let _ = write!(t, "     phase {p:.2}");
     }
     let _ = writeln!(t);
     let mut dirs: Vec<f64> = r.results.iter().map(|x| x.direction_deg).collect();
@@ -217,10 +264,14 @@ fn table(r: &PushSweepReport) -> String {
             {
                 Some(x) => {
                     let cap = if x.first_fall_ns.is_none() { "+" } else { " " };
-                    let _ = write!(t, "  {:>7.2} N·s{cap}", x.max_impulse_ns);
+                    let _ = write!(
+                        t,
+                        "  {:>6.2} [{:>5.2}]{cap}",
+                        x.max_impulse_ns, x.robust_impulse_ns
+                    );
                 }
                 None => {
-                    let _ = write!(t, "  {:>12}", "-");
+                    let _ = write!(t, "  {:>15}", "-");
                 }
             }
         }
@@ -289,4 +340,57 @@ fn run_obstacle(
     );
     println!("output: {}", json.display());
     ExitCode::SUCCESS
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn code(argv: &[&str]) -> ExitCode {
+        let w = Wrap::try_parse_from(std::iter::once("push-sweep").chain(argv.iter().copied()))
+            .unwrap_or_else(|e| panic!("{argv:?} parses: {e}"));
+        run(w.args)
+    }
+
+    #[test]
+    fn bad_input_exits_with_2_before_any_simulation() {
+        for argv in [
+            &["--controller", "wobbly"][..],
+            &["--directions", "0"],
+            &["--phases", "50"],
+            &["--max-impulse=-3"],
+            &["--scenario", "no_such_scenario_xyz"],
+            &["--obstacle", "--max-height", "2.0"],
+            &["--obstacle", "--scenario", "stepping_in_place"],
+            &["--height-band", "0.5"],
+        ] {
+            assert_eq!(code(argv), ExitCode::from(2), "{argv:?}");
+        }
+    }
+
+    #[test]
+    fn height_band_reaches_every_controller_kind() {
+        for k in ["constant", "oscillation", "smoothing", "hybrid"] {
+            let kind = parse_controller(k).expect("known");
+            let spec = band_settings(kind, 0.02).unwrap_or_else(|e| panic!("{k}: {e}"));
+            assert_eq!(spec.kind, kind);
+            assert!(!spec.settings.is_empty(), "{k}: settings set");
+        }
+    }
+
+    #[test]
+    fn controller_names_are_the_scenario_names() {
+        for k in ["constant", "oscillation", "smoothing", "hybrid"] {
+            assert_eq!(parse_controller(k).map(HeightControllerKind::name), Ok(k));
+        }
+        let e = parse_controller("wobbly").expect_err("unknown");
+        assert!(e.contains("wobbly"), "{e}");
+    }
 }

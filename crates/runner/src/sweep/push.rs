@@ -73,8 +73,13 @@ pub struct PushResult {
     pub phase: f64,
     /// Largest impulse survived [N·s] (to within the bisection tolerance below `first_fall_ns`).
     pub max_impulse_ns: f64,
-    /// Smallest impulse found to end in a fall [N·s]; `null` if the bisection's upper end was survived.
+    /// Smallest impulse the bisection found to end in a fall [N·s]; `null` if its upper end was survived.
     pub first_fall_ns: Option<f64>,
+    /// Conservative result [N·s]: the largest impulse such that every impulse tried in this cell up to it
+    /// (the bisection's and the checks at ¼, ½ and ¾ of `max_impulse_ns`) was survived.
+    pub robust_impulse_ns: f64,
+    /// Some impulse tried below `max_impulse_ns` ended in a fall: survival is not monotone in the impulse.
+    pub non_monotone: bool,
     /// Start time of the push [s].
     pub push_t_s: f64,
     /// Trials (closed-loop runs) of this cell.
@@ -247,19 +252,33 @@ impl PushSweep {
         })
     }
 
-    /// Bisection of one cell on [0, max_impulse_ns].
+    /// Bisection of one cell on [0, max_impulse_ns], then three checks below its result (¼, ½, ¾ of it),
+    /// since nothing guarantees that survival is monotone in the impulse.
     pub fn cell(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
         let s = &self.settings;
+        let mut tried: Vec<(f64, bool)> = Vec::new();
         let b = bisect_largest(0.0, s.max_impulse_ns, s.tolerance_ns, |j| {
-            self.trial(direction_deg, phase, j).map(|o| o.survived)
+            let ok = self.trial(direction_deg, phase, j)?.survived;
+            tried.push((j, ok));
+            Ok::<bool, SweepError>(ok)
         })?;
+        for frac in [0.25, 0.5, 0.75] {
+            let j = frac * b.max_survived;
+            if j > 0.0 {
+                tried.push((j, self.trial(direction_deg, phase, j)?.survived));
+            }
+        }
+        tried.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let robust_impulse_ns = tried.iter().take_while(|t| t.1).last().map_or(0.0, |t| t.0);
         Ok(PushResult {
             direction_deg,
             phase,
             max_impulse_ns: b.max_survived,
             first_fall_ns: b.min_failed,
+            robust_impulse_ns,
+            non_monotone: tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
             push_t_s: self.push_time(phase),
-            trials: b.trials,
+            trials: tried.len(),
         })
     }
 

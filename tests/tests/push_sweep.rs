@@ -1,0 +1,89 @@
+//! A small push sweep through the library the xtask uses (`runner::sweep::PushSweep`): two directions (0°,
+//! forward, and 180°, backward), one phase (mid-swing), coarse bisection. Checks the output schema of
+//! `push_sweep.json`, that a tiny push is always survived, that a huge one never is, and that each cell's
+//! bracket is as narrow as the tolerance.
+
+use runner::HeightControllerKind;
+use runner::sweep::{PushSweep, PushSweepSettings};
+
+#[test]
+fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
+    let path = e2e_tests::repo_path("scenarios/stepping_in_place.toml");
+    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    // Short trials keep the test modest: push in the first left swing after 1.5 s, survive 2 s after it.
+    // 80 N·s is far beyond what one step can capture (the point-foot bound is ≈ 55 N·s, docs/robustness.md);
+    // 5 N·s tolerance: 1 + 4 bisection trials per cell, and 3 checks below the result.
+    let settings = PushSweepSettings {
+        directions: 2,
+        phases: 1,
+        push_after_s: 1.5,
+        pilot_s: 3.0,
+        settle_s: 2.0,
+        max_impulse_ns: 80.0,
+        tolerance_ns: 5.0,
+        ..PushSweepSettings::default()
+    };
+    let sweep = PushSweep::new(
+        &scenario,
+        &path,
+        Some(HeightControllerKind::Constant),
+        settings.clone(),
+    )
+    .unwrap_or_else(|e| panic!("pilot: {e}"));
+    let pilot = sweep.pilot();
+    assert!(
+        pilot.pushed_swing_start_s >= 1.5 && pilot.pushed_swing_end_s > pilot.pushed_swing_start_s,
+        "pushed swing {pilot:?}"
+    );
+    let tiny = 0.1;
+    for dir in [0.0, 180.0] {
+        let o = sweep
+            .trial(dir, 0.5, tiny)
+            .unwrap_or_else(|e| panic!("trial: {e}"));
+        assert!(
+            o.survived,
+            "a {tiny} N·s push at {dir}° must be survived: {o:?}"
+        );
+    }
+    let report = sweep
+        .run(&|_, _| {})
+        .unwrap_or_else(|e| panic!("sweep: {e}"));
+
+    let dir = std::env::temp_dir().join(format!("push-sweep-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("push_sweep.json");
+    report.write_json(&file).expect("writes");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).expect("reads")).expect("valid JSON");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(json["controller"], "constant", "{json}");
+    let mass = json["mass_kg"].as_f64().expect("mass_kg is a number");
+    // docs/robot.md: 29.3 kg summed over the URDF's links; 1e-9 covers the summation.
+    assert!((mass - 29.3).abs() < 1e-9, "mass {mass}");
+    let results = json["results"].as_array().expect("results is an array");
+    assert_eq!(results.len(), 2, "{results:?}");
+    for (r, want_dir) in results.iter().zip([0.0, 180.0]) {
+        let d = r["direction_deg"].as_f64().expect("direction_deg");
+        let phase = r["phase"].as_f64().expect("phase");
+        let j = r["max_impulse_ns"].as_f64().expect("max_impulse_ns");
+        assert_eq!(d, want_dir, "{r}");
+        assert_eq!(phase, 0.5, "one phase is mid-swing: {r}");
+        // The huge push (the bisection's first trial, 80 N·s) fell; the answer lies above the tiny push.
+        let fall = r["first_fall_ns"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("80 N·s survived at {d}°: {r}"));
+        assert!(
+            j >= tiny && j < fall && fall - j <= settings.tolerance_ns + 1e-12,
+            "{d}°: survived {j}, first fall {fall}, tolerance {}",
+            settings.tolerance_ns
+        );
+        let robust = r["robust_impulse_ns"].as_f64().expect("robust_impulse_ns");
+        assert!(
+            (0.0..=j).contains(&robust),
+            "{d}°: robust {robust} within [0, {j}]"
+        );
+        let trials = r["trials"].as_u64().expect("trials");
+        // 1 + log2(80 / 5) bisection trials, plus a check at ¼, ½, ¾ of the result when it is positive.
+        assert_eq!(trials, if j > 0.0 { 8 } else { 5 }, "{r}");
+    }
+}
