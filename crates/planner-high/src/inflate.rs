@@ -160,6 +160,15 @@ impl InflatedGrid {
             (-s * dx + c * dy) / self.resolution,
         ]
     }
+    /// World position `[m]` of continuous grid coordinates `[cells]` (the inverse of [`Self::world_to_grid`]).
+    pub fn grid_to_world(&self, g: Point2) -> Point2 {
+        let (gx, gy) = (g[0] * self.resolution, g[1] * self.resolution);
+        let (s, c) = self.origin[2].sin_cos();
+        [
+            self.origin[0] + c * gx - s * gy,
+            self.origin[1] + s * gx + c * gy,
+        ]
+    }
     /// World position `[m]` of the centre of cell `(col, row)`.
     pub fn cell_center_world(&self, col: usize, row: usize) -> Point2 {
         let gx = (col as f64 + 0.5) * self.resolution;
@@ -241,6 +250,14 @@ impl InflatedGrid {
         let max_steps = (ex - cx).abs() + (ey - cy).abs() + 2;
         for _ in 0..max_steps {
             if cx == ex && cy == ey {
+                return true;
+            }
+            // The next boundary lies at (or, by rounding, within 1e-12 beyond) the end point: the rest of the
+            // segment stays in the current cell, and the end point belongs to the end cell, checked above.
+            // Without this, an end point on a cell corner (e.g. grid y = 211.99999999999997 for the world
+            // corner y = 0.6 m) sends the traversal diagonally past the end cell, and a free segment is
+            // reported blocked.
+            if t_x.min(t_y) >= 1.0 - 1e-12 {
                 return true;
             }
             if (t_x - t_y).abs() < 1e-12 {

@@ -5,6 +5,8 @@
 //! and after `B_i` on the two segments (`|A_iB_i| = |B_iC_i| = L`), and the arc tangent to both segments at
 //! `A_i` and `C_i` has radius `r = L / tan(|Δ|/2)` for a turn by `Δ`. `L` is capped at half of each adjacent
 //! segment, and halved while the arc would leave free space; below one cell the corner is kept sharp.
+//! An interior vertex next to the start or the goal is dropped or moved back ([`tidy_ends`]) so that no short
+//! end segment turns sharply.
 
 use serde::{Deserialize, Serialize};
 
@@ -199,8 +201,17 @@ impl Path {
     }
 }
 
+/// Distance `[cells]` under which an interior vertex of the shortcut polyline counts as sitting on the start or
+/// the goal: `1.5·√2`, the farthest the centre of a cell adjacent to the end point's cell can be from it.
+pub const END_VERTEX_NEAR_CELLS: f64 = 1.5 * std::f64::consts::SQRT_2;
+
 /// Shortcuts a cell path into a polyline by line of sight on `grid`: from each anchor the polyline goes to the
 /// last cell before the first one not visible. The first and last vertices are the exact `start` and `goal`.
+///
+/// End rule (both ends): an interior vertex closer than [`END_VERTEX_NEAR_CELLS`] to the goal (start) is
+/// dropped when the segment that skips it is free; otherwise it slides back along its other segment to the
+/// farthest point (quarter-cell steps) from which the goal (start) is visible. A short end segment that turns
+/// sharply would otherwise turn the closing (first) footholds by that angle. Every segment stays free.
 pub fn shortcut(
     grid: &InflatedGrid,
     cells: &[(usize, usize)],
@@ -214,7 +225,8 @@ pub fn shortcut(
     let g_start = grid.world_to_grid(start);
     let g_goal = grid.world_to_grid(goal);
     let n = cells.len();
-    let mut out = vec![start];
+    // Interior vertices in grid coordinates [cells].
+    let mut inner: Vec<Point2> = Vec::new();
     let mut anchor = g_start;
     let mut k = 1;
     while k < n {
@@ -231,19 +243,78 @@ pub fn shortcut(
         }
         // The neighbour of the anchor on the cell path is always visible; guard against a stall anyway.
         let next = last_visible.max(k);
-        let p = target(next);
-        out.push(grid_to_world(grid, p));
+        let p = if next + 1 == n {
+            center(next)
+        } else {
+            target(next)
+        };
+        inner.push(p);
         anchor = p;
         k = next + 1;
     }
-    out.push(goal);
-    out
+    let mut poly = Vec::with_capacity(inner.len() + 2);
+    poly.push(g_start);
+    poly.extend(inner);
+    poly.push(g_goal);
+    tidy_ends(grid, &mut poly);
+    let m = poly.len();
+    poly.iter()
+        .enumerate()
+        .map(|(i, &g)| match i {
+            0 => start,
+            _ if i + 1 == m => goal,
+            _ => grid_to_world(grid, g),
+        })
+        .collect()
+}
+
+/// The end rule of [`shortcut`] on a polyline in grid coordinates `[cells]` (first and last vertex = start
+/// and goal, kept): an interior vertex closer than [`END_VERTEX_NEAR_CELLS`] to the goal is dropped when the
+/// segment from the vertex before it to the goal is free; otherwise it moves back along that segment (at most
+/// half-way, in quarter-cell steps) to the farthest point that sees the goal. The same at the start, with the
+/// vertex after. Segments that were free stay free: every new segment is checked.
+pub fn tidy_ends(grid: &InflatedGrid, poly: &mut Vec<Point2>) {
+    tidy_goal_end(grid, poly);
+    poly.reverse();
+    tidy_goal_end(grid, poly);
+    poly.reverse();
+}
+
+/// The end rule at the last vertex of `poly` (grid coordinates `[cells]`).
+fn tidy_goal_end(grid: &InflatedGrid, poly: &mut Vec<Point2>) {
+    while poly.len() >= 3 {
+        let m = poly.len();
+        let (prev, v, end) = (poly[m - 3], poly[m - 2], poly[m - 1]);
+        if dist(v, end) >= END_VERTEX_NEAR_CELLS {
+            return;
+        }
+        if grid.segment_free_grid(prev, end) {
+            poly.remove(m - 2);
+            continue;
+        }
+        // Slide back along prev → v, at most half-way (so that the vertex stays clear of the other end when the
+        // polyline has a single interior vertex); the farthest point first.
+        let steps = (4.0 * dist(prev, v)).ceil() as usize;
+        for k in (1..=steps / 2).rev() {
+            let u = k as f64 / steps as f64;
+            let q = [v[0] + u * (prev[0] - v[0]), v[1] + u * (prev[1] - v[1])];
+            if grid.segment_free_grid(prev, q) && grid.segment_free_grid(q, end) {
+                poly[m - 2] = q;
+                break;
+            }
+        }
+        return;
+    }
 }
 
 fn grid_to_world(grid: &InflatedGrid, g: Point2) -> Point2 {
     // Cell centres are exactly representable through cell_center_world.
-    let (c, r) = (g[0].floor() as usize, g[1].floor() as usize);
-    grid.cell_center_world(c, r)
+    if (g[0] - g[0].floor() - 0.5).abs() < 1e-12 && (g[1] - g[1].floor() - 0.5).abs() < 1e-12 {
+        let (c, r) = (g[0].floor() as usize, g[1].floor() as usize);
+        grid.cell_center_world(c, r)
+    } else {
+        grid.grid_to_world(g)
+    }
 }
 
 /// Whether an arc element lies in free space (checked at steps of a quarter cell, chord by chord).

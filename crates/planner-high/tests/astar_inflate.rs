@@ -216,3 +216,100 @@ fn path_goes_around_the_wall_in_free_space() {
         );
     }
 }
+
+/// A point's grid coordinate can round to just below a cell boundary (tb3_sandbox: origin −10 m, 5 cm cells,
+/// the world corner (1.9, 0.6) is grid (238.0, 211.99999999999997)). A segment ending there must still be free
+/// in open space: the traversal must not step diagonally past the end cell (the bug behind the backward last
+/// segment on tb3_sandbox, docs/planner.md "Path with arcs").
+#[test]
+fn segment_ending_on_a_rounded_cell_corner_is_free_in_open_space() {
+    let mut text = String::new();
+    for _ in 0..20 {
+        text.push_str(&".".repeat(20));
+        text.push('\n');
+    }
+    let g = OccupancyGrid::from_text(&text, 0.05, [-0.1, -0.1, 0.0]).unwrap();
+    let inf = InflatedGrid::new(&g, 0.0, true);
+    let mut rounded = 0;
+    for i in 2..18 {
+        for j in 2..18 {
+            // World corners and edge midpoints, written as decimal numbers (as a user would type a goal).
+            let p = [
+                -0.1 + 0.025 * (2 * i) as f64,
+                -0.1 + 0.025 * (2 * j + 1) as f64,
+            ];
+            let q = [-0.1 + 0.05 * i as f64, -0.1 + 0.05 * j as f64];
+            for end in [p, q] {
+                let ge = inf.world_to_grid(end);
+                if ge
+                    .iter()
+                    .any(|v| v.fract() > 0.5 && (v - v.round()).abs() < 1e-9)
+                {
+                    rounded += 1;
+                }
+                for from in [
+                    [0.025, 0.025],
+                    [0.725, 0.025],
+                    [0.025, 0.725],
+                    [0.725, 0.725],
+                    [0.375, 0.375],
+                ] {
+                    assert!(
+                        inf.segment_free(from, end) && inf.segment_free(end, from),
+                        "open map: segment {from:?} ↔ {end:?} (grid {ge:?}) reported blocked"
+                    );
+                }
+            }
+        }
+    }
+    // The sweep must contain the rounding case, else it tests nothing new.
+    assert!(
+        rounded > 10,
+        "only {rounded} end points round below a boundary"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Soundness of line of sight, by a second route: when `segment_free` says free, no point of the segment
+    /// (sampled every 1/200 cell) lies in a blocked cell, and both end points lie in free cells. End points are
+    /// drawn on cell corners, edge midpoints and centres (in decimal world coordinates, so they round to just
+    /// below or above the boundaries) or anywhere in a cell.
+    #[test]
+    fn segment_free_never_passes_a_blocked_cell(
+        seed in any::<u64>(),
+        ends in proptest::collection::vec((0u8..4, 0usize..40, 0usize..40, 0.0f64..1.0, 0.0f64..1.0), 2),
+    ) {
+        let (w, h) = (20usize, 20usize);
+        let mut s = seed | 1;
+        let mut text = String::new();
+        for _ in 0..h {
+            for _ in 0..w {
+                s ^= s << 13; s ^= s >> 7; s ^= s << 17;
+                text.push(if s % 7 == 0 { '#' } else { '.' });
+            }
+            text.push('\n');
+        }
+        let g = OccupancyGrid::from_text(&text, 0.05, [-0.1, -0.1, 0.0]).unwrap();
+        let inf = InflatedGrid::new(&g, 0.0, true);
+        let pts: Vec<[f64; 2]> = ends.iter().map(|&(kind, i, j, u, v)| {
+            let (x, y) = match kind {
+                0 => (0.025 * i as f64, 0.025 * j as f64),                 // corners and edge midpoints
+                1 => (0.05 * (i / 2) as f64 + 0.025, 0.05 * (j / 2) as f64 + 0.025), // cell centres
+                2 => (0.05 * (i / 2) as f64, 0.025 * j as f64),
+                _ => (0.05 * (i / 2) as f64 + 0.05 * u, 0.05 * (j / 2) as f64 + 0.05 * v),
+            };
+            [-0.1 + x.min(0.999), -0.1 + y.min(0.999)]
+        }).collect();
+        let (a, b) = (pts[0], pts[1]);
+        if inf.segment_free(a, b) {
+            let n = 200 * 40;
+            for k in 1..n {
+                let t = k as f64 / n as f64;
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                prop_assert!(inf.is_free_world(p), "segment {a:?} → {b:?} called free, but {p:?} (t = {t}) is blocked");
+            }
+            prop_assert!(inf.is_free_world(a) && inf.is_free_world(b));
+        }
+    }
+}

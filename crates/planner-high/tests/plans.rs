@@ -3,8 +3,10 @@
 //! in free space, within the step length and width bounds, midpoints on the path, the CoM reaching the goal.
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use planner_high::footsteps::{step_components, step_frame};
+use planner_high::path::END_VERTEX_NEAR_CELLS;
 use planner_high::{
     FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, Side, WalkPlan,
 };
@@ -149,6 +151,124 @@ fn check_plan(planner: &Planner, plan: &WalkPlan, start: [f64; 2], goal: [f64; 2
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The planner settings the runner uses for the indoor scenarios (crates/runner/src/plan.rs::planner_settings
+/// with scenarios/indoor_{walk,sandbox}.toml): 0.12 m steps of 0.33 s, 0.2 m wide, 6 ramp steps.
+fn runner_settings(inflation_radius: f64) -> PlannerSettings {
+    PlannerSettings {
+        step_length: 0.12,
+        step_width: 0.2,
+        step_time: 0.33,
+        com_height: 0.78,
+        ramp_steps: 6,
+        initial_shift_time: 0.3,
+        mpc_period: 0.033,
+        inflation_radius,
+        ..PlannerSettings::default()
+    }
+}
+
+fn wrap(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (a + PI).rem_euclid(TAU) - PI
+}
+
+fn direction(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[1] - a[1]).atan2(b[0] - a[0])
+}
+
+/// The largest turn `[rad]` that an end segment of the polyline shorter than `END_VERTEX_NEAR_CELLS` cells
+/// makes at its interior vertex (0 when both end segments are longer or the polyline has no interior vertex),
+/// with a description for the assertion message.
+fn short_end_turn(poly: &[[f64; 2]], res: f64) -> (f64, String) {
+    let m = poly.len();
+    if m < 3 {
+        return (0.0, String::new());
+    }
+    let near = END_VERTEX_NEAR_CELLS * res;
+    let ends = [
+        (poly[1], poly[0], poly[2], "first"),
+        (poly[m - 2], poly[m - 1], poly[m - 3], "last"),
+    ];
+    let mut worst = (0.0, String::new());
+    for (v, end, other, which) in ends {
+        let len = dist(v, end);
+        // Turn at v between other → v and v → end (the same for both ends up to the sign).
+        let turn = wrap(direction(v, end) - direction(other, v)).abs();
+        if len < near && turn > worst.0 {
+            worst = (
+                turn,
+                format!(
+                    "{which} segment {v:?} → {end:?}: {len:.4} m long, turns {:.1}°",
+                    turn.to_degrees()
+                ),
+            );
+        }
+    }
+    worst
+}
+
+/// The walking headings the runner follows (crates/runner/src/plan.rs: the direction of the midpoints of
+/// Eq. 5, `Mid[k+1] − Mid[k]`), over the standstill pair (initial swing foot, footsteps[0]) and the
+/// footsteps; steps without motion keep the last heading.
+fn midpoint_headings(plan: &WalkPlan) -> Vec<f64> {
+    let mut feet: Vec<[f64; 2]> = plan
+        .initial_swing_foot
+        .iter()
+        .map(|f| f.p_world())
+        .collect();
+    feet.extend(plan.footsteps.iter().map(|f| f.p_world()));
+    let mids: Vec<[f64; 2]> = feet
+        .windows(2)
+        .map(|w| [0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])])
+        .collect();
+    mids.windows(2)
+        .filter(|w| dist(w[0], w[1]) > 1e-6)
+        .map(|w| direction(w[0], w[1]))
+        .collect()
+}
+
+/// The largest change `[rad]` of the walking heading from one step to the next over the first and the last
+/// `ramp_steps + 2` steps (the standstill start, the ramps and the closing step), with its step index.
+fn end_heading_change(plan: &WalkPlan, ramp_steps: usize) -> (f64, usize) {
+    let h = midpoint_headings(plan);
+    let k = (ramp_steps + 2).min(h.len());
+    (1..k)
+        .chain(h.len().saturating_sub(k).max(1)..h.len())
+        .map(|i| (wrap(h[i] - h[i - 1]).abs(), i))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// Bound on a turn at an end segment shorter than `END_VERTEX_NEAR_CELLS` cells: 60°. The bug case turned by
+/// 135° (the exact goal 3.5 cm behind the last vertex); a turn above 60° that close to the goal means the
+/// polyline overshot the goal.
+const MAX_SHORT_END_TURN_DEG: f64 = 60.0;
+/// Bound on the change of the walking heading from one step to the next over the ramps and the closing step:
+/// 20°. Why: the robot has no hip yaw, so it turns only by where it puts its feet, and the runner turns its
+/// heading frame to the midpoint direction at every step; the ramp steps are short (down to ℓ'/7 with the
+/// runner's settings) and the closing step has no length, so a large heading change there is a turn on the
+/// spot in one step. Over the 550 plans of these tests (fixed code) the ends turn by at most 11.6° per step
+/// and the walking parts by at most 26.5° (Eq. 6 on the tightest tb3_sandbox arcs, with full-length steps);
+/// the bug case turned the closing steps by 161°.
+const MAX_END_HEADING_CHANGE_DEG: f64 = 20.0;
+
+/// The end checks of one plan: no sharply turning short end segment, bounded heading change at the ends.
+fn check_ends(planner: &Planner, plan: &WalkPlan, what: &str) {
+    let res = planner.path_grid().resolution();
+    let (turn, desc) = short_end_turn(&plan.path, res);
+    assert!(
+        turn <= MAX_SHORT_END_TURN_DEG.to_radians(),
+        "{what}: {desc} (bound {MAX_SHORT_END_TURN_DEG}° for an end segment under {:.3} m)",
+        END_VERTEX_NEAR_CELLS * res
+    );
+    let (dh, i) = end_heading_change(plan, planner.settings().ramp_steps);
+    assert!(
+        dh <= MAX_END_HEADING_CHANGE_DEG.to_radians(),
+        "{what}: the walking heading turns by {:.1}° at step {i} of {} (bound {MAX_END_HEADING_CHANGE_DEG}°)",
+        dh.to_degrees(),
+        midpoint_headings(plan).len()
+    );
 }
 
 #[test]
@@ -381,4 +501,117 @@ fn straight_walk_on_a_text_map_has_exact_midpoints_and_wave_com() {
         sign_changes > 10,
         "the CoM must cross the path at every step: {sign_changes} crossings"
     );
+}
+
+/// The reported bug: on tb3_sandbox with the runner's settings, the goal (1.9, 0.6) lies on a cell corner; the
+/// polyline used to end … (1.925, 0.575) → (1.9, 0.6), 3.5 cm turning by 135°, and the closing footholds turned
+/// by that angle. Now the polyline ends with a long segment and the closing steps keep the walking heading;
+/// every check of the documented pairs still holds.
+#[test]
+fn tb3_goal_on_a_cell_corner_ends_without_a_backward_segment() {
+    let planner = Planner::new(&map("tb3_sandbox.yaml"), runner_settings(0.2)).unwrap();
+    let (start, goal) = ([-1.9, 0.6], [1.9, 0.6]);
+    let plan = planner
+        .plan(
+            &PlanStart::Standstill {
+                p_world: start,
+                first_stance: Side::Left,
+            },
+            goal,
+        )
+        .unwrap();
+    let m = plan.path.len();
+    let last = dist(plan.path[m - 2], goal);
+    assert!(
+        last >= END_VERTEX_NEAR_CELLS * 0.05,
+        "last segment {:?} → {goal:?} is {last:.4} m",
+        plan.path[m - 2]
+    );
+    check_ends(&planner, &plan, "tb3 (-1.9, 0.6) → (1.9, 0.6)");
+    check_plan(&planner, &plan, start, goal);
+}
+
+/// The two maps with their inflation radii, set up once for the sweep (the distance transform is the slow part).
+fn sweep_planners() -> &'static [(&'static str, Planner); 2] {
+    static P: OnceLock<[(&'static str, Planner); 2]> = OnceLock::new();
+    P.get_or_init(|| {
+        ["depot.yaml", "tb3_sandbox.yaml"].map(|name| {
+            let r = if name == "depot.yaml" { 0.3 } else { 0.2 };
+            (name, Planner::new(&map(name), runner_settings(r)).unwrap())
+        })
+    })
+}
+
+/// Deterministic sweep: for every documented pair, in both directions, the goal (then the start) moved over a
+/// 5 × 5 lattice of quarter-cell offsets (−½ … ½ cell), so that the points land on cell corners, edge midpoints
+/// and quarter points, in decimal world coordinates (1.9 + 0.0125, as a user types them; the grid coordinates
+/// then round to either side of the boundaries). Every plan passes the end checks and the checks of the
+/// documented pairs.
+#[test]
+fn goals_and_starts_on_a_quarter_cell_lattice_never_turn_back() {
+    let mut n = 0;
+    for &(name, _, s0, g0, _) in PAIRS {
+        let planner = &sweep_planners().iter().find(|(m, _)| *m == name).unwrap().1;
+        let q = 0.25 * planner.path_grid().resolution();
+        for (a, b) in [(s0, g0), (g0, s0)] {
+            for move_goal in [true, false] {
+                for i in -2..=2 {
+                    for j in -2..=2 {
+                        let d = [q * f64::from(i), q * f64::from(j)];
+                        let (start, goal) = if move_goal {
+                            (a, [b[0] + d[0], b[1] + d[1]])
+                        } else {
+                            ([a[0] + d[0], a[1] + d[1]], b)
+                        };
+                        let what = format!("{name} {start:?} → {goal:?}");
+                        let plan = planner
+                            .plan(
+                                &PlanStart::Standstill {
+                                    p_world: start,
+                                    first_stance: Side::Left,
+                                },
+                                goal,
+                            )
+                            .unwrap_or_else(|e| panic!("{what}: {e}"));
+                        check_ends(planner, &plan, &what);
+                        check_plan(planner, &plan, start, goal);
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(n, PAIRS.len() * 2 * 2 * 25);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(48))]
+    /// Random sweep: starts and goals jittered together within a cell around the documented pairs (both
+    /// directions), with the runner's settings, anywhere in the cell or on the quarter-cell lattice. Every plan
+    /// passes the end checks and the checks of the documented pairs.
+    #[test]
+    fn jittered_ends_never_turn_back(
+        pair in 0usize..PAIRS.len(),
+        reverse in proptest::bool::ANY,
+        lattice in proptest::bool::ANY,
+        u in proptest::collection::vec(-0.5f64..0.5, 4),
+        q in proptest::collection::vec(-2i32..=2, 4),
+    ) {
+        let (name, _, s0, g0, _) = PAIRS[pair];
+        let planner = &sweep_planners().iter().find(|(n, _)| *n == name).unwrap().1;
+        let res = planner.path_grid().resolution();
+        let off: Vec<f64> = (0..4)
+            .map(|i| if lattice { 0.25 * res * f64::from(q[i]) } else { res * u[i] })
+            .collect();
+        let (s0, g0) = if reverse { (g0, s0) } else { (s0, g0) };
+        // Decimal world coordinates, as a user types them (1.9 + 0.025, not an exact grid value).
+        let start = [s0[0] + off[0], s0[1] + off[1]];
+        let goal = [g0[0] + off[2], g0[1] + off[3]];
+        let plan = planner
+            .plan(&PlanStart::Standstill { p_world: start, first_stance: Side::Left }, goal)
+            .unwrap_or_else(|e| panic!("{name} {start:?} → {goal:?}: {e}"));
+        let what = format!("{name} {start:?} → {goal:?}");
+        check_ends(planner, &plan, &what);
+        check_plan(planner, &plan, start, goal);
+    }
 }
