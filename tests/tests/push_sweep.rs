@@ -35,6 +35,31 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
         pilot.pushed_swing_start_s >= 1.5 && pilot.pushed_swing_end_s > pilot.pushed_swing_start_s,
         "pushed swing {pilot:?}"
     );
+    // The trial's push: |F| Δt = J toward the direction, starting at the phase of the pushed swing, and the
+    // run ends settle_s after it (exact up to float rounding of J/Δt·Δt and of cos/sin).
+    let scn = sweep.trial_scenario(90.0, 0.5, 10.0);
+    let p = &scn.pushes[0];
+    let t_mid = 0.5 * (pilot.pushed_swing_start_s + pilot.pushed_swing_end_s);
+    assert!(
+        (p.impulse_ns() - 10.0).abs() < 1e-9,
+        "impulse {}",
+        p.impulse_ns()
+    );
+    assert!(
+        p.force_n[0].abs() < 1e-9 && p.force_n[1] > 0.0 && p.force_n[2] == 0.0,
+        "{p:?}"
+    );
+    assert!(
+        (p.t_s - t_mid).abs() < 1e-12,
+        "push at {} vs mid-swing {t_mid}",
+        p.t_s
+    );
+    assert!(
+        (scn.duration_s - (p.t_s + settings.settle_s)).abs() < 1e-12,
+        "{}",
+        scn.duration_s
+    );
+    assert_eq!(p.duration_s, settings.push_duration_s);
     let tiny = 0.1;
     for dir in [0.0, 180.0] {
         let o = sweep
