@@ -118,7 +118,8 @@ pub struct Walking {
     /// leaves; 0 switches it off.
     pub foothold_integral_gain: f64,
     /// Foot placement limit: largest lateral distance between the feet at touchdown (heading frame) [m], in
-    /// [0.1, 1].
+    /// [0.1, 1]. Default 0.65: the hip spacing 0.2 m plus what the hip-roll limit allows, 0.8 m × sin 0.6 rad
+    /// = 0.45 m (docs/robot.md); the reach limit `reach_m` still applies on top.
     pub max_width_m: f64,
     /// Foot placement limit: largest step along the heading, forward or backward, from the stance foot [m], in
     /// (0, 1].
@@ -144,7 +145,7 @@ impl Default for Walking {
             ramp_steps: 6,
             position_decay: 0.3,
             foothold_integral_gain: 0.05,
-            max_width_m: 0.45,
+            max_width_m: 0.65,
             max_step_m: 0.4,
             reach_m: 0.85,
             min_swing_fraction: 0.4,
