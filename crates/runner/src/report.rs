@@ -124,23 +124,7 @@ pub fn write_html(
             ),
         );
     }
-    row(
-        "replans",
-        format!(
-            "{} (at {} s){}",
-            s.replans,
-            s.replan_times_s
-                .iter()
-                .map(|t| format!("{t:.2}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            if s.replan_failures > 0 {
-                format!("; {} refused by the planner", s.replan_failures)
-            } else {
-                String::new()
-            }
-        ),
-    );
+    row("replans", s.replans_line());
     row("controller faults", s.controller_faults.to_string());
     for p in &s.pushes {
         row(

@@ -118,16 +118,24 @@ impl Summary {
         self.expectations.iter().all(|e| e.ok)
     }
 
+    /// The replans in one line: count, times [s], and how many the planner refused.
+    pub fn replans_line(&self) -> String {
+        let times: Vec<String> = self
+            .replan_times_s
+            .iter()
+            .map(|t| format!("{t:.2}"))
+            .collect();
+        let refused = if self.replan_failures > 0 {
+            format!("; {} refused by the planner", self.replan_failures)
+        } else {
+            String::new()
+        };
+        format!("{} at [{}] s{refused}", self.replans, times.join(", "))
+    }
+
     /// Writes `summary.json`.
     pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| RunError::Output {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        std::fs::write(path, text + "\n").map_err(|e| RunError::Output {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        crate::outputs::write_pretty_json(path, self)
     }
 }
 

@@ -118,12 +118,7 @@ pub struct PushSweepReport {
 impl PushSweepReport {
     /// Writes the report as pretty JSON.
     pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
-        let err = |m: String| RunError::Output {
-            path: path.to_path_buf(),
-            message: m,
-        };
-        let text = serde_json::to_string_pretty(self).map_err(|e| err(e.to_string()))?;
-        std::fs::write(path, text + "\n").map_err(|e| err(e.to_string()))
+        crate::outputs::write_pretty_json(path, self)
     }
 }
 
