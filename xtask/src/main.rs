@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 mod figures;
 mod inspect_model;
+mod palette;
 mod plan;
 mod push_sweep;
 mod roa;

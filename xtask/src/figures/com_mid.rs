@@ -13,6 +13,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use crate::palette::palette;
 use crate::roa::{draw_map, register_fonts};
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -74,18 +75,6 @@ fn nominal_points(o: &NominalOrbit) -> Vec<(f64, f64)> {
             (-(p2 + v * v / o.lambda_n).sqrt(), v)
         })
         .collect()
-}
-
-fn palette(i: usize) -> RGBColor {
-    const P: [RGBColor; 6] = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-        RGBColor(255, 127, 14),
-        RGBColor(23, 190, 207),
-    ];
-    P[i % P.len()]
 }
 
 /// A chart of the figures (it owns a copy of its area, so it lives as long as the backend).

@@ -6,14 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 use runner::sweep::PushSweepReport;
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
+use crate::palette::palette;
 
 /// A ring spacing of 1, 2 or 5 × 10^k giving 3–6 rings up to `r_max`.
 fn ring_step(r_max: f64) -> f64 {
@@ -109,7 +102,7 @@ pub fn polar(r: &PushSweepReport, path: &Path) -> Result<(), String> {
     phases.sort_by(f64::total_cmp);
     phases.dedup();
     for (i, p) in phases.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
+        let colour = palette(i);
         let mut pts: Vec<(f64, f64, bool)> = r
             .results
             .iter()
