@@ -464,6 +464,8 @@ impl ClosedLoop {
                 row.zddot_des = cmd.zddot;
                 row.s = d.s;
                 row.v_lyap = d.v;
+                row.eta = d.eta;
+                row.height_limited = !d.status.is_nominal();
                 row.y_rel = y_rel;
                 row.p_world_cop = [ps.x, ps.y];
                 if t_in < self.gait.freeze_fraction * duration {

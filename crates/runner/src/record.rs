@@ -48,6 +48,10 @@ pub struct TickRow {
     pub s: f64,
     /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
     pub v_lyap: f64,
+    /// Weight η of the hybrid blend, Eq. (38) (0 for the other controllers and in double support).
+    pub eta: f64,
+    /// com-mid limited its command this tick (height band or λ bounds; `TickStatus` not nominal).
+    pub height_limited: bool,
     /// Lateral CoM state relative to the stance CoP: y − y_CoP [m].
     pub y_rel: f64,
     /// Stance CoP (stance foot position), world frame [m].
@@ -126,7 +130,7 @@ stance,contact_left,contact_right,fz_left,fz_right,\
 tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
 err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
 swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
-controller_us,plant_us";
+controller_us,plant_us,zddot_des,eta,height_limited";
 
 /// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
 pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
@@ -165,11 +169,14 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         }
         let _ = writeln!(
             out,
-            ",{:.6},{},{:.2},{:.2}",
+            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{}",
             r.heading_plan,
             u8::from(r.replanned),
             r.controller_us,
-            r.plant_us
+            r.plant_us,
+            r.zddot_des,
+            r.eta,
+            u8::from(r.height_limited)
         );
     }
     std::fs::write(path, out).map_err(|e| RunError::Output {
