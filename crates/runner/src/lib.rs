@@ -18,6 +18,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod summary;
+mod summary_rows;
 pub mod sweep;
 
 pub use error::{RunError, ScenarioError};

@@ -89,87 +89,8 @@ pub fn summary_table(s: &Summary) -> String {
     let mut row = |k: &str, v: String| {
         let _ = writeln!(t, "  {k:<22} {v}");
     };
-    row("scenario", format!("{} ({})", s.scenario, s.controller));
-    row(
-        "fell",
-        format!(
-            "{}{}",
-            s.fell,
-            s.fall_reason
-                .as_deref()
-                .map(|r| format!(": {r}"))
-                .unwrap_or_default()
-        ),
-    );
-    row(
-        "simulated",
-        format!(
-            "{:.2} s in {:.2} s wall (real-time factor {:.1})",
-            s.sim_time_s, s.wall_time_s, s.realtime_factor
-        ),
-    );
-    row(
-        "distance",
-        format!(
-            "{:.3} m along the start heading at {:.3} m/s; lateral drift {:.3} m; CoM path {:.2} m",
-            s.distance_m, s.mean_speed_mps, s.lateral_drift_m, s.com_path_length_m
-        ),
-    );
-    if let Some(g) = s.goal_error_m {
-        row("goal error", format!("{g:.3} m"));
-    }
-    row(
-        "heading",
-        format!(
-            "torso turned {:.3} rad; drift from the planned heading: end {:.3}, max {:.3}, mean {:.3} rad",
-            s.heading_change_rad,
-            s.heading_drift_final_rad,
-            s.heading_drift_max_abs_rad,
-            s.heading_drift_mean_abs_rad
-        ),
-    );
-    row(
-        "footholds",
-        format!(
-            "touchdown vs plan: mean {:.3} m, max {:.3} m{}",
-            s.foothold_error_mean_m,
-            s.foothold_error_max_m,
-            if s.footholds_checked > 0 {
-                format!(
-                    "; {} of {} outside free space, min clearance {:.3} m (inflation {:.2} m)",
-                    s.footholds_outside_free_space,
-                    s.footholds_checked,
-                    s.min_foothold_clearance_m.unwrap_or(f64::NAN),
-                    s.inflation_radius_m.unwrap_or(f64::NAN)
-                )
-            } else {
-                String::new()
-            }
-        ),
-    );
-    row("replans", s.replans_line());
-    row(
-        "steps",
-        format!(
-            "{} (swing {:.3} ± {:.3} s)",
-            s.steps, s.swing_time_mean_s, s.swing_time_std_s
-        ),
-    );
-    row(
-        "tick",
-        format!(
-            "mean {:.1} µs (controller {:.1}, plant {:.1}), max {:.0} µs",
-            s.mean_tick_us, s.mean_controller_us, s.mean_plant_us, s.max_tick_us
-        ),
-    );
-    for p in &s.pushes {
-        row(
-            "push",
-            format!(
-                "t {:.2} s, {:.2} N·s, recovered {}",
-                p.t, p.impulse_ns, p.recovered
-            ),
-        );
+    for (k, v) in s.fact_rows() {
+        row(&k, v);
     }
     for e in &s.expectations {
         row(

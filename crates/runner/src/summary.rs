@@ -118,21 +118,6 @@ impl Summary {
         self.expectations.iter().all(|e| e.ok)
     }
 
-    /// The replans in one line: count, times [s], and how many the planner refused.
-    pub fn replans_line(&self) -> String {
-        let times: Vec<String> = self
-            .replan_times_s
-            .iter()
-            .map(|t| format!("{t:.2}"))
-            .collect();
-        let refused = if self.replan_failures > 0 {
-            format!("; {} refused by the planner", self.replan_failures)
-        } else {
-            String::new()
-        };
-        format!("{} at [{}] s{refused}", self.replans, times.join(", "))
-    }
-
     /// Writes `summary.json`.
     pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
         crate::outputs::write_pretty_json(path, self)
