@@ -11,22 +11,11 @@
 
 use std::time::Instant;
 
-use biped_sim::{FootShape, InitialState, Plant, RapierBiped, SimSettings, World};
+use biped_sim::{FootShape, InitialState, Plant, SimSettings};
 
-fn urdf() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf")
-}
-
-/// PD hold of the actuated joints (the legs act rigid; the passive ankles stay free).
-fn hold(plant: &RapierBiped, q_ref: &[f64], tau: &mut Vec<f64>) {
-    let s = plant.sensed();
-    tau.clear();
-    for (i, j) in plant.joint_info().iter().enumerate() {
-        if j.actuated {
-            tau.push(2000.0 * (q_ref[i] - s.joint_positions[i]) - 40.0 * s.joint_velocities[i]);
-        }
-    }
-}
+#[path = "../benches/support/standing.rs"]
+mod standing;
+use standing::{held_step, one_leg_stance, settled};
 
 /// Per-step times `[µs]` of `batches` batches of 100 steps, each batch on a fresh robot after a
 /// 200-step settling phase.
@@ -34,19 +23,10 @@ fn batch_means(settings: &SimSettings, init: &InitialState, batches: usize) -> V
     let mut out = Vec::with_capacity(batches);
     let mut tau = Vec::with_capacity(6);
     for _ in 0..batches {
-        let mut plant =
-            RapierBiped::from_urdf_path(&urdf(), settings.clone(), &World::default(), init)
-                .expect("builds");
-        for _ in 0..200 {
-            hold(&plant, &init.joint_positions, &mut tau);
-            plant.set_torques(&tau).expect("torques");
-            plant.step().expect("steps");
-        }
+        let mut plant = settled(settings, init, 200);
         let start = Instant::now();
         for _ in 0..100 {
-            hold(&plant, &init.joint_positions, &mut tau);
-            plant.set_torques(&tau).expect("torques");
-            plant.step().expect("steps");
+            held_step(&mut plant, &init.joint_positions, &mut tau);
         }
         out.push(start.elapsed().as_secs_f64() * 1e6 / 100.0);
         if init.feet_on_ground {
@@ -76,12 +56,9 @@ fn main() {
         None => {}
     }
     println!("foot shape {:?}", settings.foot_shape);
-    // Single support: the left leg lifted (hip pitch −0.6, knee 1.2, ankle −0.6 rad).
-    let mut one_leg = InitialState::biped_standing();
-    one_leg.joint_positions[1..4].copy_from_slice(&[-0.6, 1.2, -0.6]);
     for (name, init) in [
         ("double support", InitialState::biped_standing()),
-        ("single support", one_leg),
+        ("single support", one_leg_stance()),
         ("in the air", InitialState::biped_in_air(3.0)),
     ] {
         let t = batch_means(&settings, &init, batches);
