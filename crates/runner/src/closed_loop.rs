@@ -172,10 +172,6 @@ impl ClosedLoop {
             touchdown_depth: w.touchdown_depth_m,
             com_height: w.com_height_m,
             gravity: 9.81,
-            reach: w.reach_m,
-            min_width: 0.08,
-            max_width: w.max_width_m,
-            max_step: w.max_step_m,
             min_swing_fraction: w.min_swing_fraction,
             freeze_fraction: 0.85,
         };
@@ -188,10 +184,11 @@ impl ClosedLoop {
         )
         .map_err(|e| setup("com-mid", e))?;
         let placement = FootPlacementSettings {
-            reach: gait.reach,
-            min_width: gait.min_width,
-            max_width: gait.max_width,
-            max_step_length: gait.max_step,
+            // The limits of Eq. (45)'s Ω: reach l, no leg crossing (8 cm between the feet), the step box.
+            reach: w.reach_m,
+            min_width: 0.08,
+            max_width: w.max_width_m,
+            max_step_length: w.max_step_m,
             position_decay: w.position_decay,
             gravity: gait.gravity,
             ..FootPlacementSettings::default()

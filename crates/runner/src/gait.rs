@@ -24,14 +24,6 @@ pub struct GaitSettings {
     pub com_height: f64,
     /// Gravity [m/s²].
     pub gravity: f64,
-    /// Reach limit l of Eq. (45): ‖r_foot − r_torso‖ < l [m].
-    pub reach: f64,
-    /// Smallest lateral distance between the feet at touchdown [m] (no leg crossing).
-    pub min_width: f64,
-    /// Largest lateral distance between the feet at touchdown [m].
-    pub max_width: f64,
-    /// Largest forward or backward step from the stance foot [m].
-    pub max_step: f64,
     /// Fraction of T before which a contact of the swing foot is not taken as touchdown (lift-off scuffs).
     pub min_swing_fraction: f64,
     /// Fraction of T after which the landing target is frozen.
