@@ -56,7 +56,8 @@ impl Range {
         }
     }
 
-    /// Whether `value` is finite and inside the interval.
+    /// Whether `value` is inside the interval (never NaN; ±∞ only where a closed infinite bound admits it,
+    /// as in `(0, ∞]`).
     pub fn contains(&self, value: f64) -> bool {
         let above = if self.lo_open {
             value > self.lo
@@ -68,7 +69,7 @@ impl Range {
         } else {
             value <= self.hi
         };
-        value.is_finite() && above && below
+        !value.is_nan() && above && below
     }
 
     /// `Ok` when `value` lies inside, otherwise the [`OutOfRange`] error naming the setting `name`.
@@ -116,7 +117,9 @@ mod tests {
         assert!(!Range::closed_open(0.0, 1.0).contains(1.0));
         assert!(Range::open(0.0, 1.0).contains(0.5));
         assert!(!Range::closed(f64::NEG_INFINITY, f64::INFINITY).contains(f64::NAN));
-        assert!(!Range::closed(0.0, f64::INFINITY).contains(f64::INFINITY));
+        assert!(Range::open_closed(0.0, f64::INFINITY).contains(f64::INFINITY));
+        assert!(!Range::closed_open(0.0, f64::INFINITY).contains(f64::INFINITY));
+        assert!(!Range::closed(0.0, 1.0).contains(f64::INFINITY));
     }
 
     #[test]

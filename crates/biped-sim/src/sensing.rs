@@ -41,6 +41,17 @@ pub struct StepEvents {
     pub clamped: IndexMask,
 }
 
+impl StepEvents {
+    /// The touchdowns and lift-offs of a biped's feet in the workspace's vocabulary: foot 0 of
+    /// [`crate::SimSettings::foot_links`] is the left foot, foot 1 the right one (the default order).
+    pub fn contact_events(&self) -> biped_core::ContactEvents {
+        biped_core::ContactEvents {
+            touchdown: [self.touchdown.contains(0), self.touchdown.contains(1)],
+            liftoff: [self.liftoff.contains(0), self.liftoff.contains(1)],
+        }
+    }
+}
+
 /// Contact of one foot with the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FootContact {

@@ -56,7 +56,7 @@ pub struct SimSettings {
     /// residual and the standing contact forces are as good as with 2 (docs/biped-sim.md), and
     /// the step costs about 60 % of a 2-iteration step.
     pub solver_iterations: usize,
-    /// Gravity along world z `[m/s²]`, finite. Default −9.81.
+    /// Gravity along world z `[m/s²]`, finite. Default −[`biped_core::GRAVITY`] (−9.81).
     pub gravity_z: f64,
     /// Coulomb friction coefficient of the ground and obstacles (combined with the feet's
     /// coefficient 1 by rapier's default rule, the average), ≥ 0. Default 1.0.
@@ -86,7 +86,7 @@ impl Default for SimSettings {
         Self {
             dt: 1e-3,
             solver_iterations: 1,
-            gravity_z: -9.81,
+            gravity_z: -biped_core::GRAVITY,
             ground_friction: 1.0,
             ankle_spring: AnkleSpring::default(),
             extra_joint_damping: 0.0,

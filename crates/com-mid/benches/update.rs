@@ -1,15 +1,14 @@
 //! One controller update (the 1 kHz tick of the closed loop), per controller. Target: ≤ 1 µs.
 
+use biped_core::Side;
 use std::hint::black_box;
 
-use com_mid::{
-    ControllerKind, ControllerSet, HeightController, LateralState, NominalOrbit, StanceSide,
-};
+use com_mid::{ControllerKind, ControllerSet, HeightController, LateralState, NominalOrbit};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench_update(c: &mut Criterion) {
     let set = ControllerSet::default();
-    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("orbit");
+    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("orbit");
     let mut g = c.benchmark_group("update");
     for kind in ControllerKind::ALL {
         let mut ctrl = kind.build(&set).expect("valid settings");

@@ -2,14 +2,12 @@
 //! T = 0.35 s, step width 0.2 m) after a disturbance, under constant height and under the hybrid
 //! controller. Run: `cargo run -p com-mid --example lateral_push`.
 
-use com_mid::{
-    ControllerKind, ControllerSet, HeightController, LateralSimSettings, LateralState, Sample,
-    StanceSide, simulate,
-};
+use biped_core::Side;
+use com_mid::{ControllerKind, ControllerSet, HeightController, LateralSimSettings, LateralState, Sample, simulate};
 
 fn main() -> Result<(), com_mid::SettingsError> {
     let sim = LateralSimSettings::default();
-    let orbit = sim.orbit(StanceSide::Left)?;
+    let orbit = sim.orbit(Side::Left)?;
     println!(
         "nominal orbit of a left step: y0 - y_cop = {:.4} m, ydot0 = {:.4} m/s, lambda_n = {:.3} 1/s^2",
         orbit.y0_rel, orbit.ydot0, orbit.lambda_n

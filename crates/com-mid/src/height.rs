@@ -3,7 +3,7 @@
 
 use crate::controller::HeightCommand;
 use crate::error::{SettingsError, positive};
-use crate::model::STANDARD_GRAVITY;
+use biped_core::GRAVITY;
 
 /// Nominal CoM height and the band it must stay in (Eq. 22: |z − z_n| ≤ ε_max).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -20,7 +20,7 @@ pub struct HeightSettings {
 impl Default for HeightSettings {
     fn default() -> Self {
         Self {
-            gravity: STANDARD_GRAVITY,
+            gravity: GRAVITY,
             z_nominal: 0.79,
             band: 0.04,
         }

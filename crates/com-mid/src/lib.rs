@@ -33,9 +33,9 @@ pub use manifold::{
     distance_to_nominal, lyapunov_v, lyapunov_v_dot, lyapunov_v_sigma, lyapunov_v_sigma_dot,
     manifold_s, manifold_s_dot, manifold_sigma, manifold_sigma_dot,
 };
-pub use model::{STANDARD_GRAVITY, is_unilateral, lambda_of, lipm_closed_form, lipm_invariant};
+pub use model::{is_unilateral, lambda_of, lipm_closed_form, lipm_invariant};
 pub use nregion::{Grid, NRegionMap, NRegionSettings, n_region};
-pub use orbit::{LateralState, NominalOrbit, StanceSide};
+pub use orbit::{LateralState, NominalOrbit};
 pub use oscillation::{OscillationController, OscillationSettings};
 pub use sim::{LateralSimSettings, Recorder, Sample, SimSummary, chattering_definition, simulate};
 pub use smoothing::{SmoothingController, SmoothingSettings};

@@ -1,8 +1,5 @@
 //! The point mass with variable height (Eq. 7–17): λ(z̈, z), the unilateral condition, the LIPM closed form.
 
-/// Standard gravity `[m/s²]`, the default of every settings struct.
-pub const STANDARD_GRAVITY: f64 = 9.81;
-
 /// λ(z̈, z) = (z̈ + g)/z `[1/s²]`, Eq. (13): the lateral dynamics is ÿ = λ (y − y_CoP).
 ///
 /// `zddot` `[m/s²]`, `z` `[m]` (height of the CoM above the CoP), `g` `[m/s²]`.

@@ -3,9 +3,11 @@
 
 use rayon::prelude::*;
 
+use biped_core::Side;
+
 use crate::any::{ControllerKind, ControllerSet};
 use crate::error::{SettingsError, in_range, positive};
-use crate::orbit::{LateralState, StanceSide};
+use crate::orbit::{LateralState};
 use crate::sim::{LateralSimSettings, chattering_definition, simulate};
 
 /// Settings of an N-region map.
@@ -98,7 +100,7 @@ pub fn n_region(
     nr.validate()?;
     sim.validate()?;
     let proto = kind.build(set)?;
-    let orbit = sim.orbit(StanceSide::Left)?;
+    let orbit = sim.orbit(Side::Left)?;
     let n = nr.grid;
     let axis = |c: f64, span: f64| -> Vec<f64> {
         (0..n)

@@ -1,5 +1,7 @@
 //! The lateral phase state and the nominal orbit of one step.
 
+use biped_core::Side;
+
 use crate::error::{SettingsError, finite, positive};
 
 /// The lateral phase state relative to the stance CoP.
@@ -20,33 +22,6 @@ impl LateralState {
     /// Both coordinates are finite.
     pub fn is_finite(&self) -> bool {
         self.y_rel.is_finite() && self.ydot.is_finite()
-    }
-}
-
-/// Which foot is the stance foot (and carries the CoP).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum StanceSide {
-    /// Left foot, at y = +d (world y points left).
-    Left,
-    /// Right foot, at y = −d.
-    Right,
-}
-
-impl StanceSide {
-    /// +1 for the left foot, −1 for the right one: the CoP is at `sign() · d`.
-    pub fn sign(self) -> f64 {
-        match self {
-            Self::Left => 1.0,
-            Self::Right => -1.0,
-        }
-    }
-
-    /// The other foot.
-    pub fn other(self) -> Self {
-        match self {
-            Self::Left => Self::Right,
-            Self::Right => Self::Left,
-        }
     }
 }
 
@@ -73,7 +48,7 @@ impl NominalOrbit {
         z_nominal: f64,
         step_time: f64,
         half_width: f64,
-        side: StanceSide,
+        side: Side,
     ) -> Result<Self, SettingsError> {
         positive("gravity", gravity)?;
         positive("z_nominal", z_nominal)?;
@@ -132,7 +107,7 @@ mod tests {
     #[test]
     fn periodic_orbit_mirrors_after_one_step_time() {
         let o =
-            NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("valid orbit");
+            NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("valid orbit");
         let (y, v) = lipm_closed_form(o.y0_rel, o.ydot0, o.lambda_n, 0.35);
         assert!(
             (y - o.y0_rel).abs() < 1e-12,
@@ -152,7 +127,7 @@ mod tests {
 
     #[test]
     fn periodic_orbit_rejects_bad_numbers() {
-        let e = NominalOrbit::periodic(9.81, 0.0, 0.35, 0.1, StanceSide::Left).unwrap_err();
+        let e = NominalOrbit::periodic(9.81, 0.0, 0.35, 0.1, Side::Left).unwrap_err();
         assert_eq!(
             e,
             SettingsError::NotPositive {
@@ -160,6 +135,6 @@ mod tests {
                 value: 0.0
             }
         );
-        assert!(NominalOrbit::periodic(9.81, 0.79, f64::NAN, 0.1, StanceSide::Left).is_err());
+        assert!(NominalOrbit::periodic(9.81, 0.79, f64::NAN, 0.1, Side::Left).is_err());
     }
 }

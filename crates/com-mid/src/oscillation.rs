@@ -226,12 +226,12 @@ impl HeightController for OscillationController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::orbit::StanceSide;
+    use biped_core::Side;
     use crate::sim::{LateralSimSettings, Sample, simulate};
     use proptest::prelude::*;
 
     fn orbit() -> NominalOrbit {
-        NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("valid orbit")
+        NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("valid orbit")
     }
 
     #[test]

@@ -14,11 +14,13 @@
 //! - Tube: a tick is inside the tube of radius r when [`distance_to_nominal`] ≤ r, the CoM is on the inner
 //!   side of the stance foot (side·(y − y_CoP) < 0) and |ẏ|/√λ_n ≤ |ẏ₀|/√λ_n + r (the nominal segment).
 
+use biped_core::Side;
+
 use crate::controller::{Diagnostics, HeightCommand, HeightController};
 use crate::error::{SettingsError, in_range, positive};
 use crate::height::HeightSettings;
 use crate::manifold::distance_to_nominal;
-use crate::orbit::{LateralState, NominalOrbit, StanceSide};
+use crate::orbit::{LateralState, NominalOrbit};
 
 /// Settings of the lateral simulation and of the tube.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -78,7 +80,7 @@ impl LateralSimSettings {
     }
 
     /// The nominal orbit of a step on `side`.
-    pub fn orbit(&self, side: StanceSide) -> Result<NominalOrbit, SettingsError> {
+    pub fn orbit(&self, side: Side) -> Result<NominalOrbit, SettingsError> {
         NominalOrbit::periodic(
             self.height.gravity,
             self.height.z_nominal,
@@ -99,7 +101,7 @@ pub struct Sample {
     /// Time since the step started `[s]`.
     pub t_step: f64,
     /// Stance foot.
-    pub side: StanceSide,
+    pub side: Side,
     /// World lateral CoM position y `[m]`.
     pub y: f64,
     /// The state relative to the stance CoP.
@@ -171,8 +173,8 @@ pub fn simulate<C: HeightController + ?Sized, R: Recorder + ?Sized>(
     rec: &mut R,
 ) -> Result<SimSummary, SettingsError> {
     set.validate()?;
-    let mut orbit = set.orbit(StanceSide::Left)?;
-    let mut side = StanceSide::Left;
+    let mut orbit = set.orbit(Side::Left)?;
+    let mut side = Side::Left;
     let mut y_cop = side.sign() * set.half_width;
     let (mut y, mut v) = (y_cop + initial.y_rel, initial.ydot);
     let h = set.dt / set.substeps as f64;

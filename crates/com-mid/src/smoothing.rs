@@ -207,11 +207,11 @@ impl HeightController for SmoothingController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::orbit::StanceSide;
+    use biped_core::Side;
     use proptest::prelude::*;
 
     fn orbit() -> NominalOrbit {
-        NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("valid orbit")
+        NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("valid orbit")
     }
 
     proptest! {

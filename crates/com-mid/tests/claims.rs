@@ -1,10 +1,8 @@
 //! The paper's claims of Section 4.3, tested as claims on the crate's lateral model with the default
 //! (robot) settings: z_n = 0.79 m, T = 0.35 s, step width 0.2 m, tube radius 5 mm, 10 cycles.
 
-use com_mid::{
-    ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionMap, NRegionSettings,
-    StanceSide, distance_to_nominal, n_region, simulate,
-};
+use biped_core::Side;
+use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionMap, NRegionSettings, distance_to_nominal, n_region, simulate};
 
 /// A coarse map (24 × 24) keeps the suite fast; "up to grid resolution" is one cell.
 fn map(kind: ControllerKind) -> NRegionMap {
@@ -76,7 +74,7 @@ fn claim_hybrid_chatters_less_than_oscillation() {
 #[test]
 fn claim_hybrid_from_a_fig9_like_state_enters_the_tube_within_4_cycles() {
     let sim = LateralSimSettings::default();
-    let o = sim.orbit(StanceSide::Left).expect("valid orbit");
+    let o = sim.orbit(Side::Left).expect("valid orbit");
     // Fig. 9-like: the step starts 1 cm closer to the stance foot at the nominal speed, 9 mm (1.8 tube
     // radii) from the nominal orbit. (From 1.7 cm away, (−1.5 cm, −0.03 m/s), the hybrid needs 5 cycles:
     // see docs/com-mid.md.)
@@ -109,7 +107,7 @@ fn claim_hybrid_from_a_fig9_like_state_enters_the_tube_within_4_cycles() {
 #[test]
 fn every_controller_keeps_the_height_in_its_band_and_lambda_consistent() {
     let sim = LateralSimSettings::default();
-    let o = sim.orbit(StanceSide::Left).expect("valid orbit");
+    let o = sim.orbit(Side::Left).expect("valid orbit");
     let set = ControllerSet::default();
     for kind in ControllerKind::ALL {
         for (dy, dv) in [(0.0, 0.0), (0.02, -0.1), (-0.03, 0.2)] {

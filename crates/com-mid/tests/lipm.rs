@@ -1,9 +1,7 @@
 //! Eq. (17) along the integrated trajectory of the lateral simulation at constant height.
 
-use com_mid::{
-    ControllerKind, ControllerSet, LateralSimSettings, LateralState, StanceSide, lipm_invariant,
-    simulate,
-};
+use biped_core::Side;
+use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, lipm_invariant, simulate};
 
 /// Largest change of the invariant (17) within a step of the constant-height simulation.
 fn invariant_drift(substeps: usize) -> f64 {
@@ -11,7 +9,7 @@ fn invariant_drift(substeps: usize) -> f64 {
         substeps,
         ..Default::default()
     };
-    let o = sim.orbit(StanceSide::Left).expect("orbit");
+    let o = sim.orbit(Side::Left).expect("orbit");
     let mut c = ControllerKind::Constant
         .build(&ControllerSet::default())
         .expect("valid");

@@ -6,22 +6,19 @@
 //!   tick); with η ≡ 1 its λ is the oscillation controller's λ of Eq. (25) wherever neither height is
 //!   clamped to its band.
 
-use com_mid::{
-    HeightController, HybridController, HybridSettings, LateralSimSettings, LateralState,
-    OscillationController, OscillationSettings, Sample, SmoothingController, SmoothingSettings,
-    StanceSide, lyapunov_v_sigma, manifold_s, manifold_sigma, simulate,
-};
+use biped_core::Side;
+use com_mid::{HeightController, HybridController, HybridSettings, LateralSimSettings, LateralState, OscillationController, OscillationSettings, Sample, SmoothingController, SmoothingSettings, lyapunov_v_sigma, manifold_s, manifold_sigma, simulate};
 use proptest::prelude::*;
 
 fn orbit() -> com_mid::NominalOrbit {
     LateralSimSettings::default()
-        .orbit(StanceSide::Left)
+        .orbit(Side::Left)
         .expect("valid orbit")
 }
 
 /// V_σ at tick `k` of a record: s of Eq. (18) at the state and the λ held over the tick, σ of Eq. (33).
 fn v_sigma(x: &Sample, set: &SmoothingSettings, lambda_n: f64) -> f64 {
-    let o = if x.side == StanceSide::Left {
+    let o = if x.side == Side::Left {
         orbit()
     } else {
         orbit().mirrored()
@@ -101,7 +98,7 @@ fn replay(c: &mut dyn HeightController, inputs: &[Sample]) -> Vec<(f64, f64)> {
     inputs
         .iter()
         .map(|x| {
-            let o = if x.side == StanceSide::Left {
+            let o = if x.side == Side::Left {
                 orbit()
             } else {
                 orbit().mirrored()

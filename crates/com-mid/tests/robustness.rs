@@ -1,10 +1,7 @@
 //! Bad input gives errors (setup) or a reported, safe tick (runtime), never a panic or a NaN.
 
-use com_mid::{
-    ControllerKind, ControllerSet, HeightController, HeightSettings, HybridSettings,
-    LateralSimSettings, LateralState, NominalOrbit, OscillationSettings, SettingsError,
-    SmoothingSettings, StanceSide,
-};
+use biped_core::Side;
+use com_mid::{ControllerKind, ControllerSet, HeightController, HeightSettings, HybridSettings, LateralSimSettings, LateralState, NominalOrbit, OscillationSettings, SettingsError, SmoothingSettings};
 
 #[test]
 fn invalid_settings_are_errors() {
@@ -82,7 +79,7 @@ fn invalid_settings_are_errors() {
 #[test]
 fn nan_state_orbit_or_time_keeps_the_last_command_and_reports_it() {
     let set = ControllerSet::default();
-    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("orbit");
+    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("orbit");
     let bad_orbit = NominalOrbit {
         lambda_n: -1.0,
         ..o
@@ -116,7 +113,7 @@ fn nan_state_orbit_or_time_keeps_the_last_command_and_reports_it() {
 #[test]
 fn wild_but_finite_inputs_give_finite_commands_in_the_band() {
     let set = ControllerSet::default();
-    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, StanceSide::Left).expect("orbit");
+    let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("orbit");
     for kind in ControllerKind::ALL {
         let mut c = kind.build(&set).expect("valid");
         let mut t = 0.0;

@@ -2,16 +2,14 @@
 //! Targets (issue): depot inflation + A* + footholds + CoM ≤ 50 ms; A* on 2000 × 2000 reported;
 //! closed-form MPC step ≤ 1 µs; constrained MPC solve ≤ 200 µs.
 
+use biped_core::Side;
 use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_high::astar::astar;
 use planner_high::mpc::lipm_step;
-use planner_high::{
-    ClarabelMpc, ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus,
-    OccupancyGrid, PlanStart, Planner, PlannerSettings, QpForm, Side,
-};
+use planner_high::{ClarabelMpc, ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus, OccupancyGrid, PlanStart, Planner, PlannerSettings, QpForm};
 
 fn depot(c: &mut Criterion) {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");

@@ -1,10 +1,11 @@
 //! Plans a walk across the depot map and prints a summary: run with
 //! `cargo run -p planner-high --example plan_depot [-- X0,Y0 X1,Y1 [MAP.yaml]]` (default: maps/depot.yaml).
 
+use biped_core::Side;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use planner_high::{FootstepPlanner, OccupancyGrid, PlanStart, Planner, PlannerSettings, Side};
+use planner_high::{FootstepPlanner, OccupancyGrid, PlanStart, Planner, PlannerSettings};
 
 fn parse(arg: Option<String>, default: [f64; 2]) -> [f64; 2] {
     arg.and_then(|a| {

@@ -10,7 +10,9 @@ use crate::inflate::InflatedGrid;
 use crate::mpc_clarabel::csc_from_triplets;
 use crate::path::Path;
 use crate::settings::PlannerSettings;
-use crate::walkplan::{Side, TurnWindow};
+use biped_core::Side;
+
+use crate::walkplan::TurnWindow;
 
 /// Path stations `[m]` of the footholds: `0`, then `ramp_up` growing steps `ℓ'·k/(ramp_up+1)`, constant steps
 /// `ℓ' ≤ step_length`, `ramp_down` shrinking steps, and a closing step of length 0 (feet side by side at the

@@ -23,6 +23,7 @@ pub mod mpc_qp;
 pub mod path;
 mod planner;
 mod settings;
+mod steps;
 mod walkplan;
 
 /// A planar point in the world frame `[m]` (x forward, y left).
@@ -37,4 +38,5 @@ pub use mpc_qp::{MpcBounds, MpcConstraint, MpcError};
 pub use path::{Path, PathElement};
 pub use planner::{FootstepPlanner, PlanError, PlanStart, Planner};
 pub use settings::{PlannerSettings, SettingsError};
-pub use walkplan::{ComSample, Foothold, Side, TurnWindow, WalkPlan};
+pub use steps::{PlannedStep, end_of_step_capture_points};
+pub use walkplan::{ComSample, Foothold, TurnWindow, WalkPlan};

@@ -9,7 +9,9 @@ use crate::map::OccupancyGrid;
 use crate::mpc::{AxisState, LipmMpc};
 use crate::path::{Path, shortcut, with_arcs};
 use crate::settings::{PlannerSettings, SettingsError};
-use crate::walkplan::{Foothold, Side, WalkPlan};
+use biped_core::Side;
+
+use crate::walkplan::{Foothold, WalkPlan};
 
 /// Where a plan starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -342,7 +344,11 @@ impl FootstepPlanner for Planner {
             .collect();
         let t_end = footsteps.last().map_or(0.0, |f| f.t).max(0.0) + st.final_hold;
         let com = com_reference(&self.mpc, &footsteps, before, com_x, com_y, t_end);
-        Ok(WalkPlan {
+        let start_heading = match poly.as_slice() {
+            [a, b, ..] => (b[1] - a[1]).atan2(b[0] - a[0]),
+            _ => 0.0,
+        };
+        let mut plan = WalkPlan {
             path: poly,
             path_length: path.length,
             segments: path.elements,
@@ -362,6 +368,11 @@ impl FootstepPlanner for Planner {
             gravity: st.gravity,
             mpc_period: st.mpc_period,
             turn_windows,
-        })
+            start_heading,
+            headings: Vec::new(),
+            xi_end: Vec::new(),
+        };
+        plan.derive_steps();
+        Ok(plan)
     }
 }

@@ -2,35 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use biped_core::Side;
+
 use crate::Point2;
 use crate::path::PathElement;
-
-/// Which foot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Side {
-    /// Left foot (+y of the walking direction).
-    Left,
-    /// Right foot.
-    Right,
-}
-
-impl Side {
-    /// The other foot.
-    pub fn other(self) -> Self {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
-    /// +1 for left, −1 for right (the sign of the lateral offset from the path).
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Left => 1.0,
-            Side::Right => -1.0,
-        }
-    }
-}
 
 /// One foothold (= the CoP of one support phase).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -113,6 +88,16 @@ pub struct WalkPlan {
     pub mpc_period: f64,
     /// How the turning footholds were obtained: one entry per Eq. 6 window.
     pub turn_windows: Vec<TurnWindow>,
+    /// Heading of the robot at the start `[rad]`: before the first step, and of steps that do not move
+    /// ([`WalkPlan::with_start_heading`]; default the direction of the path's first segment).
+    pub start_heading: f64,
+    /// Heading of each step `[rad]`, one per foothold ([`WalkPlan::step`]; derived from the footholds).
+    #[serde(default)]
+    pub headings: Vec<f64>,
+    /// Nominal end-of-step capture points `[m]`, one per step and two steps of stepping in place after the
+    /// plan ([`WalkPlan::step`]; derived from the footholds and the LIPM).
+    #[serde(default)]
+    pub xi_end: Vec<Point2>,
 }
 
 /// One window of turning footholds optimised by Eq. 6.
@@ -127,6 +112,63 @@ pub struct TurnWindow {
 }
 
 impl WalkPlan {
+    /// A plan of stepping in place: the first stance foot on `footholds[0]`, the other on `footholds[1]`
+    /// (world frame `[m]`), the CoM at rest at `p_world_com` `[m]`, facing `heading` `[rad]`; steps of
+    /// `step_time` `[s]` of a LIPM of height `com_height` `[m]` under `gravity` `[m/s²]`. No path, no map.
+    pub fn stepping_in_place(
+        footholds: [(Point2, Side); 2],
+        p_world_com: Point2,
+        heading: f64,
+        step_time: f64,
+        com_height: f64,
+        gravity: f64,
+    ) -> Self {
+        let footsteps = footholds
+            .iter()
+            .enumerate()
+            .map(|(k, (p, side))| Foothold {
+                x: p[0],
+                y: p[1],
+                side: *side,
+                t: k as f64 * step_time,
+                s: 0.0,
+            })
+            .collect();
+        let [x, y] = p_world_com;
+        let mut plan = Self {
+            path: Vec::new(),
+            segments: Vec::new(),
+            path_length: 0.0,
+            footsteps,
+            initial_swing_foot: None,
+            midpoints: Vec::new(),
+            com: vec![ComSample {
+                t: 0.0,
+                x,
+                vx: 0.0,
+                ax: 0.0,
+                y,
+                vy: 0.0,
+                ay: 0.0,
+                cop_x: x,
+                cop_y: y,
+                cop_ref_x: x,
+                cop_ref_y: y,
+            }],
+            inflation_radius: 0.0,
+            step_time,
+            com_height,
+            gravity,
+            mpc_period: step_time,
+            turn_windows: Vec::new(),
+            start_heading: heading,
+            headings: Vec::new(),
+            xi_end: Vec::new(),
+        };
+        plan.derive_steps();
+        plan
+    }
+
     /// The i-th foothold.
     pub fn foothold(&self, i: usize) -> Option<&Foothold> {
         self.footsteps.get(i)

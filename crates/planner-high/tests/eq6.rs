@@ -2,10 +2,9 @@
 //! objective no larger than the nominal ones (recomputed here from the documented formula), satisfy the step
 //! constraints, and lie in free space.
 
+use biped_core::Side;
 use planner_high::footsteps::{nominal_foothold, step_components, step_frame};
-use planner_high::{
-    FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, Side,
-};
+use planner_high::{FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings};
 
 fn l_corridor() -> OccupancyGrid {
     // 8 m × 8 m at 0.05 m: free band 1.6 m wide along the bottom and up the right side.

@@ -2,14 +2,13 @@
 //! pairs (docs/planner.md), with every check of the issue: path and arcs in free space, footholds alternating,
 //! in free space, within the step length and width bounds, midpoints on the path, the CoM reaching the goal.
 
+use biped_core::Side;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use planner_high::footsteps::{step_components, step_frame};
 use planner_high::path::END_VERTEX_NEAR_CELLS;
-use planner_high::{
-    FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, Side, WalkPlan,
-};
+use planner_high::{FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, WalkPlan};
 
 fn map(name: &str) -> OccupancyGrid {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,13 +1,14 @@
 //! Speed of the dynamics (issue 2 target: CRBA + RNEA + both foot Jacobians + CoM Jacobian ≤ 3 µs), of one
 //! WBOS tick (issue 6 target ≤ 10 µs), and of 14 × 14 Cholesky: ours vs faer vs nalgebra.
 
+use biped_core::Support;
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, Vector3};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
-use wbos_low::{DynamicsData, RobotModel, Stance, WbosController, WbosSettings};
+use wbos_low::{DynamicsData, RobotModel, WbosController, WbosSettings};
 
 fn setup() -> (RobotModel, DVector<f64>, DVector<f64>) {
     let model = RobotModel::from_urdf_path(
@@ -128,10 +129,10 @@ fn controller(c: &mut Criterion) {
         ..TaskTargets::default()
     };
     c.bench_function("wbos tick single support (issue 6 target 10 us)", |b| {
-        b.iter(|| black_box(ctl.compute(black_box(&q), &v, Stance::Left, &targets).tau[0]))
+        b.iter(|| black_box(ctl.compute(black_box(&q), &v, Support::Left, &targets).tau[0]))
     });
     c.bench_function("wbos tick double support", |b| {
-        b.iter(|| black_box(ctl.compute(black_box(&q), &v, Stance::Double, &targets).tau[0]))
+        b.iter(|| black_box(ctl.compute(black_box(&q), &v, Support::Double, &targets).tau[0]))
     });
 }
 

@@ -3,13 +3,12 @@
 //!
 //! Run: `cargo run -p wbos-low --example stand_and_step [path/to/robot.urdf]`
 
+use biped_core::Side;
+use biped_core::Support;
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use wbos_low::{
-    DynamicsData, FootPlacementInput, FootPlacementSettings, RobotModel, ScalarTarget, Side,
-    Stance, SwingSettings, TaskTargets, WbosController, WbosSettings, place_foot, swing_target,
-};
+use wbos_low::{DynamicsData, FootPlacementInput, FootPlacementSettings, RobotModel, ScalarTarget, SwingSettings, TaskTargets, WbosController, WbosSettings, place_foot, swing_target};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
@@ -51,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         com_lateral: ScalarTarget::hold(com.y),
         ..TaskTargets::default()
     };
-    let out = wbos.compute(&q, &v, Stance::Double, &targets);
+    let out = wbos.compute(&q, &v, Support::Double, &targets);
     println!(
         "double support: status {:?}, tau {:.2?} N·m, contact force {:.1?} N",
         out.status,
@@ -60,8 +59,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // Single support on the right foot, 0.1 s into a 0.35 s step of the left foot.
-    let p_right = wbos.foot_position(false);
-    let p_left = wbos.foot_position(true);
+    let p_right = wbos.foot_position(Side::Right);
+    let p_left = wbos.foot_position(Side::Left);
     let r = UnitQuaternion::identity();
     let iso = Isometry3::from_parts(Translation3::new(q[0], q[1], q[2]), r);
     let q1 = wbos_low::q_from_world(&model, &iso, &joints)?;
@@ -100,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         swing_foot: swing,
         ..TaskTargets::default()
     };
-    let out = wbos.compute(&q1, &v1, Stance::Right, &targets);
+    let out = wbos.compute(&q1, &v1, Support::Right, &targets);
     println!(
         "single support: foothold {:.3?} m, status {:?}, tau {:.2?} N·m, task errors {:.3?}",
         placement.target.as_slice(),

@@ -10,26 +10,17 @@
 //! the ankle — unstable in the model though not in reality. The swing-foot task uses the same point on the
 //! swing foot, whose position does not depend on the swing ankle's angle. Settings allow another point.
 
+use biped_core::{Side, Support};
 use nalgebra::{DMatrix, DVector, Vector3};
 use thiserror::Error;
 
 use crate::dynamics::{
     DynamicsData, compute_all_terms, point_jacobian, point_jacobian_dot_v, point_position,
 };
+use crate::error::SettingsError;
 use crate::model::{LinkId, RobotModel};
 use crate::projection::{FailReason, Projection, ProjectionInput, ProjectionSettings, SolveStatus};
 use crate::tasks::{TaskGains, TaskTargets, roll_pitch_yaw, torso_orientation_error, yaw_rotation};
-
-/// Which feet are in contact.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Stance {
-    /// Single support on the left foot (the right foot swings).
-    Left,
-    /// Single support on the right foot (the left foot swings).
-    Right,
-    /// Both feet in contact.
-    Double,
-}
 
 /// Settings of the WBOS controller.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,14 +55,13 @@ impl Default for WbosSettings {
 impl WbosSettings {
     /// Checks gains, numerical settings and the contact point.
     pub fn validate(&self) -> Result<(), ControllerError> {
-        self.gains.validate().map_err(ControllerError::Settings)?;
-        self.projection
-            .validate()
-            .map_err(ControllerError::Settings)?;
+        self.gains.validate()?;
+        self.projection.validate()?;
         if !self.contact_point.iter().all(|x| x.is_finite()) {
-            return Err(ControllerError::Settings(
-                "contact_point is not finite".into(),
-            ));
+            return Err(SettingsError::NotFinite {
+                name: "contact_point",
+            }
+            .into());
         }
         Ok(())
     }
@@ -93,8 +83,8 @@ pub enum ControllerError {
         got: usize,
     },
     /// A setting is out of range.
-    #[error("invalid setting: {0}")]
-    Settings(String),
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
 }
 
 /// Status of one tick.
@@ -116,7 +106,7 @@ pub struct WbosOutput {
     /// Status.
     pub status: WbosStatus,
     /// The stance this tick was computed for.
-    pub stance: Stance,
+    pub stance: Support,
     /// Number of tasks used (6 in single support, 5 in double support).
     pub n_tasks: usize,
     /// Task errors `x_des − x` (first `n_tasks`, order of Eq. 44 / module docs of `tasks`) [m or rad].
@@ -193,7 +183,7 @@ impl WbosController {
                     solve: SolveStatus::Exact,
                     torque_clamped: false,
                 },
-                stance: Stance::Double,
+                stance: Support::Double,
                 n_tasks: 0,
                 task_error: [0.0; 6],
                 task_error_rate: [0.0; 6],
@@ -233,16 +223,19 @@ impl WbosController {
     }
 
     /// Link id of a foot.
-    pub fn foot_link(&self, left: bool) -> LinkId {
-        if left { self.left } else { self.right }
+    pub fn foot_link(&self, side: Side) -> LinkId {
+        match side {
+            Side::Left => self.left,
+            Side::Right => self.right,
+        }
     }
 
     /// World position of a foot's contact point at the state of the last tick [m].
-    pub fn foot_position(&self, left: bool) -> Vector3<f64> {
+    pub fn foot_position(&self, side: Side) -> Vector3<f64> {
         point_position(
             &self.model,
             &self.data,
-            self.foot_link(left),
+            self.foot_link(side),
             &self.settings.contact_point,
         )
         .unwrap_or_else(|_| Vector3::zeros())
@@ -263,7 +256,7 @@ impl WbosController {
         self.out.u[m] = u;
     }
 
-    fn fail(&mut self, reason: FailReason, stance: Stance) -> &WbosOutput {
+    fn fail(&mut self, reason: FailReason, stance: Support) -> &WbosOutput {
         self.out.status = WbosStatus {
             solve: SolveStatus::Failed(reason),
             torque_clamped: false,
@@ -278,7 +271,7 @@ impl WbosController {
         &mut self,
         q: &DVector<f64>,
         v: &DVector<f64>,
-        stance: Stance,
+        stance: Support,
         targets: &TaskTargets,
     ) -> &WbosOutput {
         if let Err(reason) = self.prepare(q, v) {
@@ -316,7 +309,7 @@ impl WbosController {
     pub fn compute_prepared(
         &mut self,
         v: &DVector<f64>,
-        stance: Stance,
+        stance: Support,
         targets: &TaskTargets,
     ) -> &WbosOutput {
         if !std::mem::take(&mut self.prepared) || v.len() != self.model.nv() {
@@ -326,9 +319,9 @@ impl WbosController {
         let cp = self.settings.contact_point;
         // Contact Jacobian J_c: linear rows of the stance feet's contact points (world axes).
         let feet: &[LinkId] = match stance {
-            Stance::Left => &[self.left],
-            Stance::Right => &[self.right],
-            Stance::Double => &[self.left, self.right],
+            Support::Left => &[self.left],
+            Support::Right => &[self.right],
+            Support::Double => &[self.left, self.right],
         };
         let (fl, fr) = (self.left, self.right);
         let feet_arr = [
@@ -391,9 +384,9 @@ impl WbosController {
             m += 1;
         }
         match stance {
-            Stance::Left | Stance::Right => {
+            Support::Left | Support::Right => {
                 // Swing-foot position x, y, z.
-                let swing = if stance == Stance::Left {
+                let swing = if stance == Support::Left {
                     self.right
                 } else {
                     self.left
@@ -421,7 +414,7 @@ impl WbosController {
                     m += 1;
                 }
             }
-            Stance::Double => {
+            Support::Double => {
                 // Torso yaw: world z angular velocity.
                 for c in 0..nv {
                     self.jt[(m, c)] = if (3..6).contains(&c) {

@@ -153,3 +153,17 @@ pub enum DynamicsError {
         n_links: usize,
     },
 }
+
+/// A setting of wbos-low that cannot be used: the one settings error of the crate.
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum SettingsError {
+    /// A value outside its documented range (or NaN).
+    #[error(transparent)]
+    OutOfRange(#[from] biped_core::OutOfRange),
+    /// A vector setting with a non-finite entry.
+    #[error("setting `{name}` is not finite")]
+    NotFinite {
+        /// The field.
+        name: &'static str,
+    },
+}

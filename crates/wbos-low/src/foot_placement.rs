@@ -20,7 +20,7 @@
 //! footholds. To track planned footholds `p*_k` we use the step-to-step dynamics of the capture point. With
 //! `E = e^{ωT}`, the capture point at the end of step `k` (stance `p_k`) is `ξ_k = p_k + E (ξ_{k−1} − p_k)`.
 //! The plan implies the nominal end-of-step capture points `ξ*_k` by the backward recursion
-//! ([`end_of_step_capture_points`])
+//! (planner-high's `end_of_step_capture_points`)
 //!
 //! `ξ*_k = p*_{k+1} + E⁻¹ (ξ*_{k+1} − p*_{k+1})`, ending with `ξ*` at the midpoint of the last two footholds
 //! (the robot comes to rest between its feet).
@@ -37,34 +37,10 @@
 //! to `Ω` like the plain rule. The index `k` counts steps, not time: a robot that lags the plan's clock still
 //! aims at the foothold of its own step.
 
+use biped_core::{Range, Side};
+
+use crate::error::SettingsError;
 use nalgebra::{Vector2, Vector3};
-
-/// A side of the robot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// Left (+y in the heading frame).
-    Left,
-    /// Right (−y in the heading frame).
-    Right,
-}
-
-impl Side {
-    /// The other side.
-    pub fn other(self) -> Side {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
-
-    /// +1 for left, −1 for right.
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Left => 1.0,
-            Side::Right => -1.0,
-        }
-    }
-}
 
 /// Settings of the foot-placement rule.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +71,7 @@ impl Default for FootPlacementSettings {
         Self {
             reach: 0.85,
             min_width: 0.08,
-            gravity: 9.81,
+            gravity: biped_core::GRAVITY,
             min_height: 0.3,
             max_step_length: f64::INFINITY,
             max_width: f64::INFINITY,
@@ -106,40 +82,17 @@ impl Default for FootPlacementSettings {
 
 impl FootPlacementSettings {
     /// Checks the documented ranges.
-    pub fn validate(&self) -> Result<(), String> {
-        let in_range = |x: f64, lo: f64, hi: f64, open: bool| {
-            x.is_finite() && x <= hi && if open { x > lo } else { x >= lo }
-        };
-        if !in_range(self.reach, 0.0, 5.0, true) {
-            return Err(format!("reach {} outside (0, 5]", self.reach));
-        }
-        if !in_range(self.min_width, 0.0, 1.0, false) {
-            return Err(format!("min_width {} outside [0, 1]", self.min_width));
-        }
-        if !in_range(self.gravity, 0.0, 100.0, true) {
-            return Err(format!("gravity {} outside (0, 100]", self.gravity));
-        }
-        if !in_range(self.min_height, 0.0, 10.0, true) {
-            return Err(format!("min_height {} outside (0, 10]", self.min_height));
-        }
-        if self.max_step_length.is_nan() || self.max_step_length <= 0.0 {
-            return Err(format!(
-                "max_step_length {} outside (0, inf]",
-                self.max_step_length
-            ));
-        }
-        if self.max_width.is_nan() || self.max_width < self.min_width {
-            return Err(format!(
-                "max_width {} outside [min_width = {}, inf]",
-                self.max_width, self.min_width
-            ));
-        }
-        if !in_range(self.position_decay, 0.0, 1.0, false) {
-            return Err(format!(
-                "position_decay {} outside [0, 1]",
-                self.position_decay
-            ));
-        }
+    ///
+    /// # Errors
+    /// [`SettingsError::OutOfRange`] naming the first field outside its range.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        Range::open_closed(0.0, 5.0).check("reach", self.reach)?;
+        Range::closed(0.0, 1.0).check("min_width", self.min_width)?;
+        Range::open_closed(0.0, 100.0).check("gravity", self.gravity)?;
+        Range::open_closed(0.0, 10.0).check("min_height", self.min_height)?;
+        Range::open_closed(0.0, f64::INFINITY).check("max_step_length", self.max_step_length)?;
+        Range::closed(self.min_width, f64::INFINITY).check("max_width", self.max_width)?;
+        Range::closed(0.0, 1.0).check("position_decay", self.position_decay)?;
         Ok(())
     }
 }
@@ -192,10 +145,10 @@ pub struct FootPlacement {
 
 /// The step of a plan that [`place_foot_on_plan`] tracks (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlannedStep {
+pub struct PlanTarget {
     /// The planned landing foothold `p*_{k+1}` of this swing [m].
     pub p_world_foothold: Vector2<f64>,
-    /// The capture point the plan implies at the end of this step, `ξ*_k` ([`end_of_step_capture_points`]) [m].
+    /// The capture point the plan implies at the end of this step, `ξ*_k` (planner-high's `end_of_step_capture_points`) [m].
     pub xi_end_nominal: Vector2<f64>,
 }
 
@@ -256,36 +209,13 @@ pub fn place_foot(s: &FootPlacementSettings, inp: &FootPlacementInput) -> FootPl
 pub fn place_foot_on_plan(
     s: &FootPlacementSettings,
     inp: &FootPlacementInput,
-    plan: &PlannedStep,
+    plan: &PlanTarget,
 ) -> FootPlacement {
     let (omega, rho0, predicted) = predict(s, inp);
     let e = (omega * inp.step_time.max(1e-3)).exp();
     let gain = (e - s.position_decay) / (e - 1.0);
     let raw = plan.p_world_foothold + (predicted - plan.xi_end_nominal) * gain;
     finish(s, inp, raw, omega, rho0, predicted)
-}
-
-/// The nominal end-of-step capture points of a plan of footholds `p*_0 … p*_{n−1}` (step `k` stands on
-/// `p*_k` and lands on `p*_{k+1}`), for steps of duration `step_time` [s] of a pendulum with `omega` [1/s]:
-/// `ξ*_{n−2}` = the midpoint of the last two footholds, `ξ*_k = p*_{k+1} + e^{−ωT} (ξ*_{k+1} − p*_{k+1})`.
-/// Returns `n − 1` points (none for fewer than two footholds). Allocates: call it when a plan is made.
-pub fn end_of_step_capture_points(
-    footholds: &[Vector2<f64>],
-    omega: f64,
-    step_time: f64,
-) -> Vec<Vector2<f64>> {
-    let n = footholds.len();
-    if n < 2 {
-        return Vec::new();
-    }
-    let decay = (-omega * step_time).exp();
-    let mut xi = vec![Vector2::zeros(); n - 1];
-    xi[n - 2] = 0.5 * (footholds[n - 2] + footholds[n - 1]);
-    for k in (0..n - 2).rev() {
-        let p = footholds[k + 1];
-        xi[k] = p + (xi[k + 1] - p) * decay;
-    }
-    xi
 }
 
 /// Which clamps of `Ω` acted.
@@ -403,28 +333,13 @@ mod tests {
         }
     }
 
-    /// Two routes to the nominal capture point of a periodic straight gait: the backward recursion, far from
-    /// the plan's end (the terminal condition has decayed by E^{-30} ≈ 1e-15), against the closed-form
-    /// periodic offsets ℓ/(E − 1) ahead of and 2d/(E + 1) inside the landing foot. Tolerance: rounding.
-    #[test]
-    fn end_of_step_capture_points_match_the_periodic_offsets() {
-        let plan = straight_plan(40);
-        let xi = end_of_step_capture_points(&plan, omega(), T);
-        assert_eq!(xi.len(), 39);
+    /// The nominal end-of-step capture point of step `k` of the periodic straight gait (closed form; the
+    /// backward recursion of planner-high's `end_of_step_capture_points` is checked against it there):
+    /// ℓ/(E − 1) ahead of and 2d/(E + 1) inside the landing foot.
+    fn periodic_xi_end(plan: &[Vector2<f64>], k: usize) -> Vector2<f64> {
         let e = (omega() * T).exp();
-        for k in 0..8 {
-            let land = plan[k + 1];
-            let inside = -land.y.signum() * 2.0 * D / (e + 1.0);
-            let expected = land + Vector2::new(L / (e - 1.0), inside);
-            assert!(
-                (xi[k] - expected).norm() < 1e-12,
-                "step {k}: recursion {xi:?} vs periodic {expected}",
-                xi = xi[k]
-            );
-        }
-        let last = 0.5 * (plan[38] + plan[39]);
-        assert!((xi[38] - last).norm() < 1e-15, "ends between the last feet");
-        assert!(end_of_step_capture_points(&plan[..1], omega(), T).is_empty());
+        let land = plan[k + 1];
+        land + Vector2::new(L / (e - 1.0), -land.y.signum() * 2.0 * D / (e + 1.0))
     }
 
     /// The step-to-step LIPM (exact exponentials) under the tracking rule: a robot displaced by δ from the plan
@@ -435,7 +350,7 @@ mod tests {
     fn plan_tracking_error_shrinks_by_position_decay_per_step() {
         let plan = straight_plan(40);
         let w = omega();
-        let xi_nom = end_of_step_capture_points(&plan, w, T);
+        let xi_nom: Vec<_> = (0..9).map(|k| periodic_xi_end(&plan, k)).collect();
         let e = (w * T).exp();
         let delta = Vector2::new(0.05, 0.03);
         for r in [0.0, 0.5, 1.0] {
@@ -455,7 +370,7 @@ mod tests {
                     Side::Right
                 };
                 let inp = input_at(p, xi, swing);
-                let step = PlannedStep {
+                let step = PlanTarget {
                     p_world_foothold: plan[k + 1],
                     xi_end_nominal: xi_nom[k],
                 };
@@ -486,7 +401,7 @@ mod tests {
     #[test]
     fn plan_tracking_with_no_decay_is_the_plain_rule() {
         let plan = straight_plan(40);
-        let xi_nom = end_of_step_capture_points(&plan, omega(), T);
+        let xi_nom: Vec<_> = (0..9).map(|k| periodic_xi_end(&plan, k)).collect();
         let s = FootPlacementSettings {
             position_decay: 1.0,
             ..FootPlacementSettings::default()
@@ -504,7 +419,7 @@ mod tests {
             let b = place_foot_on_plan(
                 &s,
                 &inp,
-                &PlannedStep {
+                &PlanTarget {
                     p_world_foothold: plan[k + 1],
                     xi_end_nominal: xi_nom[k],
                 },
@@ -531,7 +446,7 @@ mod tests {
         let out = place_foot_on_plan(
             &s,
             &inp,
-            &PlannedStep {
+            &PlanTarget {
                 p_world_foothold: Vector2::new(0.6, -0.5),
                 xi_end_nominal: Vector2::new(0.0, -0.0),
             },
@@ -544,7 +459,7 @@ mod tests {
         );
         // Inside the box nothing moves: on the plan (predicted = nominal) the foot lands on the foothold.
         inp.com_vel = Vector3::zeros();
-        let on_plan = PlannedStep {
+        let on_plan = PlanTarget {
             p_world_foothold: Vector2::new(0.1, -0.1),
             xi_end_nominal: out.predicted,
         };
@@ -579,8 +494,10 @@ mod tests {
             ),
         ];
         for (s, name) in bad {
-            let msg = s.validate().expect_err("invalid");
-            assert!(msg.contains(name), "{name}: {msg}");
+            match s.validate().expect_err("invalid") {
+                SettingsError::OutOfRange(e) => assert_eq!(e.name, name, "{e}"),
+                e => panic!("{name}: expected OutOfRange, got {e}"),
+            }
         }
         assert!(FootPlacementSettings::default().validate().is_ok());
     }

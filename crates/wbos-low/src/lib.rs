@@ -27,43 +27,39 @@ pub mod controller;
 pub mod dynamics;
 pub mod error;
 pub mod foot_placement;
+pub mod gait;
 pub mod linalg;
 pub mod model;
 pub mod projection;
 pub mod spatial;
 pub mod swing;
 pub mod tasks;
-pub mod walking;
-pub mod walking_fsm;
 
 pub use config::{
     base_pose, integrate, integrate_into, q_from_world, set_base_acceleration_from_world,
     v_from_world, world_acceleration_of_base, world_twist_of_base,
 };
-pub use controller::{
-    ControllerError, Stance, WbosController, WbosOutput, WbosSettings, WbosStatus,
-};
+pub use controller::{ControllerError, WbosController, WbosOutput, WbosSettings, WbosStatus};
 pub use dynamics::{
     DynamicsData, bias_forces, center_of_mass, com_jacobian, compute_all_terms, crba,
     forward_kinematics, gravity_forces, kinematics, link_rotation, point_jacobian,
     point_jacobian_dot_v, point_jacobian_in_data, point_position, point_velocity, rnea,
 };
-pub use error::{DynamicsError, ModelError};
+pub use error::{DynamicsError, ModelError, SettingsError};
 pub use foot_placement::{
-    FootPlacement, FootPlacementInput, FootPlacementSettings, PlannedStep, Side,
-    end_of_step_capture_points, place_foot, place_foot_on_plan,
+    FootPlacement, FootPlacementInput, FootPlacementSettings, PlanTarget, place_foot,
+    place_foot_on_plan,
 };
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
 pub use swing::{SwingSettings, swing_target};
 pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
-pub use walking::{WalkingCommand, WalkingController, WalkingSettings};
-pub use walking_fsm::{FootContacts, FsmEvent, FsmSettings, Phase, WalkingStateMachine};
+pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 
 /// A whole-body controller: robot state `(q, v)`, contact state and task targets in; joint torques, a status
 /// and diagnostics (task errors, implied contact force) out, as a reference into the controller.
 pub trait WholeBodyController {
-    /// Contact state: a [`Stance`] for the bare WBOS controller, sensed [`FootContacts`] for walking.
+    /// Contact state: which feet carry the robot ([`biped_core::Support`]) for the WBOS controller.
     type Contact;
     /// Task targets.
     type Targets;
@@ -79,4 +75,20 @@ pub trait WholeBodyController {
         contact: &Self::Contact,
         targets: &Self::Targets,
     ) -> &Self::Output;
+}
+
+impl WholeBodyController for WbosController {
+    type Contact = biped_core::Support;
+    type Targets = TaskTargets;
+    type Output = WbosOutput;
+
+    fn compute(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        contact: &biped_core::Support,
+        targets: &TaskTargets,
+    ) -> &WbosOutput {
+        WbosController::compute(self, q, v, *contact, targets)
+    }
 }

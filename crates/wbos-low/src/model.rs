@@ -403,7 +403,7 @@ impl RobotModel {
             links,
             bodies,
             total_mass,
-            gravity: Vector3::new(0.0, 0.0, -9.81),
+            gravity: Vector3::new(0.0, 0.0, -biped_core::GRAVITY),
             actuated,
         })
     }

@@ -19,7 +19,10 @@
 //! makes the CoM-height task singular) `Λ*` is the damped inverse `(J* Φ J*ᵀ + δ² I)⁻¹` with
 //! `δ² = damping · max diag(J* Φ J*ᵀ)`, and the status says so.
 
+use biped_core::Range;
 use nalgebra::{DMatrix, DVector};
+
+use crate::error::SettingsError;
 
 use crate::linalg::{
     cholesky_in_place, cholesky_inverse, cholesky_solve_in_place, cholesky_solve_vec,
@@ -85,23 +88,13 @@ impl Default for ProjectionSettings {
 
 impl ProjectionSettings {
     /// Checks the ranges documented on the fields.
-    pub fn validate(&self) -> Result<(), String> {
-        let ok = |x: f64, hi: f64| x > 0.0 && x <= hi && x.is_finite();
-        if !ok(self.phi_rank_tol, 1e-3) {
-            return Err(format!(
-                "phi_rank_tol {} outside (0, 1e-3]",
-                self.phi_rank_tol
-            ));
-        }
-        if !ok(self.singular_threshold, 1e-2) {
-            return Err(format!(
-                "singular_threshold {} outside (0, 1e-2]",
-                self.singular_threshold
-            ));
-        }
-        if !ok(self.damping, 1.0) {
-            return Err(format!("damping {} outside (0, 1]", self.damping));
-        }
+    ///
+    /// # Errors
+    /// [`SettingsError::OutOfRange`] naming the first field outside its range.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        Range::open_closed(0.0, 1e-3).check("phi_rank_tol", self.phi_rank_tol)?;
+        Range::open_closed(0.0, 1e-2).check("singular_threshold", self.singular_threshold)?;
+        Range::open_closed(0.0, 1.0).check("damping", self.damping)?;
         Ok(())
     }
 }

@@ -9,7 +9,10 @@
 //! the landing height at the nominal step time `T` on flat ground, give the reference the duration
 //! [`SwingSettings::reference_duration`] `T / φ_c`, where `φ_c` solves `h sin(πφ) = end_depth · φ`.
 
+use biped_core::Range;
 use nalgebra::Vector3;
+
+use crate::error::SettingsError;
 
 use crate::tasks::PointTarget;
 
@@ -33,13 +36,12 @@ impl Default for SwingSettings {
 
 impl SwingSettings {
     /// Checks the documented ranges.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.apex_height.is_finite() && (0.0..=0.5).contains(&self.apex_height)) {
-            return Err(format!("apex_height {} outside [0, 0.5]", self.apex_height));
-        }
-        if !(self.end_depth.is_finite() && (0.0..=0.2).contains(&self.end_depth)) {
-            return Err(format!("end_depth {} outside [0, 0.2]", self.end_depth));
-        }
+    ///
+    /// # Errors
+    /// [`SettingsError::OutOfRange`] naming the first field outside its range.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        Range::closed(0.0, 0.5).check("apex_height", self.apex_height)?;
+        Range::closed(0.0, 0.2).check("end_depth", self.end_depth)?;
         Ok(())
     }
 

@@ -13,7 +13,10 @@
 //! feet side by side it cannot be actuated: no internal torque changes the angular momentum about the line
 //! through the two contacts).
 
+use biped_core::Range;
 use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::error::SettingsError;
 
 /// A proportional–derivative gain pair.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,13 +39,13 @@ impl Pd {
         self.kp * e + self.kd * e_dot
     }
 
-    pub(crate) fn validate(&self, what: &str) -> Result<(), String> {
-        if !(self.kp.is_finite() && (0.0..=1e5).contains(&self.kp)) {
-            return Err(format!("{what}: kp {} outside [0, 1e5]", self.kp));
-        }
-        if !(self.kd.is_finite() && (0.0..=1e3).contains(&self.kd)) {
-            return Err(format!("{what}: kd {} outside [0, 1e3]", self.kd));
-        }
+    pub(crate) fn validate(
+        &self,
+        kp_name: &'static str,
+        kd_name: &'static str,
+    ) -> Result<(), SettingsError> {
+        Range::closed(0.0, 1e5).check(kp_name, self.kp)?;
+        Range::closed(0.0, 1e3).check(kd_name, self.kd)?;
         Ok(())
     }
 }
@@ -79,13 +82,16 @@ impl Default for TaskGains {
 
 impl TaskGains {
     /// Checks every gain's range.
-    pub fn validate(&self) -> Result<(), String> {
-        self.com_height.validate("com_height")?;
-        self.torso_roll.validate("torso_roll")?;
-        self.torso_pitch.validate("torso_pitch")?;
-        self.torso_yaw.validate("torso_yaw")?;
-        self.com_lateral.validate("com_lateral")?;
-        self.swing_foot.validate("swing_foot")
+    ///
+    /// # Errors
+    /// [`SettingsError::OutOfRange`] naming the first gain outside its range (`com_height.kp`, …).
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        self.com_height.validate("com_height.kp", "com_height.kd")?;
+        self.torso_roll.validate("torso_roll.kp", "torso_roll.kd")?;
+        self.torso_pitch.validate("torso_pitch.kp", "torso_pitch.kd")?;
+        self.torso_yaw.validate("torso_yaw.kp", "torso_yaw.kd")?;
+        self.com_lateral.validate("com_lateral.kp", "com_lateral.kd")?;
+        self.swing_foot.validate("swing_foot.kp", "swing_foot.kd")
     }
 }
 

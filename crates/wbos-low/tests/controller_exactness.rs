@@ -4,11 +4,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use biped_core::Support;
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use proptest::prelude::*;
-use wbos_low::controller::{Stance, WbosController, WbosSettings};
+use wbos_low::controller::{WbosController, WbosSettings};
 use wbos_low::projection::SolveStatus;
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
 use wbos_low::{DynamicsData, LinkId, RobotModel};
@@ -75,7 +76,7 @@ fn task_accelerations(
     q: &DVector<f64>,
     v: &DVector<f64>,
     qdd: &DVector<f64>,
-    stance: Stance,
+    stance: Support,
 ) -> Vec<f64> {
     let mut d = DynamicsData::new(model);
     let (jcom, jcom_dv) = wbos_low::com_jacobian(model, &mut d, q, v).unwrap();
@@ -88,9 +89,9 @@ fn task_accelerations(
     let alpha_h = rz.transpose() * alpha_w;
     let mut out = vec![com_acc.z, alpha_h.y, alpha_h.x];
     match stance {
-        Stance::Left | Stance::Right => {
+        Support::Left | Support::Right => {
             let swing = model
-                .link_id(if stance == Stance::Left {
+                .link_id(if stance == Support::Left {
                     "right_foot"
                 } else {
                     "left_foot"
@@ -102,7 +103,7 @@ fn task_accelerations(
             let acc = &j * qdd;
             out.extend((0..3).map(|i| acc[i] + jdv[i]));
         }
-        Stance::Double => {
+        Support::Double => {
             out.push(alpha_w.z);
             out.push((rz.transpose() * com_acc).y);
         }
@@ -110,13 +111,13 @@ fn task_accelerations(
     out
 }
 
-fn contacts_of(model: &RobotModel, stance: Stance) -> Vec<LinkId> {
+fn contacts_of(model: &RobotModel, stance: Support) -> Vec<LinkId> {
     let l = model.link_id("left_foot").unwrap();
     let r = model.link_id("right_foot").unwrap();
     match stance {
-        Stance::Left => vec![l],
-        Stance::Right => vec![r],
-        Stance::Double => vec![l, r],
+        Support::Left => vec![l],
+        Support::Right => vec![r],
+        Support::Double => vec![l, r],
     }
 }
 
@@ -182,7 +183,7 @@ fn state() -> impl Strategy<Value = (DVector<f64>, DVector<f64>, TaskTargets)> {
 }
 
 fn check_exact(
-    stance: Stance,
+    stance: Support,
     q: &DVector<f64>,
     v: &DVector<f64>,
     targets: &TaskTargets,
@@ -250,12 +251,12 @@ proptest! {
 
     #[test]
     fn eq40_44_single_support_tasks_are_met_exactly((q, v, targets) in state(), left in any::<bool>()) {
-        check_exact(if left { Stance::Left } else { Stance::Right }, &q, &v, &targets)?;
+        check_exact(if left { Support::Left } else { Support::Right }, &q, &v, &targets)?;
     }
 
     #[test]
     fn eq40_44_double_support_tasks_are_met_exactly((q, v, targets) in state()) {
-        check_exact(Stance::Double, &q, &v, &targets)?;
+        check_exact(Support::Double, &q, &v, &targets)?;
     }
 }
 
@@ -311,14 +312,14 @@ fn double_support_gravity_compensation_holds_the_robot_still() {
         ..TaskTargets::default()
     };
     let mut c = WbosController::new(&model, WbosSettings::default()).expect("controller");
-    let out = c.compute(&q, &v, Stance::Double, &targets).clone();
+    let out = c.compute(&q, &v, Support::Double, &targets).clone();
     assert!(!out.status.torque_clamped);
     let (qdd, f) = constrained_forward_dynamics(
         &model,
         &q,
         &v,
         &out.joint_torques,
-        &contacts_of(&model, Stance::Double),
+        &contacts_of(&model, Support::Double),
     );
     // Rounding only: |q̈| of order cond(A)·ε·|g| ≈ 1e-9.
     assert!(qdd.amax() < 1e-8, "the robot moves: q̈ = {qdd}");
@@ -345,7 +346,7 @@ fn straight_knee_makes_the_height_task_singular_and_is_damped() {
         com_height: ScalarTarget::hold(0.8),
         ..TaskTargets::default()
     };
-    let out = c.compute(&q, &v, Stance::Left, &targets);
+    let out = c.compute(&q, &v, Support::Left, &targets);
     assert!(
         matches!(out.status.solve, SolveStatus::Damped { .. }),
         "status {:?}",
@@ -364,10 +365,10 @@ fn nan_input_keeps_the_last_torques_and_reports_failure() {
         com_height: ScalarTarget::hold(0.78),
         ..TaskTargets::default()
     };
-    let good = c.compute(&q, &v, Stance::Double, &targets).tau.clone();
+    let good = c.compute(&q, &v, Support::Double, &targets).tau.clone();
     let mut bad = q.clone();
     bad[8] = f64::NAN;
-    let out = c.compute(&bad, &v, Stance::Double, &targets);
+    let out = c.compute(&bad, &v, Support::Double, &targets);
     assert!(
         matches!(out.status.solve, SolveStatus::Failed(_)),
         "status {:?}",
@@ -376,7 +377,7 @@ fn nan_input_keeps_the_last_torques_and_reports_failure() {
     assert_eq!(out.tau, good);
     let short = DVector::zeros(3);
     assert!(matches!(
-        c.compute(&short, &v, Stance::Left, &targets).status.solve,
+        c.compute(&short, &v, Support::Left, &targets).status.solve,
         SolveStatus::Failed(_)
     ));
 }

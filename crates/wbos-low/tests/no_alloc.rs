@@ -2,14 +2,15 @@
 
 #![allow(unsafe_code)]
 
+use biped_core::{ContactEvents, Support};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{DVector, Vector3};
-use wbos_low::controller::{Stance, WbosController, WbosSettings};
+use wbos_low::controller::{WbosController, WbosSettings};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
-use wbos_low::{FootContacts, RobotModel, WalkingCommand, WalkingController, WalkingSettings};
+use wbos_low::{GaitEvent, GaitSettings, GaitStateMachine, RobotModel};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -59,13 +60,13 @@ fn controller_tick_does_not_allocate_after_warm_up() {
         },
         ..TaskTargets::default()
     };
-    for stance in [Stance::Left, Stance::Right, Stance::Double] {
+    for stance in [Support::Left, Support::Right, Support::Double] {
         let _ = c.compute(&q, &v, stance, &targets);
     }
     let before = ALLOCS.load(Ordering::SeqCst);
     let mut sum = 0.0;
     for _ in 0..50 {
-        for stance in [Stance::Left, Stance::Right, Stance::Double] {
+        for stance in [Support::Left, Support::Right, Support::Double] {
             sum += c.compute(&q, &v, stance, &targets).tau[0];
         }
     }
@@ -81,7 +82,7 @@ fn controller_tick_does_not_allocate_after_warm_up() {
     // The same tick split in two (prepare, then compute_prepared), as the runner calls it.
     let before = ALLOCS.load(Ordering::SeqCst);
     for _ in 0..50 {
-        for stance in [Stance::Left, Stance::Right, Stance::Double] {
+        for stance in [Support::Left, Support::Right, Support::Double] {
             sum += c.prepare(&q, &v).map_or(f64::NAN, |d| d.com().z);
             sum += c.compute_prepared(&v, stance, &targets).tau[0];
         }
@@ -95,42 +96,26 @@ fn controller_tick_does_not_allocate_after_warm_up() {
         after - before
     );
 
-    // The walking controller around it (state machine, foot placement, swing) — in the same test function,
-    // since the counter is global and tests of one binary run on parallel threads.
-    let mut w = WalkingController::new(&model, WalkingSettings::default(), 0.0)
-        .expect("walking controller");
-    let cmd = |t: f64| WalkingCommand {
-        time: t,
-        walking: true,
-        com_height: ScalarTarget::hold(0.79),
-        torso_roll: ScalarTarget::hold(0.0),
-        torso_pitch: ScalarTarget::hold(0.0),
-        heading: 0.0,
-        step_time: 0.35,
-        step_length: 0.1,
-        half_width: 0.1,
-        landing_z: 0.01,
-    };
-    let both = FootContacts {
-        left: true,
-        right: true,
-    };
-    let _ = w.step(&q, &v, both, &cmd(0.0));
+    // The walking state machine — in the same test function, since the counter is global and tests of one
+    // binary run on parallel threads.
+    let mut g = GaitStateMachine::new(GaitSettings::default(), [true, true]).expect("gait");
     let before = ALLOCS.load(Ordering::SeqCst);
-    for i in 1..400 {
-        let t = 0.001 * i as f64;
-        let contacts = FootContacts {
-            left: i % 200 > 150,
-            right: true,
+    let mut steps = 0;
+    for i in 0..2000 {
+        let e = ContactEvents {
+            touchdown: [i % 150 == 0; 2],
+            liftoff: [i % 150 == 75; 2],
         };
-        sum += w.step(&q, &v, contacts, &cmd(t)).tau[0];
+        if matches!(g.update(0.001 * i as f64, &e), GaitEvent::Touchdown { .. }) {
+            steps += 1;
+        }
     }
     let after = ALLOCS.load(Ordering::SeqCst);
-    assert!(sum.is_finite());
+    assert!(steps > 0, "the state machine stepped");
     assert_eq!(
         after - before,
         0,
-        "{} allocations in 400 walking ticks",
+        "{} allocations in 2000 state-machine ticks",
         after - before
     );
 }

@@ -1,10 +1,11 @@
 //! `WbosController::prepare` + `compute_prepared` is `compute` split in two: same torques, same status, and
 //! the prepared data describe the given state; the second half refuses to run on a state it was not given.
 
+use biped_core::Support;
 use std::path::Path;
 
 use nalgebra::{DVector, Vector3};
-use wbos_low::controller::{Stance, WbosController, WbosSettings};
+use wbos_low::controller::{WbosController, WbosSettings};
 use wbos_low::projection::{FailReason, SolveStatus};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
 use wbos_low::{DynamicsData, RobotModel, center_of_mass};
@@ -40,7 +41,7 @@ fn prepare_then_compute_prepared_equals_compute() {
     let (model, q, v, targets) = setup();
     let mut whole = WbosController::new(&model, WbosSettings::default()).expect("controller");
     let mut split = whole.clone();
-    for stance in [Stance::Left, Stance::Right, Stance::Double] {
+    for stance in [Support::Left, Support::Right, Support::Double] {
         let a = whole.compute(&q, &v, stance, &targets).clone();
         let com = split.prepare(&q, &v).expect("finite state").com();
         let b = split.compute_prepared(&v, stance, &targets);
@@ -62,11 +63,11 @@ fn prepare_then_compute_prepared_equals_compute() {
 fn compute_prepared_needs_a_fresh_prepare() {
     let (model, q, v, targets) = setup();
     let mut c = WbosController::new(&model, WbosSettings::default()).expect("controller");
-    let fresh = c.compute_prepared(&v, Stance::Left, &targets).status.solve;
+    let fresh = c.compute_prepared(&v, Support::Left, &targets).status.solve;
     assert_eq!(fresh, SolveStatus::Failed(FailReason::NotPrepared));
     c.prepare(&q, &v).expect("finite state");
-    let tau = c.compute_prepared(&v, Stance::Left, &targets).tau.clone();
-    let again = c.compute_prepared(&v, Stance::Left, &targets);
+    let tau = c.compute_prepared(&v, Support::Left, &targets).tau.clone();
+    let again = c.compute_prepared(&v, Support::Left, &targets);
     assert_eq!(
         again.status.solve,
         SolveStatus::Failed(FailReason::NotPrepared)
@@ -75,6 +76,6 @@ fn compute_prepared_needs_a_fresh_prepare() {
     let mut bad = q.clone();
     bad[8] = f64::NAN;
     assert_eq!(c.prepare(&bad, &v).err(), Some(FailReason::NonFinite));
-    let after_bad = c.compute_prepared(&v, Stance::Left, &targets).status.solve;
+    let after_bad = c.compute_prepared(&v, Support::Left, &targets).status.solve;
     assert_eq!(after_bad, SolveStatus::Failed(FailReason::NotPrepared));
 }

@@ -1,10 +1,11 @@
-//! Foot placement (Eq. 45) clamps, the swing trajectory, and the contact-event state machine.
+//! Foot placement (Eq. 45) clamps, the swing trajectory, and the settings checks of the walking parts.
 
+use biped_core::Side;
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use wbos_low::foot_placement::{FootPlacementInput, FootPlacementSettings, Side, place_foot};
+use wbos_low::foot_placement::{FootPlacementInput, FootPlacementSettings, place_foot};
 use wbos_low::swing::{SwingSettings, swing_target};
-use wbos_low::walking_fsm::{FootContacts, FsmEvent, FsmSettings, Phase, WalkingStateMachine};
+use wbos_low::gait::GaitSettings;
 
 fn input(side: Side) -> FootPlacementInput {
     FootPlacementInput {
@@ -139,114 +140,13 @@ fn swing_starts_at_lift_off_peaks_and_aims_below_ground() {
     assert!(swing_target(&s, &lift, &target, 0.34, 0.35).vel.z < 0.0);
 }
 
-const BOTH: FootContacts = FootContacts {
-    left: true,
-    right: true,
-};
-const RIGHT_ONLY: FootContacts = FootContacts {
-    left: false,
-    right: true,
-};
-const LEFT_ONLY: FootContacts = FootContacts {
-    left: true,
-    right: false,
-};
-
 #[test]
-fn fsm_changes_phase_on_contact_events_only() {
-    let mut fsm = WalkingStateMachine::new(FsmSettings::default(), 0.0);
-    assert_eq!(
-        fsm.update(0.1, BOTH, false),
-        FsmEvent::None,
-        "not walking yet"
-    );
-    fsm.set_walking(true);
-    assert_eq!(
-        fsm.update(0.2, BOTH, false),
-        FsmEvent::LiftOff { side: Side::Left }
-    );
-    assert_eq!(fsm.stance(), wbos_low::Stance::Right);
-    // Contact before the minimum swing time (a scuff at lift-off) does not end the swing.
-    assert_eq!(fsm.update(0.25, BOTH, true), FsmEvent::None);
-    // Past the minimum time but the foot is rising: no touchdown.
-    assert_eq!(fsm.update(0.40, BOTH, false), FsmEvent::None);
-    // No contact: nothing happens, whatever the clock says (before the maximum).
-    for i in 0..30 {
-        assert_eq!(
-            fsm.update(0.40 + 0.01 * i as f64, RIGHT_ONLY, true),
-            FsmEvent::None
-        );
-    }
-    // Contact, descending, after the minimum: touchdown; the right foot swings next immediately.
-    match fsm.update(0.71, BOTH, true) {
-        FsmEvent::Touchdown {
-            side: Side::Left,
-            swing_time,
-        } => assert!((swing_time - 0.51).abs() < 1e-12),
-        e => panic!("expected touchdown, got {e:?}"),
-    }
-    assert!(matches!(
-        fsm.phase(),
-        Phase::Swing {
-            side: Side::Right,
-            ..
-        }
-    ));
-    assert_eq!(fsm.steps(), 1);
-    // An early contact (stepping onto an obstacle) ends the swing early.
-    assert!(matches!(
-        fsm.update(0.90, BOTH, true),
-        FsmEvent::Touchdown {
-            side: Side::Right,
-            ..
-        }
-    ));
-    assert!(matches!(
-        fsm.phase(),
-        Phase::Swing {
-            side: Side::Left,
-            ..
-        }
-    ));
-}
-
-#[test]
-fn fsm_forces_touchdown_at_the_maximum_swing_time() {
-    let s = FsmSettings {
-        double_support_time: 0.1,
-        ..FsmSettings::default()
-    };
-    let mut fsm = WalkingStateMachine::new(s, 0.0);
-    fsm.set_walking(true);
-    assert_eq!(
-        fsm.update(0.05, BOTH, false),
-        FsmEvent::None,
-        "double support lasts 0.1 s"
-    );
-    assert_eq!(
-        fsm.update(0.1, BOTH, false),
-        FsmEvent::LiftOff { side: Side::Left }
-    );
-    assert_eq!(fsm.update(0.69, LEFT_ONLY, false), FsmEvent::None);
-    assert_eq!(
-        fsm.update(0.71, RIGHT_ONLY, true),
-        FsmEvent::SwingTimeout { side: Side::Left }
-    );
-    assert!(matches!(fsm.phase(), Phase::DoubleSupport { .. }));
-    assert_eq!(fsm.update(0.75, BOTH, false), FsmEvent::None);
-    assert_eq!(
-        fsm.update(0.82, BOTH, false),
-        FsmEvent::LiftOff { side: Side::Right }
-    );
-}
-
-#[test]
-fn fsm_settings_validate() {
-    assert!(FsmSettings::default().validate().is_ok());
+fn walking_settings_validate() {
+    assert!(GaitSettings::default().validate().is_ok());
     assert!(
-        FsmSettings {
-            min_swing_time: 1.0,
-            ..FsmSettings::default()
+        GaitSettings {
+            min_swing_fraction: 1.5,
+            ..GaitSettings::default()
         }
         .validate()
         .is_err()

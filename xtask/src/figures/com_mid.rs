@@ -3,12 +3,10 @@
 //! Phase portraits are drawn in the stance-foot frame of a left step: each step's state is mirrored by the
 //! stance side, (side · (y − y_CoP), side · ẏ), so that every step overlays the same nominal segment.
 
+use biped_core::Side;
 use std::path::{Path, PathBuf};
 
-use com_mid::{
-    ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionSettings, NominalOrbit,
-    Sample, StanceSide, manifold_s, n_region, simulate,
-};
+use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionSettings, NominalOrbit, Sample, manifold_s, n_region, simulate};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -27,7 +25,7 @@ pub fn write_all(out: &Path) -> Result<Vec<PathBuf>, String> {
     register_fonts();
     let sim = LateralSimSettings::default();
     let set = ControllerSet::default();
-    let orbit = sim.orbit(StanceSide::Left).map_err(err)?;
+    let orbit = sim.orbit(Side::Left).map_err(err)?;
     let mut files = Vec::new();
     let figs: [(&str, FigFn); 6] = [
         ("fig5_manifold_subspaces.png", fig5),
