@@ -3,8 +3,9 @@
 //! unknown_obstacle`), and, from the step records of the same closed loop, that the first swing landing on
 //! the box ends early, on its contact event, with the new stance on the box's top.
 
+use biped_core::Support;
+use runner::StepRecord;
 use runner::closed_loop::ClosedLoop;
-use runner::{StepRecord, Support};
 
 #[test]
 fn unknown_obstacle_meets_its_expectations() {
@@ -51,11 +52,7 @@ fn the_swing_landing_on_the_unknown_box_ends_early_on_contact() {
     // It ended on the contact event: from the tick after touchdown the landed foot is the stance foot, and the
     // CoM-height target (constant controller: stance CoP height + z_n) sits on the box's top. 1 cm covers the
     // contact penetration and the foot's tilt at touchdown.
-    let stance = if first.swing == Support::Left {
-        Support::Left
-    } else {
-        Support::Right
-    };
+    let stance = Support::single(first.swing);
     let i = sim.rows.partition_point(|r| r.t <= first.t_end + 0.01);
     let row = sim.rows[i];
     assert_eq!(

@@ -1,12 +1,13 @@
 //! `cargo xtask plan --map MAP.yaml --start X,Y --goal X,Y [--out DIR]`: plans a walk on a ROS map and writes
 //! `plan.json` (the serialised `WalkPlan`) and `plan.png` (map, inflated obstacles, path, arcs, footholds, CoM).
 
+use biped_core::Side;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use planner_high::{
-    Cell, FootstepPlanner, OccupancyGrid, PlanStart, Planner, PlannerSettings, Side, WalkPlan,
+    Cell, FootstepPlanner, OccupancyGrid, PlanStart, Planner, PlannerSettings, WalkPlan,
 };
 use plotters::prelude::*;
 

@@ -54,9 +54,18 @@ mod tests {
         let h = Heading::new(0.7);
         let (x, y) = (0.3, -1.2);
         let w = h.to_world(h.along(x, y), h.left(x, y));
-        assert!((w[0] - x).abs() < 1e-15 && (w[1] - y).abs() < 1e-15, "{w:?}");
+        assert!(
+            (w[0] - x).abs() < 1e-15 && (w[1] - y).abs() < 1e-15,
+            "{w:?}"
+        );
         let q = Heading::new(std::f64::consts::FRAC_PI_2);
-        assert!((q.along(0.0, 1.0) - 1.0).abs() < 1e-15, "facing +y, y is ahead");
-        assert!((q.left(1.0, 0.0) + 1.0).abs() < 1e-15, "facing +y, +x is to the right");
+        assert!(
+            (q.along(0.0, 1.0) - 1.0).abs() < 1e-15,
+            "facing +y, y is ahead"
+        );
+        assert!(
+            (q.left(1.0, 0.0) + 1.0).abs() < 1e-15,
+            "facing +y, +x is to the right"
+        );
     }
 }

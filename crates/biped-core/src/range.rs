@@ -127,7 +127,10 @@ mod tests {
         let e = Range::open_closed(0.0, 5.0)
             .check("max_swing_time", 7.5)
             .expect_err("7.5 is outside");
-        assert_eq!(e.to_string(), "setting `max_swing_time` = 7.5 is outside (0, 5]");
+        assert_eq!(
+            e.to_string(),
+            "setting `max_swing_time` = 7.5 is outside (0, 5]"
+        );
         assert_eq!(e.name, "max_swing_time");
     }
 }

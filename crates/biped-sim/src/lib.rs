@@ -49,4 +49,6 @@ pub trait Plant {
     fn push(&mut self, push: &Push) -> Result<(), Self::Error>;
     /// Simulated time `[s]`.
     fn time(&self) -> f64;
+    /// Duration of one [`Plant::step`] `[s]`: the control period of a loop that steps once per tick.
+    fn dt(&self) -> f64;
 }

@@ -411,6 +411,10 @@ impl Plant for RapierBiped {
     fn time(&self) -> f64 {
         self.truth.time
     }
+
+    fn dt(&self) -> f64 {
+        self.settings.dt
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,10 @@
 //! controller. Run: `cargo run -p com-mid --example lateral_push`.
 
 use biped_core::Side;
-use com_mid::{ControllerKind, ControllerSet, HeightController, LateralSimSettings, LateralState, Sample, simulate};
+use com_mid::{
+    ControllerKind, ControllerSet, HeightController, LateralSimSettings, LateralState, Sample,
+    simulate,
+};
 
 fn main() -> Result<(), com_mid::SettingsError> {
     let sim = LateralSimSettings::default();

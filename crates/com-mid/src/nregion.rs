@@ -7,7 +7,7 @@ use biped_core::Side;
 
 use crate::any::{ControllerKind, ControllerSet};
 use crate::error::{SettingsError, in_range, positive};
-use crate::orbit::{LateralState};
+use crate::orbit::LateralState;
 use crate::sim::{LateralSimSettings, chattering_definition, simulate};
 
 /// Settings of an N-region map.

@@ -106,8 +106,7 @@ mod tests {
     /// ẏ₀, route 2 the closed form (15)–(16) integrated over T. Tolerance: rounding of cosh/sinh.
     #[test]
     fn periodic_orbit_mirrors_after_one_step_time() {
-        let o =
-            NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("valid orbit");
+        let o = NominalOrbit::periodic(9.81, 0.79, 0.35, 0.1, Side::Left).expect("valid orbit");
         let (y, v) = lipm_closed_form(o.y0_rel, o.ydot0, o.lambda_n, 0.35);
         assert!(
             (y - o.y0_rel).abs() < 1e-12,

@@ -226,8 +226,8 @@ impl HeightController for OscillationController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use biped_core::Side;
     use crate::sim::{LateralSimSettings, Sample, simulate};
+    use biped_core::Side;
     use proptest::prelude::*;
 
     fn orbit() -> NominalOrbit {

@@ -2,7 +2,10 @@
 //! (robot) settings: z_n = 0.79 m, T = 0.35 s, step width 0.2 m, tube radius 5 mm, 10 cycles.
 
 use biped_core::Side;
-use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionMap, NRegionSettings, distance_to_nominal, n_region, simulate};
+use com_mid::{
+    ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionMap, NRegionSettings,
+    distance_to_nominal, n_region, simulate,
+};
 
 /// A coarse map (24 × 24) keeps the suite fast; "up to grid resolution" is one cell.
 fn map(kind: ControllerKind) -> NRegionMap {

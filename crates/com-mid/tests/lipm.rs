@@ -1,7 +1,9 @@
 //! Eq. (17) along the integrated trajectory of the lateral simulation at constant height.
 
 use biped_core::Side;
-use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, lipm_invariant, simulate};
+use com_mid::{
+    ControllerKind, ControllerSet, LateralSimSettings, LateralState, lipm_invariant, simulate,
+};
 
 /// Largest change of the invariant (17) within a step of the constant-height simulation.
 fn invariant_drift(substeps: usize) -> f64 {

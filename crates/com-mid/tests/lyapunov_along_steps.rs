@@ -7,7 +7,11 @@
 //!   clamped to its band.
 
 use biped_core::Side;
-use com_mid::{HeightController, HybridController, HybridSettings, LateralSimSettings, LateralState, OscillationController, OscillationSettings, Sample, SmoothingController, SmoothingSettings, lyapunov_v_sigma, manifold_s, manifold_sigma, simulate};
+use com_mid::{
+    HeightController, HybridController, HybridSettings, LateralSimSettings, LateralState,
+    OscillationController, OscillationSettings, Sample, SmoothingController, SmoothingSettings,
+    lyapunov_v_sigma, manifold_s, manifold_sigma, simulate,
+};
 use proptest::prelude::*;
 
 fn orbit() -> com_mid::NominalOrbit {

@@ -1,7 +1,11 @@
 //! Bad input gives errors (setup) or a reported, safe tick (runtime), never a panic or a NaN.
 
 use biped_core::Side;
-use com_mid::{ControllerKind, ControllerSet, HeightController, HeightSettings, HybridSettings, LateralSimSettings, LateralState, NominalOrbit, OscillationSettings, SettingsError, SmoothingSettings};
+use com_mid::{
+    ControllerKind, ControllerSet, HeightController, HeightSettings, HybridSettings,
+    LateralSimSettings, LateralState, NominalOrbit, OscillationSettings, SettingsError,
+    SmoothingSettings,
+};
 
 #[test]
 fn invalid_settings_are_errors() {

@@ -9,7 +9,10 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_high::astar::astar;
 use planner_high::mpc::lipm_step;
-use planner_high::{ClarabelMpc, ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus, OccupancyGrid, PlanStart, Planner, PlannerSettings, QpForm};
+use planner_high::{
+    ClarabelMpc, ConstrainedMpc, FootstepPlanner, LipmMpc, MpcBounds, MpcSettings, MpcStatus,
+    OccupancyGrid, PlanStart, Planner, PlannerSettings, QpForm,
+};
 
 fn depot(c: &mut Criterion) {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../maps/depot.yaml");

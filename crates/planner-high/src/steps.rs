@@ -232,7 +232,11 @@ mod tests {
             let inside = -land[1].signum() * 2.0 * D / (e + 1.0);
             let expected = [land[0] + L / (e - 1.0), land[1] + inside];
             let err = (xi[k][0] - expected[0]).hypot(xi[k][1] - expected[1]);
-            assert!(err < 1e-12, "step {k}: recursion {:?} vs periodic {expected:?}", xi[k]);
+            assert!(
+                err < 1e-12,
+                "step {k}: recursion {:?} vs periodic {expected:?}",
+                xi[k]
+            );
         }
         let last = mid(plan[38], plan[39]);
         assert_eq!(xi[38], last, "ends between the last feet");
@@ -271,7 +275,11 @@ mod tests {
                 "step {k}: {:?}, expected y {want}",
                 s.xi_end
             );
-            assert!((s.t_start - k as f64 * T).abs() < 1e-9, "step {k} starts at {}", s.t_start);
+            assert!(
+                (s.t_start - k as f64 * T).abs() < 1e-9,
+                "step {k} starts at {}",
+                s.t_start
+            );
         }
     }
 
@@ -294,9 +302,17 @@ mod tests {
             })
             .collect();
         let plan = plan.with_start_heading(1.0);
-        assert!(plan.step(0).heading.abs() < 1e-12, "east: {}", plan.step(0).heading);
+        assert!(
+            plan.step(0).heading.abs() < 1e-12,
+            "east: {}",
+            plan.step(0).heading
+        );
         let last = plan.step(4).heading;
-        assert_eq!(last, plan.step(2).heading, "the last steps hold the heading");
+        assert_eq!(
+            last,
+            plan.step(2).heading,
+            "the last steps hold the heading"
+        );
         assert_eq!(plan.step(5).p_world_foothold, f[4]);
         assert_eq!(plan.step(5).p_world_stance, f[3]);
         assert_eq!(plan.step(6).p_world_foothold, f[3]);
@@ -305,7 +321,10 @@ mod tests {
         for k in 6..12 {
             let (a, b) = (plan.step(k), plan.step(k + 1));
             let q = a.p_world_foothold;
-            let rec = [q[0] + (b.xi_end[0] - q[0]) * decay, q[1] + (b.xi_end[1] - q[1]) * decay];
+            let rec = [
+                q[0] + (b.xi_end[0] - q[0]) * decay,
+                q[1] + (b.xi_end[1] - q[1]) * decay,
+            ];
             let err = (rec[0] - a.xi_end[0]).hypot(rec[1] - a.xi_end[1]);
             assert!(err < 1e-15, "step {k}: {:?} vs recursion {rec:?}", a.xi_end);
         }

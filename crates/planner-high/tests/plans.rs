@@ -8,7 +8,9 @@ use std::sync::OnceLock;
 
 use planner_high::footsteps::{step_components, step_frame};
 use planner_high::path::END_VERTEX_NEAR_CELLS;
-use planner_high::{FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, WalkPlan};
+use planner_high::{
+    FootstepPlanner, OccupancyGrid, Path, PlanStart, Planner, PlannerSettings, WalkPlan,
+};
 
 fn map(name: &str) -> OccupancyGrid {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -7,7 +7,6 @@
 pub mod closed_loop;
 pub mod convert;
 pub mod error;
-pub mod gait;
 pub mod height;
 pub mod map_plot;
 pub mod outputs;
@@ -17,13 +16,14 @@ pub mod record;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod stages;
 pub mod summary;
 mod summary_rows;
 pub mod sweep;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
-pub use record::{ReplanRecord, StepRecord, Support, TickRow};
+pub use record::{ReplanRecord, StepRecord, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, HeightControllerKind, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};

@@ -97,8 +97,8 @@ pub fn write_pretty_json<T: serde::Serialize + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::Support;
     use crate::summary::{RunFacts, summarize};
+    use biped_core::{Side, Support};
 
     #[test]
     fn a_synthetic_run_writes_every_file_and_a_self_contained_report() {
@@ -129,11 +129,7 @@ mod tests {
             .collect();
         let steps: Vec<StepRecord> = (0..5)
             .map(|i| StepRecord {
-                swing: if i % 2 == 0 {
-                    Support::Left
-                } else {
-                    Support::Right
-                },
+                swing: if i % 2 == 0 { Side::Left } else { Side::Right },
                 t_start: 0.33 * i as f64,
                 t_end: 0.33 * (i + 1) as f64,
                 p_world_touchdown: [0.0, if i % 2 == 0 { 0.1 } else { -0.1 }],

@@ -208,7 +208,7 @@ fn swing_times(p: &PlotInputs<'_>, path: &Path) -> Result<(), RunError> {
             p.steps
                 .iter()
                 .zip(&pts)
-                .filter(|(s, _)| s.swing == crate::record::Support::Left)
+                .filter(|(s, _)| s.swing == biped_core::Side::Left)
                 .map(|(_, &q)| Circle::new(q, 5, BLUE.filled())),
         )
         .map_err(|e| out_err(path, e))?;
@@ -217,7 +217,7 @@ fn swing_times(p: &PlotInputs<'_>, path: &Path) -> Result<(), RunError> {
             p.steps
                 .iter()
                 .zip(&pts)
-                .filter(|(s, _)| s.swing != crate::record::Support::Left)
+                .filter(|(s, _)| s.swing != biped_core::Side::Left)
                 .map(|(_, &q)| Cross::new(q, 6, RED.stroke_width(2))),
         )
         .map_err(|e| out_err(path, e))?;

@@ -3,31 +3,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use biped_core::{Side, Support};
+
 use crate::error::RunError;
-
-/// Which foot carries the robot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Support {
-    /// Both feet (standing, or a double-support phase).
-    #[default]
-    Double,
-    /// The left foot is the stance foot, the right one swings.
-    Left,
-    /// The right foot is the stance foot, the left one swings.
-    Right,
-}
-
-impl Support {
-    /// Short name for logs.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Double => "double",
-            Self::Left => "left",
-            Self::Right => "right",
-        }
-    }
-}
+use crate::stages::{HeightOut, Kinematics, TargetsOut};
 
 /// The signals of one control tick (one row of `log.csv`). World frame, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -84,8 +63,8 @@ pub struct TickRow {
 /// One completed step: a swing from lift-off to touchdown.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StepRecord {
-    /// The swinging foot.
-    pub swing: Support,
+    /// The swinging foot (it lands at the end of the step).
+    pub swing: Side,
     /// Lift-off time [s].
     pub t_start: f64,
     /// Touchdown time [s].
@@ -115,6 +94,29 @@ pub struct ReplanRecord {
     pub ok: bool,
     /// The planner's error, if it failed.
     pub error: Option<String>,
+}
+
+impl TickRow {
+    /// The signals of the kinematics, height and target stages; the rest of the row at its defaults.
+    pub fn of_stages(kin: &Kinematics, height: &HeightOut, tgt: &TargetsOut) -> Self {
+        let (c, cd) = (&kin.com, &kin.com_vel);
+        Self {
+            p_world_com: [c.x, c.y, c.z],
+            v_world_com: [cd.x, cd.y, cd.z],
+            z_des: height.target.pos,
+            lambda: height.lambda,
+            zddot_des: height.target.acc,
+            s: height.s,
+            v_lyap: height.v_lyap,
+            eta: height.eta,
+            height_limited: height.limited,
+            y_rel: height.y_rel,
+            p_world_cop: height.p_world_cop,
+            p_world_swing_target: tgt.p_world_swing_target,
+            heading_plan: tgt.heading,
+            ..Self::default()
+        }
+    }
 }
 
 impl StepRecord {

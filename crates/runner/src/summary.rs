@@ -5,7 +5,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::RunError;
-use crate::record::{ReplanRecord, StepRecord, Support, TickRow};
+use biped_core::Side;
+
+use crate::record::{ReplanRecord, StepRecord, TickRow};
 use crate::scenario::Scenario;
 
 /// Outcome of one push.
@@ -181,19 +183,16 @@ pub fn recovery_time(
         let k = rows.partition_point(|r| r.t < t);
         rows.get(k).map(|r| (r.y_rel, r.v_world_com[1]))
     };
-    let tagged: Vec<(f64, Support, f64, f64)> = steps
+    // The foot that landed is the new stance foot.
+    let tagged: Vec<(f64, Side, f64, f64)> = steps
         .iter()
         .filter_map(|s| {
-            let stance = if s.swing == Support::Left {
-                Support::Left
-            } else {
-                Support::Right
-            };
+            let stance = s.swing;
             let (y, v) = state_at(s.t_end + 0.005)?;
             Some((s.t_end, stance, y, v))
         })
         .collect();
-    let reference = |side: Support| -> Option<(f64, f64)> {
+    let reference = |side: Side| -> Option<(f64, f64)> {
         let pre: Vec<_> = tagged
             .iter()
             .filter(|x| x.1 == side && x.0 < push_t && x.0 > push_t - 2.0)
@@ -207,9 +206,9 @@ pub fn recovery_time(
             pre.iter().map(|x| x.3).sum::<f64>() / n,
         ))
     };
-    let (rl, rr) = (reference(Support::Left)?, reference(Support::Right)?);
-    let near = |x: &(f64, Support, f64, f64)| {
-        let r = if x.1 == Support::Left { rl } else { rr };
+    let (rl, rr) = (reference(Side::Left)?, reference(Side::Right)?);
+    let near = |x: &(f64, Side, f64, f64)| {
+        let r = if x.1 == Side::Left { rl } else { rr };
         (x.2 - r.0).abs() <= 0.03 && (x.3 - r.1).abs() <= 0.15
     };
     let post: Vec<_> = tagged.iter().filter(|x| x.0 > push_end).collect();
@@ -575,7 +574,7 @@ mod tests {
         let s = scenario("[expect]\nmax_swing_time_std_s = 0.01\n");
         let rows = straight_rows(0.0, 4.0);
         let mk = |t0: f64, dt: f64| StepRecord {
-            swing: Support::Left,
+            swing: Side::Left,
             t_start: t0,
             t_end: t0 + dt,
             p_world_touchdown: [0.0; 2],
@@ -643,7 +642,7 @@ mod tests {
         clearance: f64,
     ) -> StepRecord {
         StepRecord {
-            swing: Support::Left,
+            swing: Side::Left,
             t_start: 1.0,
             t_end: 1.3,
             p_world_touchdown: touchdown,

@@ -132,7 +132,12 @@ fn controller(c: &mut Criterion) {
         b.iter(|| black_box(ctl.compute(black_box(&q), &v, Support::Left, &targets).tau[0]))
     });
     c.bench_function("wbos tick double support", |b| {
-        b.iter(|| black_box(ctl.compute(black_box(&q), &v, Support::Double, &targets).tau[0]))
+        b.iter(|| {
+            black_box(
+                ctl.compute(black_box(&q), &v, Support::Double, &targets)
+                    .tau[0],
+            )
+        })
     });
 }
 

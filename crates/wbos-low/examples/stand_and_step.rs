@@ -8,7 +8,10 @@ use biped_core::Support;
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use wbos_low::{DynamicsData, FootPlacementInput, FootPlacementSettings, RobotModel, ScalarTarget, SwingSettings, TaskTargets, WbosController, WbosSettings, place_foot, swing_target};
+use wbos_low::{
+    DynamicsData, FootPlacementInput, FootPlacementSettings, RobotModel, ScalarTarget,
+    SwingSettings, TaskTargets, WbosController, WbosSettings, place_foot, swing_target,
+};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()

@@ -50,11 +50,11 @@ pub use foot_placement::{
     FootPlacement, FootPlacementInput, FootPlacementSettings, PlanTarget, place_foot,
     place_foot_on_plan,
 };
+pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
 pub use swing::{SwingSettings, swing_target};
 pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
-pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 
 /// A whole-body controller: robot state `(q, v)`, contact state and task targets in; joint torques, a status
 /// and diagnostics (task errors, implied contact force) out, as a reference into the controller.

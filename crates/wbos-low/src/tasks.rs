@@ -88,9 +88,11 @@ impl TaskGains {
     pub fn validate(&self) -> Result<(), SettingsError> {
         self.com_height.validate("com_height.kp", "com_height.kd")?;
         self.torso_roll.validate("torso_roll.kp", "torso_roll.kd")?;
-        self.torso_pitch.validate("torso_pitch.kp", "torso_pitch.kd")?;
+        self.torso_pitch
+            .validate("torso_pitch.kp", "torso_pitch.kd")?;
         self.torso_yaw.validate("torso_yaw.kp", "torso_yaw.kd")?;
-        self.com_lateral.validate("com_lateral.kp", "com_lateral.kd")?;
+        self.com_lateral
+            .validate("com_lateral.kp", "com_lateral.kd")?;
         self.swing_foot.validate("swing_foot.kp", "swing_foot.kd")
     }
 }

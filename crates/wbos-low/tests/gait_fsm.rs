@@ -33,7 +33,11 @@ fn stands_until_the_timer_then_starts_at_mid_stance_on_the_first_stance_foot() {
     assert_eq!(g.support(), Support::Double);
     for i in 0..500 {
         let t = f64::from(i) * 1e-3;
-        assert_eq!(g.update(t, &ContactEvents::NONE), GaitEvent::None, "t = {t}");
+        assert_eq!(
+            g.update(t, &ContactEvents::NONE),
+            GaitEvent::None,
+            "t = {t}"
+        );
     }
     assert_eq!(
         g.update(0.5, &ContactEvents::NONE),
@@ -63,7 +67,13 @@ fn touchdown_needs_contact_after_the_minimum_swing_time() {
     let mut ended = None;
     for i in 1..200 {
         t = 0.5 + f64::from(i) * 1e-3;
-        if let GaitEvent::Touchdown { side, k, t_start, t_end } = g.update(t, &ContactEvents::NONE) {
+        if let GaitEvent::Touchdown {
+            side,
+            k,
+            t_start,
+            t_end,
+        } = g.update(t, &ContactEvents::NONE)
+        {
             ended = Some((side, k, t_start, t_end));
             break;
         }
@@ -78,7 +88,10 @@ fn touchdown_needs_contact_after_the_minimum_swing_time() {
     assert_eq!(t, t_end);
     assert_eq!(g.support(), Support::Right);
     assert_eq!(g.step_index(), 1);
-    let GaitPhase::Single { duration, t_offset, .. } = g.phase() else {
+    let GaitPhase::Single {
+        duration, t_offset, ..
+    } = g.phase()
+    else {
         panic!("single support expected, got {:?}", g.phase());
     };
     assert_eq!((duration, t_offset), (T, 0.0));
@@ -95,12 +108,21 @@ fn only_contact_events_end_a_swing() {
     assert_eq!(g.contact(), [true, false]);
     for i in 2..3000 {
         let t = 0.5 + f64::from(i) * 1e-3;
-        assert_eq!(g.update(t, &ContactEvents::NONE), GaitEvent::None, "t = {t}");
+        assert_eq!(
+            g.update(t, &ContactEvents::NONE),
+            GaitEvent::None,
+            "t = {t}"
+        );
     }
     // A touchdown of the stance foot itself changes nothing.
     assert_eq!(g.update(3.5, &touchdown(Side::Left)), GaitEvent::None);
     match g.update(3.501, &touchdown(Side::Right)) {
-        GaitEvent::Touchdown { side: Side::Right, k: 0, t_end, .. } => assert_eq!(t_end, 3.501),
+        GaitEvent::Touchdown {
+            side: Side::Right,
+            k: 0,
+            t_end,
+            ..
+        } => assert_eq!(t_end, 3.501),
         e => panic!("expected the right foot's touchdown, got {e:?}"),
     }
     assert_eq!(g.contact(), [true, true]);
@@ -109,7 +131,11 @@ fn only_contact_events_end_a_swing() {
     assert_eq!(g.update(3.6, &ContactEvents::NONE), GaitEvent::None);
     assert!(matches!(
         g.update(3.7, &touchdown(Side::Left)),
-        GaitEvent::Touchdown { side: Side::Left, k: 1, .. }
+        GaitEvent::Touchdown {
+            side: Side::Left,
+            k: 1,
+            ..
+        }
     ));
     assert_eq!(g.support(), Support::Left);
 }
@@ -123,7 +149,11 @@ fn early_touchdown_ends_the_step_and_a_replan_rebases_the_index() {
     let min_end = 0.5 + 0.4 * 0.5 * T;
     assert!(matches!(
         g.update(min_end + 0.002, &touchdown(Side::Right)),
-        GaitEvent::Touchdown { side: Side::Right, k: 0, .. }
+        GaitEvent::Touchdown {
+            side: Side::Right,
+            k: 0,
+            ..
+        }
     ));
     let before = g.phase();
     g.rebase_step_index(0);

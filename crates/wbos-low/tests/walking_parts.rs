@@ -4,8 +4,8 @@ use biped_core::Side;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use wbos_low::foot_placement::{FootPlacementInput, FootPlacementSettings, place_foot};
-use wbos_low::swing::{SwingSettings, swing_target};
 use wbos_low::gait::GaitSettings;
+use wbos_low::swing::{SwingSettings, swing_target};
 
 fn input(side: Side) -> FootPlacementInput {
     FootPlacementInput {

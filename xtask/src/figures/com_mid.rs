@@ -6,7 +6,10 @@
 use biped_core::Side;
 use std::path::{Path, PathBuf};
 
-use com_mid::{ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionSettings, NominalOrbit, Sample, manifold_s, n_region, simulate};
+use com_mid::{
+    ControllerKind, ControllerSet, LateralSimSettings, LateralState, NRegionSettings, NominalOrbit,
+    Sample, manifold_s, n_region, simulate,
+};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;

@@ -1,10 +1,11 @@
 //! Figures of Section 3 (planner-high): Fig. 3 (CoM and CoP of the MPC, sagittal and lateral) and Fig. 4
 //! (the depot map with path, arcs, footholds, midpoints and CoM; and a zoom on one turn).
 
+use biped_core::Side;
 use std::path::{Path, PathBuf};
 
 use planner_high::{
-    FootstepPlanner, OccupancyGrid, PathElement, PlanStart, Planner, PlannerSettings, Side,
+    FootstepPlanner, OccupancyGrid, PathElement, PlanStart, Planner, PlannerSettings,
 };
 use plotters::prelude::*;
 

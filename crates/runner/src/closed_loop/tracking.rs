@@ -1,13 +1,15 @@
-//! Tracking the plan across steps: the integral of the touchdown errors that the foot placement adds to the
-//! planned foothold, replanning from the robot's state at touchdowns, and the trace of every plan followed
-//! (docs/architecture.md, "Tracking the plan" and "Replanning").
+//! Tracking the plan across steps: what happens at the gait's events — the step record, the integral of the
+//! touchdown errors, the next step's orbit and swing, replanning from the robot's state — and the trace of
+//! every plan followed (docs/architecture.md, "Tracking the plan" and "Replanning").
 
-use nalgebra::{Vector2, Vector3};
+use biped_core::Side;
+use biped_sim::Plant;
+use planner_high::WalkPlan;
+use wbos_low::GaitEvent;
 
-use super::{ClosedLoop, Phase};
-use crate::gait::Foot;
-use crate::plan::StepPlan;
-use crate::record::ReplanRecord;
+use super::ClosedLoop;
+use crate::record::{ReplanRecord, StepRecord};
+use crate::stages::Kinematics;
 
 /// A plan the loop followed, for the report: when it was made, its path and its planned footholds.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,67 +25,97 @@ pub struct PlanTrace {
 }
 
 impl PlanTrace {
-    pub(super) fn of(t: f64, p: &StepPlan) -> Self {
+    pub(super) fn of(t: f64, p: &WalkPlan) -> Self {
         Self {
             t,
-            path: p
-                .walk_plan
-                .as_ref()
-                .map(|w| planner_high::Path::new(w.segments.clone()).sample(0.05))
-                .unwrap_or_default(),
-            footholds: p.footholds[..p.planned].to_vec(),
-            com: p.com.clone(),
+            path: if p.segments.is_empty() {
+                Vec::new()
+            } else {
+                planner_high::Path::new(p.segments.clone()).sample(0.05)
+            },
+            footholds: p.footsteps.iter().map(|f| f.p_world()).collect(),
+            com: p.com.iter().map(|c| [c.x, c.y]).collect(),
         }
     }
 }
 
-impl ClosedLoop {
-    /// Integral action on the touchdown error at the end of step `k` (landing on `planned`):
-    /// `β ← β + κ (touchdown − planned)` in the heading frame of the step, `|β| ≤ 0.1 m`. The placement aims at
-    /// `planned + β`; this removes the steady offset an unmodelled per-step bias leaves (docs/architecture.md).
-    pub(super) fn learn_foot_bias(&mut self, k: usize, td: [f64; 2], planned: [f64; 2]) {
-        let kappa = self.scenario.walking.foothold_integral_gain;
-        if kappa <= 0.0 {
-            return;
+impl<P: Plant> ClosedLoop<P> {
+    /// Acts on the gait's event of this tick; returns whether a new plan is followed.
+    pub(super) fn on_gait_event(&mut self, event: GaitEvent, kin: &Kinematics) -> bool {
+        match event {
+            GaitEvent::None => false,
+            GaitEvent::FirstStep { stance } => {
+                self.start_step(stance, kin);
+                false
+            }
+            GaitEvent::Touchdown {
+                side,
+                k,
+                t_start,
+                t_end,
+            } => {
+                self.record_touchdown(side, k, t_start, t_end, kin);
+                self.start_step(side, kin);
+                self.maybe_replan(t_end, side, k + 1, kin)
+            }
         }
-        let h = self.plan.heading(k);
-        let (ch, sh) = (h.cos(), h.sin());
-        let (ex, ey) = (td[0] - planned[0], td[1] - planned[1]);
-        let e = Vector2::new(ch * ex + sh * ey, -sh * ex + ch * ey);
-        let b = &mut self.foot_bias;
-        *b += e * kappa;
-        let n = b.norm();
-        if n > 0.1 {
-            *b *= 0.1 / n;
-        }
+    }
+
+    fn start_step(&mut self, stance: Side, kin: &Kinematics) {
+        self.height.start_step(stance);
+        self.targets.start_step(stance, kin);
+    }
+
+    /// The record of step `k`, which `side` ended by touching down, and the touchdown error's integral.
+    fn record_touchdown(
+        &mut self,
+        side: Side,
+        k: usize,
+        t_start: f64,
+        t_end: f64,
+        kin: &Kinematics,
+    ) {
+        let step = self.plan.step(k);
+        let planned = step.p_world_foothold;
+        let p = kin.foot(side);
+        let td = [p.x, p.y];
+        let (in_free_space, clearance_m) = match &self.route {
+            Some(r) if r.has_map => (
+                Some(r.inflated().is_free_world(td)),
+                Some(r.inflated().clearance_world(td)),
+            ),
+            _ => (None, None),
+        };
+        self.targets.learn_foot_bias(step.heading, td, planned);
+        self.steps.push(StepRecord {
+            swing: side,
+            t_start,
+            t_end,
+            p_world_touchdown: td,
+            p_world_target: self.targets.landing_target(),
+            p_world_planned: planned,
+            in_free_space,
+            clearance_m,
+        });
     }
 
     /// At the touchdown that starts step `k` on `stance`: replans from the robot's stance foot and CoM when
     /// either has drifted beyond the scenario's `[replan]` thresholds from the plan. Returns whether a new
     /// plan is followed (step 0 of it is the current step).
-    pub(super) fn maybe_replan(
-        &mut self,
-        t: f64,
-        stance: Foot,
-        k: usize,
-        p_feet: &[Vector3<f64>; 2],
-        c: &Vector3<f64>,
-        c_dot: &Vector3<f64>,
-    ) -> bool {
+    fn maybe_replan(&mut self, t: f64, stance: Side, k: usize, kin: &Kinematics) -> bool {
         let rp = &self.scenario.replan;
         let Some(route) = &self.route else {
             return false;
         };
         if !rp.enabled
-            || k + rp.min_steps_left as usize >= self.plan.planned
+            || k + rp.min_steps_left as usize >= self.plan.planned_footholds()
             || t - self.last_replan_t < rp.min_interval_s
         {
             return false;
         }
-        let ps = p_feet[stance.index()];
-        let Some(&f) = self.plan.footholds.get(k) else {
-            return false;
-        };
+        let (ps, c, c_dot) = (kin.foot(stance), kin.com, kin.com_vel);
+        let step = self.plan.step(k);
+        let f = step.p_world_stance;
         let stance_error_m = (ps.x - f[0]).hypot(ps.y - f[1]);
         let com_error_m = self
             .plan
@@ -93,40 +125,27 @@ impl ClosedLoop {
             return false;
         }
         self.last_replan_t = t;
-        let heading = self.plan.heading(k);
-        match route.replan(
-            stance == Foot::Left,
+        let result = route.replan(
+            stance,
             [ps.x, ps.y],
             [c.x, c_dot.x, 0.0],
             [c.y, c_dot.y, 0.0],
             0.0,
-            heading,
-        ) {
-            Ok(plan) => {
-                self.replans.push(ReplanRecord {
-                    t,
-                    stance_error_m,
-                    com_error_m,
-                    ok: true,
-                    error: None,
-                });
-                self.plan = plan;
-                self.plans.push(PlanTrace::of(t, &self.plan));
-                if let Phase::Single { k, .. } = &mut self.phase {
-                    *k = 0;
-                }
-                true
-            }
-            Err(e) => {
-                self.replans.push(ReplanRecord {
-                    t,
-                    stance_error_m,
-                    com_error_m,
-                    ok: false,
-                    error: Some(e.to_string()),
-                });
-                false
-            }
+            step.heading,
+        );
+        let ok = result.is_ok();
+        self.replans.push(ReplanRecord {
+            t,
+            stance_error_m,
+            com_error_m,
+            ok,
+            error: result.as_ref().err().map(ToString::to_string),
+        });
+        if let Ok(plan) = result {
+            self.plan = plan;
+            self.plans.push(PlanTrace::of(t, &self.plan));
+            self.gait.rebase_step_index(0);
         }
+        ok
     }
 }

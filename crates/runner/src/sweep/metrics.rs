@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::record::{Support, TickRow};
+use biped_core::Support;
+
+use crate::record::TickRow;
 
 /// Height metrics over the single-support ticks of a run from a start time on.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -14,8 +14,8 @@ use super::metrics::{HeightMetrics, height_metrics};
 use super::settings::PushSweepSettings;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
-use crate::record::Support;
 use crate::scenario::{Expect, HeightControllerKind, HeightControllerSpec, Push, Scenario};
+use biped_core::Side;
 
 /// The base of every trial: `s` without its pushes and expectations, with the height controller replaced
 /// by `controller` if given (its settings then take com-mid's defaults, unless the kind is unchanged).
@@ -169,7 +169,7 @@ impl PushSweep {
         let step = sim
             .steps
             .iter()
-            .find(|s| s.swing == Support::Left && s.t_start >= settings.push_after_s - 1e-9)
+            .find(|s| s.swing == Side::Left && s.t_start >= settings.push_after_s - 1e-9)
             .copied()
             .ok_or_else(|| SweepError::NoStepToPush {
                 scenario: base.name.clone(),

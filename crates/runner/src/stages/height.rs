@@ -1,0 +1,230 @@
+//! Height command: com-mid's CoM-height controller on the lateral state relative to the stance CoP
+//! (Sec. 4), in the heading frame of the step; a constant height over the feet while standing.
+
+use biped_core::{GRAVITY, Heading, Side};
+use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, SettingsError};
+use wbos_low::{GaitPhase, ScalarTarget};
+
+use super::{GaitShape, Kinematics};
+
+/// What the height stage gives the WBOS and the log.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HeightOut {
+    /// The CoM-height task's target, world z [m, m/s, m/s²].
+    pub target: ScalarTarget,
+    /// λ of the command, Eq. (13) [1/s²] (0 while standing).
+    pub lambda: f64,
+    /// Manifold distance s, Eq. (18) [m²].
+    pub s: f64,
+    /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
+    pub v_lyap: f64,
+    /// Weight η of the hybrid blend, Eq. (38).
+    pub eta: f64,
+    /// com-mid limited its command (height band or λ bounds).
+    pub limited: bool,
+    /// Lateral CoM position relative to the stance CoP, heading frame: y − y_CoP [m].
+    pub y_rel: f64,
+    /// The CoP: the stance foot, or the midpoint of the feet while standing, world frame [m].
+    pub p_world_cop: [f64; 2],
+}
+
+/// The height stage: com-mid's controller and the nominal orbit of the current step.
+#[derive(Debug, Clone)]
+pub struct HeightStage {
+    controller: AnyController,
+    orbit: NominalOrbit,
+    z_nominal: f64,
+    step_time: f64,
+    half_width: f64,
+    sole_depth: f64,
+}
+
+impl HeightStage {
+    /// The stage for `gait` (the periodic orbit of its steps); the feet's contact points are `sole_depth` [m]
+    /// above their soles.
+    ///
+    /// # Errors
+    /// com-mid's settings error for an orbit that cannot be built.
+    pub fn new(
+        controller: AnyController,
+        gait: GaitShape,
+        sole_depth: f64,
+    ) -> Result<Self, SettingsError> {
+        let orbit = NominalOrbit::periodic(
+            GRAVITY,
+            gait.z_nominal,
+            gait.step_time,
+            gait.half_width,
+            Side::Left,
+        )?;
+        Ok(Self {
+            controller,
+            orbit,
+            z_nominal: gait.z_nominal,
+            step_time: gait.step_time,
+            half_width: gait.half_width,
+            sole_depth,
+        })
+    }
+
+    /// Name of the height controller.
+    pub fn controller_name(&self) -> &'static str {
+        self.controller.name()
+    }
+
+    /// A step starts on `stance`: the nominal orbit of the periodic gait on that foot, and the controller's
+    /// per-step state.
+    pub fn start_step(&mut self, stance: Side) {
+        if let Ok(o) = NominalOrbit::periodic(
+            GRAVITY,
+            self.z_nominal,
+            self.step_time,
+            self.half_width,
+            stance,
+        ) {
+            self.orbit = o;
+        }
+        self.controller.start_step(&self.orbit);
+    }
+
+    /// The height command at time `t` [s] in `phase`, for a step of heading `heading` [rad].
+    pub fn update(
+        &mut self,
+        phase: &GaitPhase,
+        heading: f64,
+        kin: &Kinematics,
+        t: f64,
+    ) -> HeightOut {
+        let p = &kin.p_feet;
+        match *phase {
+            GaitPhase::Stand { .. } => {
+                let ground = 0.5 * (p[0].z + p[1].z) - self.sole_depth;
+                HeightOut {
+                    target: ScalarTarget::hold(ground + self.z_nominal),
+                    p_world_cop: [0.5 * (p[0].x + p[1].x), 0.5 * (p[0].y + p[1].y)],
+                    ..HeightOut::default()
+                }
+            }
+            GaitPhase::Single {
+                stance,
+                t0,
+                t_offset,
+                ..
+            } => {
+                let ps = kin.foot(stance);
+                let cop_z = ps.z - self.sole_depth;
+                let h = Heading::new(heading);
+                let (c, c_dot) = (&kin.com, &kin.com_vel);
+                let y_rel = h.left(c.x - ps.x, c.y - ps.y);
+                let ydot = h.left(c_dot.x, c_dot.y);
+                let cmd = self.controller.update(
+                    LateralState::new(y_rel, ydot),
+                    &self.orbit,
+                    t - t0 + t_offset,
+                );
+                let d = self.controller.diagnostics();
+                HeightOut {
+                    target: ScalarTarget {
+                        pos: cop_z + cmd.z,
+                        vel: cmd.zdot,
+                        acc: cmd.zddot,
+                    },
+                    lambda: cmd.lambda,
+                    s: d.s,
+                    v_lyap: d.v,
+                    eta: d.eta,
+                    limited: !d.status.is_nominal(),
+                    y_rel,
+                    p_world_cop: [ps.x, ps.y],
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use com_mid::{ControllerKind, ControllerSet};
+    use nalgebra::Vector3;
+
+    fn stage() -> HeightStage {
+        let c = ControllerKind::Oscillation
+            .build(&ControllerSet::default())
+            .expect("controller");
+        HeightStage::new(
+            c,
+            GaitShape {
+                step_time: 0.33,
+                half_width: 0.1,
+                z_nominal: 0.78,
+            },
+            0.01,
+        )
+        .expect("stage")
+    }
+
+    fn single(stance: Side) -> GaitPhase {
+        GaitPhase::Single {
+            stance,
+            t0: 1.0,
+            duration: 0.33,
+            t_offset: 0.0,
+            k: 3,
+        }
+    }
+
+    /// The lateral state is taken in the heading frame: turning the whole robot (feet, CoM, velocity) and the
+    /// heading by the same yaw gives the same command; the height is relative to the stance foot's sole.
+    #[test]
+    fn the_command_is_invariant_to_the_heading_and_relative_to_the_stance_sole() {
+        let kin = |yaw: f64, dz: f64| {
+            let r = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
+            let shift = Vector3::new(0.0, 0.0, dz);
+            Kinematics {
+                com: r * Vector3::new(0.02, -0.06, 0.8) + shift,
+                com_vel: r * Vector3::new(0.3, -0.2, 0.0),
+                p_feet: [
+                    r * Vector3::new(0.0, 0.1, 0.01) + shift,
+                    r * Vector3::new(0.0, -0.1, 0.01) + shift,
+                ],
+            }
+        };
+        let (mut a, mut b) = (stage(), stage());
+        a.start_step(Side::Right);
+        b.start_step(Side::Right);
+        for i in 0..50 {
+            let t = 1.0 + f64::from(i) * 1e-3;
+            let oa = a.update(&single(Side::Right), 0.0, &kin(0.0, 0.0), t);
+            let ob = b.update(&single(Side::Right), 1.1, &kin(1.1, 0.05), t);
+            assert!((oa.y_rel - 0.04).abs() < 1e-12, "y − y_CoP {}", oa.y_rel);
+            assert!(
+                (oa.y_rel - ob.y_rel).abs() < 1e-12,
+                "{} vs {}",
+                oa.y_rel,
+                ob.y_rel
+            );
+            assert!(
+                (oa.target.pos + 0.05 - ob.target.pos).abs() < 1e-9,
+                "{oa:?} vs {ob:?}"
+            );
+            assert!((oa.lambda - ob.lambda).abs() < 1e-9);
+            assert_eq!(oa.p_world_cop, [0.0, -0.1]);
+        }
+    }
+
+    /// Standing: the nominal height above the feet's soles, the CoP between the feet, no com-mid signals.
+    #[test]
+    fn standing_holds_the_nominal_height_over_the_feet() {
+        let mut s = stage();
+        let k = Kinematics {
+            com: Vector3::new(0.0, 0.0, 0.8),
+            com_vel: Vector3::zeros(),
+            p_feet: [Vector3::new(0.1, 0.1, 0.03), Vector3::new(-0.1, -0.1, 0.05)],
+        };
+        let o = s.update(&GaitPhase::Stand { until: 0.5 }, 0.0, &k, 0.1);
+        assert!((o.target.pos - (0.04 - 0.01 + 0.78)).abs() < 1e-12, "{o:?}");
+        assert_eq!((o.target.vel, o.target.acc, o.lambda), (0.0, 0.0, 0.0));
+        assert_eq!(o.p_world_cop, [0.0, 0.0]);
+    }
+}

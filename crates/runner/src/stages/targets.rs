@@ -1,0 +1,354 @@
+//! Foot placement and swing targets (Eq. 45 tracking the plan, contact-driven swing), the CoM shift of the
+//! standing phase, and the torso targets: the task targets of the WBOS for one tick.
+//!
+//! Points are those of the wbos-low tasks: the foot link origin on the ankle axis, `sole_depth` above the sole.
+
+use biped_core::{GRAVITY, Heading, Side};
+use nalgebra::{Vector2, Vector3};
+use planner_high::WalkPlan;
+use wbos_low::{
+    FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget, SwingSettings,
+    TaskTargets, place_foot_on_plan, swing_target,
+};
+
+use super::{GaitShape, HeightOut, Kinematics};
+
+/// Fraction of the step's nominal duration after which the landing target is frozen (the last part of the
+/// swing only descends onto it).
+const FREEZE_FRACTION: f64 = 0.85;
+
+/// The targets of one tick and what the log shows of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetsOut {
+    /// The WBOS task targets.
+    pub tasks: TaskTargets,
+    /// Heading of the planned step being walked (the start heading while standing) [rad].
+    pub heading: f64,
+    /// The swing-foot target, world frame [m] (zero while standing).
+    pub p_world_swing_target: [f64; 3],
+}
+
+/// The placement and swing of the current step, and the integral of the touchdown errors.
+#[derive(Debug, Clone)]
+pub struct TargetStage {
+    placement: FootPlacementSettings,
+    swing: SwingSettings,
+    /// Swing reference duration per unit step time ([`SwingSettings::reference_duration`] of 1 s).
+    swing_stretch: f64,
+    step_time: f64,
+    half_width: f64,
+    z_nominal: f64,
+    sole_depth: f64,
+    first_stance: Side,
+    swing_start: Vector3<f64>,
+    land: Vector3<f64>,
+    /// The integral of the touchdown errors in the heading frame (along, left) [m], added to the planned
+    /// foothold the placement aims at (one for both feet: per-foot integrators let the step width drift and
+    /// fell in closed loop).
+    foot_bias: Vector2<f64>,
+    foothold_integral_gain: f64,
+}
+
+impl TargetStage {
+    /// The stage for `gait` (step time T [s], half width d [m] and nominal CoM height z_n [m] above the
+    /// ground), first stance `first_stance`, contact points `sole_depth` [m] above the soles; the touchdown
+    /// errors are integrated with gain `foothold_integral_gain` (0: off).
+    pub fn new(
+        placement: FootPlacementSettings,
+        swing: SwingSettings,
+        gait: GaitShape,
+        sole_depth: f64,
+        first_stance: Side,
+        foothold_integral_gain: f64,
+    ) -> Self {
+        Self {
+            placement,
+            swing,
+            swing_stretch: swing.reference_duration(1.0),
+            step_time: gait.step_time,
+            half_width: gait.half_width,
+            z_nominal: gait.z_nominal,
+            sole_depth,
+            first_stance,
+            swing_start: Vector3::zeros(),
+            land: Vector3::zeros(),
+            foot_bias: Vector2::zeros(),
+            foothold_integral_gain,
+        }
+    }
+
+    /// A step starts on `stance`: the swing starts where the other foot is.
+    pub fn start_step(&mut self, stance: Side, kin: &Kinematics) {
+        self.swing_start = kin.foot(stance.other());
+        self.land = self.swing_start;
+    }
+
+    /// Where the placement aimed at the end of the last swing, world frame [m].
+    pub fn landing_target(&self) -> [f64; 2] {
+        [self.land.x, self.land.y]
+    }
+
+    /// Integral action on the touchdown error at the end of a step of heading `heading` [rad] that landed at
+    /// `td` instead of `planned` (world frame [m]): `β ← β + κ (touchdown − planned)` in the heading frame,
+    /// `|β| ≤ 0.1 m`. The placement aims at `planned + β`; this removes the steady offset an unmodelled
+    /// per-step bias leaves (docs/architecture.md).
+    pub fn learn_foot_bias(&mut self, heading: f64, td: [f64; 2], planned: [f64; 2]) {
+        let kappa = self.foothold_integral_gain;
+        if kappa <= 0.0 {
+            return;
+        }
+        let h = Heading::new(heading);
+        let (ex, ey) = (td[0] - planned[0], td[1] - planned[1]);
+        let e = Vector2::new(h.along(ex, ey), h.left(ex, ey));
+        let b = &mut self.foot_bias;
+        *b += e * kappa;
+        let n = b.norm();
+        if n > 0.1 {
+            *b *= 0.1 / n;
+        }
+    }
+
+    /// The task targets at time `t` [s] in `phase`, following `plan`, with the height command `height`.
+    pub fn update(
+        &mut self,
+        phase: &GaitPhase,
+        plan: &WalkPlan,
+        height: &HeightOut,
+        kin: &Kinematics,
+        p_world_torso: &Vector3<f64>,
+        t: f64,
+    ) -> TargetsOut {
+        let mut tasks = TaskTargets {
+            torso_pitch: ScalarTarget::hold(0.0),
+            torso_roll: ScalarTarget::hold(0.0),
+            com_height: height.target,
+            ..TaskTargets::default()
+        };
+        match *phase {
+            GaitPhase::Stand { until } => {
+                let heading = plan.start_heading;
+                tasks.torso_yaw = ScalarTarget::hold(heading);
+                tasks.com_lateral = ScalarTarget::hold(self.weight_shift(heading, kin, until, t));
+                TargetsOut {
+                    tasks,
+                    heading,
+                    p_world_swing_target: [0.0; 3],
+                }
+            }
+            GaitPhase::Single {
+                stance,
+                t0,
+                duration,
+                k,
+                ..
+            } => {
+                let step = plan.step(k);
+                let heading = step.heading;
+                let ps = kin.foot(stance);
+                let cop_z = ps.z - self.sole_depth;
+                let t_in = t - t0;
+                if t_in < FREEZE_FRACTION * duration {
+                    // The learned offset of the touchdowns, heading frame → world.
+                    let bias = self.foot_bias;
+                    let h = Heading::new(heading);
+                    let (fwd, left) = (Vector2::new(h.cos, h.sin), Vector2::new(-h.sin, h.cos));
+                    let f = step.p_world_foothold;
+                    let xi = step.xi_end;
+                    let p = place_foot_on_plan(
+                        &self.placement,
+                        &FootPlacementInput {
+                            p_stance: Vector3::new(ps.x, ps.y, cop_z),
+                            com: kin.com,
+                            com_vel: kin.com_vel,
+                            p_torso: *p_world_torso,
+                            heading,
+                            swing_side: stance.other(),
+                            t_remaining: duration - t_in,
+                            step_time: self.step_time,
+                            step_length: plan.step(k + 1).step_length,
+                            half_width: self.half_width,
+                            landing_z: cop_z + self.sole_depth,
+                        },
+                        &PlanTarget {
+                            p_world_foothold: Vector2::new(f[0], f[1])
+                                + fwd * bias.x
+                                + left * bias.y,
+                            xi_end_nominal: Vector2::new(xi[0], xi[1]),
+                        },
+                    );
+                    self.land = Vector3::new(p.target.x, p.target.y, cop_z);
+                }
+                let sw = swing_target(
+                    &self.swing,
+                    &self.swing_start,
+                    &Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth),
+                    t_in,
+                    duration * self.swing_stretch,
+                );
+                tasks.swing_foot = sw;
+                TargetsOut {
+                    tasks,
+                    heading,
+                    p_world_swing_target: [sw.pos.x, sw.pos.y, sw.pos.z],
+                }
+            }
+        }
+    }
+
+    /// The CoM's lateral target while standing (heading frame): from between the feet toward the first
+    /// stance foot, to the mid-stance point of the periodic orbit, `d / cosh(ωT/2)` from that foot, along a
+    /// min-jerk ramp that ends at `until` [s].
+    fn weight_shift(&self, heading: f64, kin: &Kinematics, until: f64, t: f64) -> f64 {
+        let h = Heading::new(heading);
+        let lat = |p: &Vector3<f64>| h.left(p.x, p.y);
+        let p = &kin.p_feet;
+        let mid = 0.5 * (lat(&p[0]) + lat(&p[1]));
+        let w = (GRAVITY / self.z_nominal).sqrt();
+        let first = kin.foot(self.first_stance);
+        let goal = lat(&first)
+            - self.first_stance.sign() * self.half_width / (0.5 * w * self.step_time).cosh();
+        let phi = (t / until.max(1e-3)).clamp(0.0, 1.0);
+        let s = phi * phi * phi * (10.0 - 15.0 * phi + 6.0 * phi * phi);
+        mid + (goal - mid) * s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_core::GRAVITY;
+
+    const T: f64 = 0.33;
+    const D: f64 = 0.1;
+    const Z: f64 = 0.78;
+
+    fn stage() -> TargetStage {
+        TargetStage::new(
+            FootPlacementSettings::default(),
+            SwingSettings::default(),
+            GaitShape {
+                step_time: T,
+                half_width: D,
+                z_nominal: Z,
+            },
+            0.01,
+            Side::Left,
+            0.05,
+        )
+    }
+
+    fn kin() -> Kinematics {
+        Kinematics {
+            com: Vector3::new(0.0, 0.0, 0.79),
+            com_vel: Vector3::zeros(),
+            p_feet: [Vector3::new(0.0, D, 0.01), Vector3::new(0.0, -D, 0.01)],
+        }
+    }
+
+    fn plan() -> WalkPlan {
+        WalkPlan::stepping_in_place(
+            [([0.0, D], Side::Left), ([0.0, -D], Side::Right)],
+            [0.0, 0.0],
+            0.0,
+            T,
+            Z,
+            GRAVITY,
+        )
+    }
+
+    /// Standing, the CoM's lateral target moves from between the feet (t = 0) to the periodic orbit's
+    /// mid-stance point d / cosh(ωT/2) inside the first stance foot (t ≥ until), half-way at half time
+    /// (min-jerk); the torso keeps the start heading.
+    #[test]
+    fn standing_shifts_the_com_over_the_first_stance_foot() {
+        let mut s = stage();
+        let (p, k) = (plan(), kin());
+        let stand = GaitPhase::Stand { until: 0.5 };
+        let at = |s: &mut TargetStage, t: f64| {
+            s.update(&stand, &p, &HeightOut::default(), &k, &k.com, t)
+        };
+        let w = (GRAVITY / Z).sqrt();
+        let goal = D - D / (0.5 * w * T).cosh();
+        assert!(at(&mut s, 0.0).tasks.com_lateral.pos.abs() < 1e-15);
+        assert!((at(&mut s, 0.25).tasks.com_lateral.pos - 0.5 * goal).abs() < 1e-12);
+        for t in [0.5, 0.7] {
+            let o = at(&mut s, t);
+            assert!((o.tasks.com_lateral.pos - goal).abs() < 1e-12, "{o:?}");
+            assert_eq!(o.tasks.torso_yaw.pos, 0.0);
+        }
+        assert!(goal > 0.0 && goal < D, "inside the left foot: {goal}");
+    }
+
+    /// In single support the swing starts where the swing foot lifted off and aims at the landing point the
+    /// placement chose; after the freeze fraction of the step the landing point no longer moves.
+    #[test]
+    fn the_swing_starts_at_lift_off_and_its_landing_freezes_late_in_the_step() {
+        let mut s = stage();
+        let (p, mut k) = (plan(), kin());
+        s.start_step(Side::Left, &k);
+        let phase = |_: ()| GaitPhase::Single {
+            stance: Side::Left,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 0,
+        };
+        let o = s.update(&phase(()), &p, &HeightOut::default(), &k, &k.com, 1.0);
+        let start = o.p_world_swing_target;
+        assert!(
+            (start[0]).abs() < 1e-12 && (start[1] + D).abs() < 1e-12,
+            "{start:?}"
+        );
+        let _ = s.update(
+            &phase(()),
+            &p,
+            &HeightOut::default(),
+            &k,
+            &k.com,
+            1.0 + 0.8 * T,
+        );
+        let frozen = s.landing_target();
+        k.com_vel = Vector3::new(0.0, -0.5, 0.0);
+        let _ = s.update(
+            &phase(()),
+            &p,
+            &HeightOut::default(),
+            &k,
+            &k.com,
+            1.0 + 0.9 * T,
+        );
+        assert_eq!(
+            s.landing_target(),
+            frozen,
+            "frozen after {FREEZE_FRACTION} of the step"
+        );
+        let _ = s.update(
+            &phase(()),
+            &p,
+            &HeightOut::default(),
+            &k,
+            &k.com,
+            1.0 + 0.5 * T,
+        );
+        assert!(
+            s.landing_target()[1] < frozen[1] - 1e-3,
+            "a push to the right moves the landing right"
+        );
+    }
+
+    /// The touchdown-error integral works in the heading frame and is bounded by 0.1 m.
+    #[test]
+    fn the_foot_bias_integrates_in_the_heading_frame_and_saturates() {
+        let mut s = stage();
+        s.learn_foot_bias(std::f64::consts::FRAC_PI_2, [0.0, 0.2], [0.0, 0.0]);
+        assert!(
+            (s.foot_bias.x - 0.01).abs() < 1e-15 && s.foot_bias.y.abs() < 1e-15,
+            "{}",
+            s.foot_bias
+        );
+        for _ in 0..100 {
+            s.learn_foot_bias(0.0, [1.0, 1.0], [0.0, 0.0]);
+        }
+        assert!((s.foot_bias.norm() - 0.1).abs() < 1e-12, "{}", s.foot_bias);
+    }
+}
