@@ -13,6 +13,7 @@
 
 pub mod astar;
 pub mod com_ref;
+mod error;
 pub mod footsteps;
 pub mod inflate;
 pub mod map;

@@ -15,7 +15,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::settings::SettingsError;
+use crate::error::SettingsError;
 
 /// Parameters of the LIPM MPC (part of [`crate::PlannerSettings`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -14,9 +14,9 @@ use clarabel::solver::{
     SupportedConeT, ZeroConeT,
 };
 
+use crate::error::SettingsError;
 use crate::mpc::{AxisState, MpcSettings};
 use crate::mpc_qp::{CondensedQp, MpcBounds};
-use crate::settings::SettingsError;
 
 /// Which QP clarabel is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -27,9 +27,9 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
+use crate::error::SettingsError;
 use crate::mpc::{AxisState, MpcSettings};
 use crate::mpc_qp::{CondensedQp, MpcBounds, MpcConstraint, MpcError, check_inputs};
-use crate::settings::SettingsError;
 
 /// Largest horizon of the constrained MPC: M is 2N × 2N (N = 400: 5 MB).
 pub const MAX_CONSTRAINED_HORIZON: usize = 400;

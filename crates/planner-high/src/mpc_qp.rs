@@ -6,8 +6,8 @@
 //! Eq. 2) and `−j_max ≤ U_i ≤ j_max`. The jerks are the only variables; both constraint families are rows of
 //! `D = [P_u; I]` (2N × N) with two-sided bounds. The x and y axes are two independent QPs of this form.
 
+use crate::error::SettingsError;
 use crate::mpc::{AxisState, MpcSettings, lipm_cop, lipm_step};
-use crate::settings::SettingsError;
 
 /// Bounds of the constrained MPC.
 #[derive(Debug, Clone, Copy, PartialEq)]

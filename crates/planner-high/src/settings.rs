@@ -2,42 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::error::SettingsError;
 use crate::mpc::MpcSettings;
-
-/// Errors of settings and of solver setup.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SettingsError {
-    /// A field lies outside its documented range (or is NaN).
-    #[error("setting `{name}` = {value} is outside [{lo}, {hi}]")]
-    OutOfRange {
-        /// Field name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-    /// Two fields contradict each other.
-    #[error("settings are inconsistent: {what}")]
-    Inconsistent {
-        /// Which relation fails, with the numbers.
-        what: String,
-    },
-    /// A matrix that must be positive definite is not.
-    #[error("{what} is not positive definite")]
-    Singular {
-        /// Which matrix.
-        what: &'static str,
-    },
-    /// The QP solver refused the setup.
-    #[error("QP solver setup failed: {reason}")]
-    Solver {
-        /// The solver's message.
-        reason: String,
-    },
-}
 
 /// Parameters of the high-level planner. Every field has a unit and a range checked by [`Self::validate`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
