@@ -4,18 +4,10 @@
 /// Errors of settings and of solver setup.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SettingsError {
-    /// A field lies outside its documented range (or is NaN).
-    #[error("setting `{name}` = {value} is outside [{lo}, {hi}]")]
-    OutOfRange {
-        /// Field name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
+    /// A field lies outside its documented range, or is not finite: the workspace's one shape of a settings
+    /// error ([`biped_core::OutOfRange`]: the field's name, its value and the range it must lie in).
+    #[error(transparent)]
+    OutOfRange(#[from] biped_core::OutOfRange),
     /// Two fields contradict each other.
     #[error("settings are inconsistent: {what}")]
     Inconsistent {

@@ -13,6 +13,7 @@
 //! The constrained variant (CoP boxes, jerk bounds) is in [`crate::mpc_qp`] (the condensed QP),
 //! [`crate::mpc_dual`] (the dual active-set solver) and [`crate::mpc_clarabel`] (the clarabel reference).
 
+use biped_core::Range;
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::SettingsError;
@@ -20,17 +21,17 @@ use crate::error::SettingsError;
 /// Parameters of the LIPM MPC (part of [`crate::PlannerSettings`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MpcSettings {
-    /// Sampling period T `[s]`, in (0, 1].
+    /// Sampling period T of Eq. (1) `[s]`, in [1e-4, 1].
     pub period: f64,
-    /// Preview horizon N `[samples]`, in [2, 2000].
+    /// Preview horizon N of Eq. (2) `[samples]`, in [2, 2000].
     pub horizon: usize,
-    /// Weight Q on the CoP tracking error `[1/m²]`, > 0.
+    /// Weight Q on the CoP tracking error (Eq. 3) `[1/m²]`, in [1e-12, 1e12].
     pub q: f64,
-    /// Weight R on the jerk `[s⁶/m²]`, > 0.
+    /// Weight R on the jerk (Eq. 3) `[s⁶/m²]`, in [1e-15, 1e12].
     pub r: f64,
-    /// CoM height z_c `[m]`, > 0.
+    /// CoM height z_c of the LIPM (Eq. 1) `[m]`, in [0.05, 5].
     pub com_height: f64,
-    /// Gravity g `[m/s²]`, > 0.
+    /// Gravity g (Eq. 1) `[m/s²]`, in [0.1, 100].
     pub gravity: f64,
 }
 
@@ -42,35 +43,37 @@ impl Default for MpcSettings {
             q: 1.0,
             r: 1e-6,
             com_height: 0.79,
-            gravity: 9.81,
+            gravity: biped_core::GRAVITY,
         }
     }
 }
 
 impl MpcSettings {
-    /// Checks ranges.
+    /// Range of [`Self::period`] `[s]` (and of `PlannerSettings::mpc_period`).
+    pub(crate) const PERIOD_RANGE: Range = Range::closed(1e-4, 1.0);
+    /// Range of [`Self::horizon`] `[samples]` (and of `PlannerSettings::mpc_horizon`).
+    pub(crate) const HORIZON_RANGE: Range = Range::closed(2.0, 2000.0);
+    /// Range of [`Self::q`] `[1/m²]` (and of `PlannerSettings::mpc_q`).
+    pub(crate) const Q_RANGE: Range = Range::closed(1e-12, 1e12);
+    /// Range of [`Self::r`] `[s⁶/m²]` (and of `PlannerSettings::mpc_r`).
+    pub(crate) const R_RANGE: Range = Range::closed(1e-15, 1e12);
+    /// Range of [`Self::com_height`] `[m]` (and of `PlannerSettings::com_height`).
+    pub(crate) const COM_HEIGHT_RANGE: Range = Range::closed(0.05, 5.0);
+    /// Range of [`Self::gravity`] `[m/s²]` (and of `PlannerSettings::gravity`).
+    pub(crate) const GRAVITY_RANGE: Range = Range::closed(0.1, 100.0);
+
+    /// Checks the range of every field (each field's doc comment states it).
     ///
     /// # Errors
-    /// [`SettingsError::OutOfRange`] naming the first bad field.
+    /// [`SettingsError::OutOfRange`] naming the first bad field (`mpc.period`, …).
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let chk = |name: &'static str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(SettingsError::OutOfRange {
-                    name,
-                    value: v,
-                    lo,
-                    hi,
-                })
-            }
-        };
-        chk("mpc.period", self.period, 1e-4, 1.0)?;
-        chk("mpc.horizon", self.horizon as f64, 2.0, 2000.0)?;
-        chk("mpc.q", self.q, 1e-12, 1e12)?;
-        chk("mpc.r", self.r, 1e-15, 1e12)?;
-        chk("mpc.com_height", self.com_height, 0.05, 5.0)?;
-        chk("mpc.gravity", self.gravity, 0.1, 100.0)
+        Self::PERIOD_RANGE.check("mpc.period", self.period)?;
+        Self::HORIZON_RANGE.check("mpc.horizon", self.horizon as f64)?;
+        Self::Q_RANGE.check("mpc.q", self.q)?;
+        Self::R_RANGE.check("mpc.r", self.r)?;
+        Self::COM_HEIGHT_RANGE.check("mpc.com_height", self.com_height)?;
+        Self::GRAVITY_RANGE.check("mpc.gravity", self.gravity)?;
+        Ok(())
     }
 }
 

@@ -8,6 +8,7 @@
 //!
 //! The structure and the symbolic factorisation are set up once; each solve only updates q and b.
 
+use biped_core::Range;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
@@ -75,14 +76,7 @@ impl ClarabelMpc {
     ) -> Result<Self, SettingsError> {
         settings.validate()?;
         bounds.validate()?;
-        if !(1e-12..=1e-3).contains(&tol) {
-            return Err(SettingsError::OutOfRange {
-                name: "clarabel tolerance",
-                value: tol,
-                lo: 1e-12,
-                hi: 1e-3,
-            });
-        }
+        Range::closed(1e-12, 1e-3).check("tol", tol)?;
         let qp = CondensedQp::new(&settings);
         let (p, a, b, cones, nz) = match form {
             QpForm::Sparse => sparse_problem(&settings, bounds),

@@ -25,6 +25,7 @@
 
 use std::sync::Arc;
 
+use biped_core::Range;
 use nalgebra::DMatrix;
 
 use crate::error::SettingsError;
@@ -68,14 +69,8 @@ impl ConstrainedMpcModel {
         settings.validate()?;
         bounds.validate()?;
         let n = settings.horizon;
-        if n > MAX_CONSTRAINED_HORIZON {
-            return Err(SettingsError::OutOfRange {
-                name: "mpc.horizon (constrained MPC)",
-                value: n as f64,
-                lo: 2.0,
-                hi: MAX_CONSTRAINED_HORIZON as f64,
-            });
-        }
+        Range::closed(2.0, MAX_CONSTRAINED_HORIZON as f64)
+            .check("mpc.horizon (constrained MPC)", n as f64)?;
         let qp = CondensedQp::new(&settings);
         let h = DMatrix::from_column_slice(n, n, &qp.hess);
         let chol = h.cholesky().ok_or(SettingsError::Singular {

@@ -6,32 +6,26 @@
 //! Eq. 2) and `−j_max ≤ U_i ≤ j_max`. The jerks are the only variables; both constraint families are rows of
 //! `D = [P_u; I]` (2N × N) with two-sided bounds. The x and y axes are two independent QPs of this form.
 
+use biped_core::Range;
+
 use crate::error::SettingsError;
 use crate::mpc::{AxisState, MpcSettings, lipm_cop, lipm_step};
 
 /// Bounds of the constrained MPC.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MpcBounds {
-    /// Largest jerk magnitude `[m/s³]`, > 0.
+    /// Largest jerk magnitude `j_max` `[m/s³]`, in (0, ∞) (finite).
     pub jerk_max: f64,
 }
 
 impl MpcBounds {
-    /// Checks `jerk_max` is finite and > 0.
+    /// Checks the range of `jerk_max`, (0, ∞).
     ///
     /// # Errors
     /// [`SettingsError::OutOfRange`] naming `jerk_max`.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        if self.jerk_max.is_finite() && self.jerk_max > 0.0 {
-            Ok(())
-        } else {
-            Err(SettingsError::OutOfRange {
-                name: "jerk_max",
-                value: self.jerk_max,
-                lo: 0.0,
-                hi: f64::INFINITY,
-            })
-        }
+        Range::open(0.0, f64::INFINITY).check("jerk_max", self.jerk_max)?;
+        Ok(())
     }
 }
 

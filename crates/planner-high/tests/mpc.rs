@@ -2,9 +2,11 @@
 //! against the QP (both solvers), and the constraints of the constrained variant. The dual active-set solver
 //! against clarabel on random constrained problems is in `mpc_constrained.rs`.
 
+use biped_core::{OutOfRange, Range};
 use planner_high::mpc::{lipm_cop, lipm_step, prediction_matrices};
 use planner_high::{
     ClarabelMpc, ConstrainedMpc, LipmMpc, MpcBounds, MpcError, MpcSettings, MpcStatus, QpForm,
+    SettingsError,
 };
 use proptest::prelude::*;
 
@@ -187,7 +189,20 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
     );
     assert_eq!(qp.jerk(), 0.0);
     assert!(ClarabelMpc::new(s, MpcBounds { jerk_max: f64::NAN }, QpForm::Sparse).is_err());
-    assert!(ConstrainedMpc::new(s, MpcBounds { jerk_max: -1.0 }).is_err());
+    let e = ConstrainedMpc::new(s, MpcBounds { jerk_max: -1.0 }).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SettingsError::OutOfRange(OutOfRange {
+                name: "jerk_max",
+                value: -1.0,
+                ..
+            })
+        ),
+        "{e}"
+    );
+    let e = ClarabelMpc::with_tolerance(s, bounds, QpForm::Sparse, 0.1).unwrap_err();
+    assert!(e.to_string().contains("`tol` = 0.1"), "{e}");
 
     let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
     let (r, lo, hi) = (vec![0.1; n], vec![-0.2; n], vec![0.2; n]);
@@ -266,6 +281,15 @@ fn settings_validate_names_the_field() {
     };
     let e = LipmMpc::new(bad).expect_err("period 0 is invalid");
     assert!(e.to_string().contains("mpc.period"), "{e}");
+    // The workspace's one shape of a settings error: field, value and the documented range [1e-4, 1] s.
+    assert_eq!(
+        e,
+        SettingsError::OutOfRange(OutOfRange {
+            name: "mpc.period",
+            value: 0.0,
+            range: Range::closed(1e-4, 1.0),
+        })
+    );
     let bad = MpcSettings {
         horizon: 1,
         ..settings()
