@@ -81,6 +81,14 @@ fn mpc(c: &mut Criterion) {
     c.bench_function("MPC closed form (Eq. 4), one step", |b| {
         b.iter(|| black_box(cf.step(black_box(&[0.01, 0.2, 0.0]), black_box(&p_ref))))
     });
+    // The family's solve of the closed form: the whole unconstrained sequence U_k and its CoPs (O(N²)).
+    let mut cf_solve = cf.clone();
+    let (wide_lo, wide_hi) = (vec![-1e3; s.horizon], vec![1e3; s.horizon]);
+    c.bench_function("MPC closed form, solve (whole sequence)", |b| {
+        b.iter(|| {
+            black_box(cf_solve.solve(black_box(&[0.01, 0.2, 0.0]), &p_ref, &wide_lo, &wide_hi))
+        })
+    });
     // One constrained solve: lateral axis, CoP references alternating ±0.1 m every 14 samples (0.35 s steps),
     // CoP boxes ±w around them, jerk ≤ 200 m/s³, state [0.01 m, 0.2 m/s, 0]. w = 0.03 m activates ~2
     // constraints at N = 64, w = 0.02 m about 12 (with 20 m/s³ the QP is infeasible: not the case to time).
@@ -121,8 +129,8 @@ fn mpc(c: &mut Criterion) {
             ] {
                 let mut qp = ClarabelMpc::new(sn, bounds, form).expect("settings");
                 assert_eq!(
-                    qp.solve(&x0, r, &lo, &hi),
-                    MpcStatus::Solved,
+                    qp.solve(&x0, r, &lo, &hi).map(|info| info.status),
+                    Ok(MpcStatus::Solved),
                     "bench QP must be solvable"
                 );
                 g.bench_function(format!("{name}, N = {n}, box ±{w}"), |b| {

@@ -4,7 +4,8 @@
 //! into a [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4b), footholds
 //! (CoPs) alternating left and right and their midpoints (Eq. 5), optimised turning footholds (Eq. 6, a convex
 //! QP), and the CoM reference of the LIPM jerk MPC (Eq. 1–4; [`LipmMpc`] closed form, [`ConstrainedMpc`]
-//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference).
+//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference; all
+//! three are a [`JerkMpc`] whose `solve` returns `Result<`[`MpcSolveInfo`]`, `[`MpcError`]`>`).
 //! The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
 //! The formulation of each step is written out in `docs/planner.md`.
 #![deny(missing_docs)]
@@ -31,10 +32,12 @@ pub type Point2 = [f64; 2];
 
 pub use inflate::InflatedGrid;
 pub use map::{Cell, MapError, MapMeta, MapMode, OccupancyGrid};
-pub use mpc::{AxisState, LipmMpc, MpcSettings};
-pub use mpc_clarabel::{ClarabelMpc, MpcStatus, QpForm};
-pub use mpc_dual::{ConstrainedMpc, ConstrainedMpcModel, MpcSolveInfo};
-pub use mpc_qp::{MpcBounds, MpcConstraint, MpcError};
+pub use mpc::{
+    AxisState, JerkMpc, LipmMpc, MpcConstraint, MpcError, MpcSettings, MpcSolveInfo, MpcStatus,
+};
+pub use mpc_clarabel::{ClarabelMpc, QpForm};
+pub use mpc_dual::{ConstrainedMpc, ConstrainedMpcModel};
+pub use mpc_qp::MpcBounds;
 pub use path::{Path, PathElement};
 pub use planner::{FootstepPlanner, PlanError, PlanStart, Planner};
 pub use settings::{PlannerSettings, SettingsError};

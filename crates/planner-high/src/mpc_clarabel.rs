@@ -16,7 +16,9 @@ use clarabel::solver::{
 };
 
 use crate::error::SettingsError;
-use crate::mpc::{AxisState, MpcSettings};
+use crate::mpc::{
+    AxisState, JerkMpc, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs,
+};
 use crate::mpc_qp::{CondensedQp, MpcBounds};
 
 /// Which QP clarabel is given.
@@ -26,17 +28,6 @@ pub enum QpForm {
     Sparse,
     /// Jerks only, dense N × N Hessian and dense CoP rows.
     Condensed,
-}
-
-/// Status of a clarabel solve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MpcStatus {
-    /// Solved to the solver's tolerance.
-    Solved,
-    /// Solved to reduced accuracy.
-    AlmostSolved,
-    /// Infeasible or failed (or inputs of the wrong length): the previous jerk is kept.
-    Failed,
 }
 
 /// The constrained MPC of Eq. (3) solved by clarabel, one axis.
@@ -49,6 +40,7 @@ pub struct ClarabelMpc {
     b: Vec<f64>,
     jerk: f64,
     jerks: Vec<f64>,
+    cops: Vec<f64>,
 }
 
 impl ClarabelMpc {
@@ -108,17 +100,28 @@ impl ClarabelMpc {
             b,
             jerk: 0.0,
             jerks: vec![0.0; settings.horizon],
+            cops: vec![0.0; settings.horizon],
         })
     }
 
     /// Solves the QP for state `x0`, references `p_ref` and CoP boxes `[lo_i, hi_i]` `[m]` (each of length N;
-    /// index i applies to sample k+1+i). On failure the previous jerk is kept and [`MpcStatus::Failed`] is
-    /// returned; wrong lengths also give `Failed`.
-    pub fn solve(&mut self, x0: &AxisState, p_ref: &[f64], lo: &[f64], hi: &[f64]) -> MpcStatus {
+    /// index i applies to sample k+1+i): the family's solve ([`JerkMpc::solve`]). `active` counts the
+    /// inequalities whose multiplier exceeds their slack at the interior-point solution. On error the previous
+    /// solution is kept.
+    ///
+    /// # Errors
+    /// [`MpcError`]: bad lengths, non-finite inputs or an empty box (checked before clarabel runs), an
+    /// infeasible QP ([`MpcError::Infeasible`] without a constraint: clarabel's certificate), numerical failure
+    /// or no progress, the iteration limit (50), or another stop of clarabel.
+    pub fn solve(
+        &mut self,
+        x0: &AxisState,
+        p_ref: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<MpcSolveInfo, MpcError> {
         let n = self.settings.horizon;
-        if p_ref.len() != n || lo.len() != n || hi.len() != n {
-            return MpcStatus::Failed;
-        }
+        check_inputs(n, x0, p_ref, lo, hi)?;
         let s = &self.settings;
         match self.form {
             QpForm::Sparse => {
@@ -158,21 +161,60 @@ impl ClarabelMpc {
             }
         }
         if self.solver.update_q(&self.q).is_err() || self.solver.update_b(&self.b).is_err() {
-            return MpcStatus::Failed;
+            return Err(MpcError::Solver {
+                reason: "clarabel rejected the updated data",
+                iterations: 0,
+            });
         }
         self.solver.solve();
-        let status = match self.solver.solution.status {
+        let sol = &self.solver.solution;
+        let iterations = sol.iterations as usize;
+        let status = match sol.status {
             SolverStatus::Solved => MpcStatus::Solved,
             SolverStatus::AlmostSolved => MpcStatus::AlmostSolved,
-            _ => return MpcStatus::Failed,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Err(MpcError::Infeasible { constraint: None });
+            }
+            SolverStatus::MaxIterations => return Err(MpcError::MaxIterations { iterations }),
+            SolverStatus::NumericalError | SolverStatus::InsufficientProgress => {
+                return Err(MpcError::Numerical { iterations });
+            }
+            other => {
+                return Err(MpcError::Solver {
+                    reason: match other {
+                        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                            "dual infeasible"
+                        }
+                        SolverStatus::MaxTime => "time limit",
+                        SolverStatus::CallbackTerminated => "stopped by a callback",
+                        _ => "not solved",
+                    },
+                    iterations,
+                });
+            }
         };
-        self.jerks.copy_from_slice(&self.solver.solution.x[..n]);
+        // Inequality rows: after the 3N equalities of the sparse form, all rows of the condensed one.
+        let first = match self.form {
+            QpForm::Sparse => 3 * n,
+            QpForm::Condensed => 0,
+        };
+        let active = (sol.z[first..].iter().zip(&sol.s[first..]))
+            .filter(|(z, s)| z > s)
+            .count();
+        self.jerks.copy_from_slice(&sol.x[..n]);
         self.jerk = self.jerks[0];
-        status
-    }
-    /// Interior-point iterations of the last solve.
-    pub fn iterations(&self) -> u32 {
-        self.solver.info.iterations
+        // Predicted CoPs (Eq. 2): P_x x̂ + P_u U.
+        self.qp.pu_times(&self.jerks, &mut self.cops);
+        for (i, c) in self.cops.iter_mut().enumerate() {
+            *c += self.qp.free_cop(x0, i);
+        }
+        Ok(MpcSolveInfo {
+            status,
+            jerk: self.jerk,
+            iterations,
+            active,
+            warm_kept: 0,
+        })
     }
     /// The first jerk `[m/s³]` of the last successful solve.
     pub fn jerk(&self) -> f64 {
@@ -182,15 +224,35 @@ impl ClarabelMpc {
     pub fn jerks(&self) -> &[f64] {
         &self.jerks
     }
-    /// The predicted CoPs `p_{k+1} … p_{k+N}` `[m]` of the last successful solve for the state `x0` it was
-    /// given (Eq. 2 applied to [`Self::jerks`]).
-    pub fn predicted_cops(&self, x0: &AxisState) -> Vec<f64> {
-        let mut out = vec![0.0; self.qp.n];
-        self.qp.pu_times(&self.jerks, &mut out);
-        for (i, o) in out.iter_mut().enumerate() {
-            *o += self.qp.free_cop(x0, i);
-        }
-        out
+    /// The predicted CoPs `p_{k+1} … p_{k+N}` `[m]` of the last successful solve (Eq. 2 applied to
+    /// [`Self::jerks`]).
+    pub fn predicted_cops(&self) -> &[f64] {
+        &self.cops
+    }
+    /// The settings.
+    pub fn settings(&self) -> &MpcSettings {
+        &self.settings
+    }
+}
+
+impl JerkMpc for ClarabelMpc {
+    fn settings(&self) -> &MpcSettings {
+        ClarabelMpc::settings(self)
+    }
+    fn solve(
+        &mut self,
+        x0: &AxisState,
+        p_ref: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<MpcSolveInfo, MpcError> {
+        ClarabelMpc::solve(self, x0, p_ref, lo, hi)
+    }
+    fn jerks(&self) -> &[f64] {
+        ClarabelMpc::jerks(self)
+    }
+    fn predicted_cops(&self) -> &[f64] {
+        ClarabelMpc::predicted_cops(self)
     }
 }
 

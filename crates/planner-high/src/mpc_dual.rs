@@ -29,8 +29,10 @@ use biped_core::Range;
 use nalgebra::DMatrix;
 
 use crate::error::SettingsError;
-use crate::mpc::{AxisState, MpcSettings};
-use crate::mpc_qp::{CondensedQp, MpcBounds, MpcConstraint, MpcError, check_inputs};
+use crate::mpc::{
+    AxisState, JerkMpc, MpcConstraint, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs,
+};
+use crate::mpc_qp::{CondensedQp, MpcBounds};
 
 /// Largest horizon of the constrained MPC: M is 2N × 2N (N = 400: 5 MB).
 pub const MAX_CONSTRAINED_HORIZON: usize = 400;
@@ -146,17 +148,6 @@ struct Active {
     lambda: f64,
 }
 
-/// What a successful solve did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MpcSolveInfo {
-    /// Active-set iterations (constraints added plus constraints dropped), warm-start set-up excluded.
-    pub iterations: usize,
-    /// Constraints active at the solution.
-    pub active: usize,
-    /// Constraints kept from the warm start (after dropping those with negative multipliers).
-    pub warm_kept: usize,
-}
-
 /// The constrained MPC of Eq. (3) (CoP inside a box around the planned foothold, `|u| ≤ j_max`), one axis,
 /// solved by the dual active-set method of this module. The per-solve buffers are allocated once; a solve
 /// allocates nothing and never panics on numerical failure.
@@ -236,11 +227,12 @@ impl ConstrainedMpc {
     /// Solves the QP for state `x0`, references `p_ref` and CoP boxes `[lo_i, hi_i]` `[m]` (each of length N;
     /// index i applies to sample k+1+i), warm-started from the active set of the previous solve (see
     /// [`Self::shift_warm_start`]), or, when there is none, from the constraints the unconstrained optimum
-    /// violates. On error the previous jerk is kept.
+    /// violates. The family's solve ([`JerkMpc::solve`]); on error the previous solution (jerks, predicted CoPs,
+    /// active set) is kept.
     ///
     /// # Errors
     /// [`MpcError`]: bad lengths, non-finite inputs, an empty box, an infeasible QP, non-finite intermediate
-    /// values, or too many iterations.
+    /// values, or too many iterations (20N).
     pub fn solve(
         &mut self,
         x0: &AxisState,
@@ -437,11 +429,11 @@ impl ConstrainedMpc {
                 };
                 if t1.is_infinite() && t2.is_infinite() {
                     return Err(MpcError::Infeasible {
-                        constraint: if p < n {
+                        constraint: Some(if p < n {
                             MpcConstraint::Cop(p)
                         } else {
                             MpcConstraint::Jerk(p - n)
-                        },
+                        }),
                     });
                 }
                 let t = t1.min(t2);
@@ -484,26 +476,32 @@ impl ConstrainedMpc {
                 self.drop_active(k);
             }
         }
-        // U = U⁰ + Σ λ_j σ_j W[:, i_j]; CoPs = P_x x̂ + (D U)[0..N].
-        self.jerks.fill(0.0);
+        // U = U⁰ + Σ λ_j σ_j W[:, i_j]; CoPs = P_x x̂ + (D U)[0..N]; both into the scratch `dz` (jerks, then
+        // CoPs), so that a numerical failure keeps the last solution.
+        let (jerks, cops) = self.dz.split_at_mut(n);
+        jerks.fill(0.0);
         let wcol = |j: usize| &model.w[j * n..(j + 1) * n];
         axpy_many(
-            &mut self.jerks,
+            jerks,
             (self.qe.iter().enumerate().map(|(c, &k)| (k, wcol(c))))
                 .chain(self.active.iter().map(|a| (a.lambda * a.sign, wcol(a.row)))),
         );
         for i in 0..n {
-            self.cops[i] = self.du[i] + model.qp.free_cop(x0, i);
+            cops[i] = self.du[i] + model.qp.free_cop(x0, i);
         }
-        if !(self.jerks.iter().chain(&self.cops)).all(|v| v.is_finite()) {
+        if !(jerks.iter().chain(cops.iter())).all(|v| v.is_finite()) {
             return Err(MpcError::Numerical { iterations });
         }
+        self.jerks.copy_from_slice(jerks);
+        self.cops.copy_from_slice(cops);
         self.jerk = self.jerks[0];
         self.warm.clear();
         self.warm.extend_from_slice(&self.active);
         self.last_active.clear();
         self.last_active.extend_from_slice(&self.active);
         Ok(MpcSolveInfo {
+            status: MpcStatus::Solved,
+            jerk: self.jerk,
             iterations,
             active: self.active.len(),
             warm_kept,
@@ -614,6 +612,27 @@ impl ConstrainedMpc {
                 l[i * n + j] = lij;
             }
         }
+    }
+}
+
+impl JerkMpc for ConstrainedMpc {
+    fn settings(&self) -> &MpcSettings {
+        ConstrainedMpc::settings(self)
+    }
+    fn solve(
+        &mut self,
+        x0: &AxisState,
+        p_ref: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<MpcSolveInfo, MpcError> {
+        ConstrainedMpc::solve(self, x0, p_ref, lo, hi)
+    }
+    fn jerks(&self) -> &[f64] {
+        ConstrainedMpc::jerks(self)
+    }
+    fn predicted_cops(&self) -> &[f64] {
+        ConstrainedMpc::predicted_cops(self)
     }
 }
 

@@ -11,7 +11,7 @@ use biped_core::Range;
 use crate::error::SettingsError;
 use crate::mpc::{AxisState, MpcSettings, lipm_cop, lipm_step};
 
-/// Bounds of the constrained MPC.
+/// Bounds of the constrained MPC (Eq. 3 with `|u_i| ≤ j_max`; the CoP boxes are given per solve).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MpcBounds {
     /// Largest jerk magnitude `j_max` `[m/s³]`, in (0, ∞) (finite).
@@ -27,81 +27,6 @@ impl MpcBounds {
         Range::open(0.0, f64::INFINITY).check("jerk_max", self.jerk_max)?;
         Ok(())
     }
-}
-
-/// Which family a constraint of the constrained MPC belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MpcConstraint {
-    /// The CoP box at horizon sample `i` (0-based: sample k+1+i).
-    Cop(usize),
-    /// The jerk bound on `u_{k+i}`.
-    Jerk(usize),
-}
-
-impl std::fmt::Display for MpcConstraint {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Cop(i) => write!(f, "CoP box at horizon sample {i}"),
-            Self::Jerk(i) => write!(f, "jerk bound on u[{i}]"),
-        }
-    }
-}
-
-/// Errors of a constrained MPC solve (the previous jerk is kept).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MpcError {
-    /// An input slice has the wrong length.
-    #[error("`{what}` has length {len}, expected the horizon N = {expected}")]
-    WrongLength {
-        /// Which input.
-        what: &'static str,
-        /// Its length.
-        len: usize,
-        /// N.
-        expected: usize,
-    },
-    /// An input is NaN or infinite.
-    #[error("`{what}`[{index}] = {value} is not finite")]
-    NotFinite {
-        /// Which input.
-        what: &'static str,
-        /// Index of the bad entry.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A CoP box is empty.
-    #[error("CoP box at horizon sample {sample} is empty: lo = {lo} > hi = {hi} [m]")]
-    EmptyBox {
-        /// Horizon sample.
-        sample: usize,
-        /// Lower bound `[m]`.
-        lo: f64,
-        /// Upper bound `[m]`.
-        hi: f64,
-    },
-    /// The constraints cannot all hold: this one cannot be met together with those already active.
-    #[error(
-        "the QP is infeasible: the {constraint} cannot be met with the other active constraints"
-    )]
-    Infeasible {
-        /// The constraint found unsatisfiable.
-        constraint: MpcConstraint,
-    },
-    /// Non-finite intermediate values (e.g. inputs so large that products overflow).
-    #[error(
-        "numerical failure after {iterations} active-set iterations (non-finite values; inputs too large?)"
-    )]
-    Numerical {
-        /// Iterations done.
-        iterations: usize,
-    },
-    /// The active-set iterations did not finish.
-    #[error("no solution after {iterations} active-set iterations")]
-    MaxIterations {
-        /// Iterations done.
-        iterations: usize,
-    },
 }
 
 /// The constant data of the condensed QP (Model): Eq. (2)'s `P_x` rows and `P_u` (lower-triangular Toeplitz,
@@ -184,36 +109,4 @@ pub fn eq3_cost(s: &MpcSettings, x0: &AxisState, p_ref: &[f64], jerks: &[f64]) -
         cost += 0.5 * s.q * e * e + 0.5 * s.r * u * u;
     }
     cost
-}
-
-/// Checks the solve inputs: lengths N, finite values, non-empty boxes.
-pub(crate) fn check_inputs(
-    n: usize,
-    x0: &AxisState,
-    p_ref: &[f64],
-    lo: &[f64],
-    hi: &[f64],
-) -> Result<(), MpcError> {
-    for (what, v) in [("p_ref", p_ref), ("lo", lo), ("hi", hi)] {
-        if v.len() != n {
-            return Err(MpcError::WrongLength {
-                what,
-                len: v.len(),
-                expected: n,
-            });
-        }
-    }
-    for (what, v) in [("x0", &x0[..]), ("p_ref", p_ref), ("lo", lo), ("hi", hi)] {
-        if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(MpcError::NotFinite { what, index, value });
-        }
-    }
-    if let Some(sample) = (0..n).find(|&i| lo[i] > hi[i]) {
-        return Err(MpcError::EmptyBox {
-            sample,
-            lo: lo[sample],
-            hi: hi[sample],
-        });
-    }
-    Ok(())
 }

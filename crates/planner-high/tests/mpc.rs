@@ -1,12 +1,13 @@
 //! The LIPM jerk MPC (Eq. 1–4): prediction matrices against iterating Eq. (1), steady state, closed form
-//! against the QP (both solvers), and the constraints of the constrained variant. The dual active-set solver
+//! against the QP (both solvers), the constraints of the constrained variant, and the family's one result
+//! (`JerkMpc::solve`: the same info and the same errors from every solver). The dual active-set solver
 //! against clarabel on random constrained problems is in `mpc_constrained.rs`.
 
 use biped_core::{OutOfRange, Range};
 use planner_high::mpc::{lipm_cop, lipm_step, prediction_matrices};
 use planner_high::{
-    ClarabelMpc, ConstrainedMpc, LipmMpc, MpcBounds, MpcError, MpcSettings, MpcStatus, QpForm,
-    SettingsError,
+    AxisState, ClarabelMpc, ConstrainedMpc, JerkMpc, LipmMpc, MpcBounds, MpcError, MpcSettings,
+    MpcSolveInfo, MpcStatus, QpForm, SettingsError,
 };
 use proptest::prelude::*;
 
@@ -44,29 +45,54 @@ proptest! {
         p0 in -0.2f64..0.2, p1 in -0.2f64..0.2, switch in 5usize..40,
     ) {
         let s = settings();
-        let cf = LipmMpc::new(s).unwrap();
+        let mut cf = LipmMpc::new(s).unwrap();
         let bounds = MpcBounds { jerk_max: 1e4 };
         let p_ref: Vec<f64> = (0..s.horizon).map(|i| if i < switch { p0 } else { p1 }).collect();
         let wide = vec![100.0; s.horizon];
         let lo: Vec<f64> = wide.iter().map(|w| -w).collect();
         let u_cf = cf.jerk(&x0, &p_ref);
+        // The family's solve of the closed form: Eq. (4)'s jerk bit for bit, and the whole sequence.
+        let info_cf = cf.solve(&x0, &p_ref, &lo, &wide).unwrap();
+        prop_assert_eq!(info_cf.jerk.to_bits(), u_cf.to_bits());
+        prop_assert_eq!(cf.jerks()[0].to_bits(), u_cf.to_bits());
+        prop_assert_eq!((info_cf.status, info_cf.iterations, info_cf.active), (MpcStatus::Solved, 0, 0));
+        let u_cf_all = cf.jerks().to_vec();
+        let scale = u_cf_all.iter().map(|u| u.abs()).fold(1.0, f64::max);
         for form in [QpForm::Sparse, QpForm::Condensed] {
             let mut qp = ClarabelMpc::new(s, bounds, form).unwrap();
-            let status = qp.solve(&x0, &p_ref, &lo, &wide);
-            prop_assert_eq!(status, MpcStatus::Solved);
+            let info = qp.solve(&x0, &p_ref, &lo, &wide);
+            prop_assert!(matches!(info, Ok(MpcSolveInfo { status: MpcStatus::Solved, active: 0, .. })),
+                "{:?}: {:?}", form, info);
             let u_qp = qp.jerk();
+            prop_assert_eq!(info.unwrap().jerk, u_qp);
             // Interior-point tolerances 1e-8 on a well-scaled problem: 1e-6 (relative to the jerk) holds
             // with margin.
             prop_assert!((u_cf - u_qp).abs() <= 1e-6 * u_cf.abs().max(1.0),
                 "{:?}: closed form {} vs QP {}", form, u_cf, u_qp);
+            // The whole sequence, relative to its largest jerk.
+            for (i, (a, b)) in u_cf_all.iter().zip(qp.jerks()).enumerate() {
+                prop_assert!((a - b).abs() <= 1e-6 * scale, "{:?}: u[{}] closed form {} vs QP {}", form, i, a, b);
+            }
         }
         let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
         let info = dual.solve(&x0, &p_ref, &lo, &wide).unwrap();
         prop_assert_eq!(info.active, 0);
+        prop_assert_eq!(info.jerk, dual.jerk());
         // No active constraint: the dual solver returns U⁰ = Q H⁻¹P_uᵀe from an explicit H⁻¹ (condition
         // number ~1e7 here), against the closed form's Cholesky solve: 1e-6 relative as for clarabel.
         prop_assert!((u_cf - dual.jerk()).abs() <= 1e-6 * u_cf.abs().max(1.0),
             "closed form {} vs dual active set {}", u_cf, dual.jerk());
+        for (i, (a, b)) in u_cf_all.iter().zip(dual.jerks()).enumerate() {
+            prop_assert!((a - b).abs() <= 1e-6 * scale, "u[{}] closed form {} vs dual {}", i, a, b);
+        }
+        // The predicted CoPs of the closed form are Eq. (2) applied to its jerks.
+        let (px, pu) = prediction_matrices(&s);
+        let pred = &px * nalgebra::DVector::from_column_slice(&x0)
+            + &pu * nalgebra::DVector::from_column_slice(&u_cf_all);
+        for i in 0..s.horizon {
+            prop_assert!((pred[i] - cf.predicted_cops()[i]).abs() < 1e-10,
+                "sample {}: Eq. 2 {} vs reported {}", i + 1, pred[i], cf.predicted_cops()[i]);
+        }
     }
 }
 
@@ -146,20 +172,6 @@ fn constrained_mpc_satisfies_active_constraints() {
     let lo = vec![-0.05; s.horizon];
     let hi = vec![0.05; s.horizon];
     let x0 = [0.0; 3];
-    for form in [QpForm::Sparse, QpForm::Condensed] {
-        let mut qp = ClarabelMpc::new(s, bounds, form).unwrap();
-        let status = qp.solve(&x0, &p_ref, &lo, &hi);
-        assert!(
-            matches!(status, MpcStatus::Solved | MpcStatus::AlmostSolved),
-            "{form:?}: status {status:?}"
-        );
-        check_active_box_and_jerk(
-            &format!("clarabel {form:?}"),
-            &qp.predicted_cops(&x0),
-            qp.jerks(),
-            jerk_max,
-        );
-    }
     let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
     let info = dual.solve(&x0, &p_ref, &lo, &hi).expect("feasible");
     check_active_box_and_jerk(
@@ -169,13 +181,144 @@ fn constrained_mpc_satisfies_active_constraints() {
         jerk_max,
     );
     assert!(info.active > 0, "active constraints: {}", info.active);
+    for form in [QpForm::Sparse, QpForm::Condensed] {
+        let mut qp = ClarabelMpc::new(s, bounds, form).unwrap();
+        let info_qp = qp.solve(&x0, &p_ref, &lo, &hi).expect("feasible");
+        assert!(
+            matches!(info_qp.status, MpcStatus::Solved | MpcStatus::AlmostSolved),
+            "{form:?}: {info_qp:?}"
+        );
+        check_active_box_and_jerk(
+            &format!("clarabel {form:?}"),
+            qp.predicted_cops(),
+            qp.jerks(),
+            jerk_max,
+        );
+        // The same active set, found from complementarity instead of by the active-set iterations.
+        assert_eq!(
+            info_qp.active, info.active,
+            "{form:?}: clarabel {info_qp:?} vs dual {info:?}"
+        );
+    }
     // The closed form ignores the box: it would leave it.
-    let u_cf = LipmMpc::new(s).unwrap().jerk(&[0.0; 3], &p_ref);
+    let mut cf = LipmMpc::new(s).unwrap();
+    let u_cf = cf.jerk(&[0.0; 3], &p_ref);
     assert!(
         u_cf > jerk_max,
         "unconstrained jerk {u_cf} must exceed the bound, else the test proves nothing"
     );
+    let info_cf = cf.solve(&x0, &p_ref, &lo, &hi).expect("valid inputs");
+    assert_eq!(info_cf.active, 0, "the closed form has no constraints");
+    let max_cop = cf.predicted_cops().iter().copied().fold(f64::MIN, f64::max);
+    assert!(
+        max_cop > 0.05 + 0.01,
+        "closed-form CoPs reach {max_cop}, the box ends at 0.05"
+    );
 }
+
+/// A receding-horizon loop written once against `JerkMpc`: `solve`, apply `info.jerk` through Eq. (1).
+fn closed_loop(
+    mpc: &mut dyn JerkMpc,
+    x0: AxisState,
+    ticks: usize,
+    box_half_width: f64,
+) -> Vec<AxisState> {
+    let s = *mpc.settings();
+    let n = s.horizon;
+    let foothold = |k: usize| {
+        if (k / 14).is_multiple_of(2) {
+            0.1
+        } else {
+            -0.1
+        }
+    };
+    let mut x = x0;
+    (0..ticks)
+        .map(|k| {
+            let r: Vec<f64> = (0..n).map(|i| foothold(k + 1 + i)).collect();
+            let lo: Vec<f64> = r.iter().map(|p| p - box_half_width).collect();
+            let hi: Vec<f64> = r.iter().map(|p| p + box_half_width).collect();
+            let info = mpc.solve(&x, &r, &lo, &hi).expect("feasible tick");
+            assert_eq!(
+                info.jerk,
+                mpc.jerks()[0],
+                "tick {k}: info.jerk is the first jerk"
+            );
+            x = lipm_step(&x, info.jerk, s.period);
+            x
+        })
+        .collect()
+}
+
+/// Swapping the closed form for a constrained solver changes only the line that builds it: with boxes that
+/// never bite, the three solvers give the same closed loop, and the closed form's loop through `solve` is the
+/// loop of its cheap `step` (the CoM reference's) bit for bit.
+#[test]
+fn the_family_is_interchangeable_through_jerk_mpc() {
+    let s = settings();
+    let bounds = MpcBounds { jerk_max: 1e4 };
+    let x0 = [0.01, 0.2, 0.0];
+    let ticks = 56;
+    let by_step = {
+        let cf = LipmMpc::new(s).unwrap();
+        let foothold = |k: usize| {
+            if (k / 14).is_multiple_of(2) {
+                0.1
+            } else {
+                -0.1
+            }
+        };
+        let mut x = x0;
+        (0..ticks)
+            .map(|k| {
+                let r: Vec<f64> = (0..s.horizon).map(|i| foothold(k + 1 + i)).collect();
+                x = cf.step(&x, &r).0;
+                x
+            })
+            .collect::<Vec<_>>()
+    };
+    let closed = closed_loop(&mut LipmMpc::new(s).unwrap(), x0, ticks, 10.0);
+    assert_eq!(
+        closed, by_step,
+        "solve and step give the same closed loop, bit for bit"
+    );
+    let solvers: [(&str, Box<dyn JerkMpc>); 2] = [
+        ("dual", Box::new(ConstrainedMpc::new(s, bounds).unwrap())),
+        (
+            "clarabel",
+            Box::new(ClarabelMpc::new(s, bounds, QpForm::Condensed).unwrap()),
+        ),
+    ];
+    for (name, mut mpc) in solvers {
+        let other = closed_loop(mpc.as_mut(), x0, ticks, 10.0);
+        for (k, (a, b)) in closed.iter().zip(&other).enumerate() {
+            // 1e-6 relative per jerk (see above), integrated over ≤ 56 ticks of 25 ms: far below 1e-6 m.
+            assert!(
+                (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-5,
+                "{name}, tick {k}: closed form {a:?} vs {b:?}"
+            );
+        }
+    }
+    // The same loop with boxes that bite (±0.02 m): the constrained solver keeps every predicted CoP of the
+    // last tick inside its box.
+    let mut dual = ConstrainedMpc::new(s, MpcBounds { jerk_max: 200.0 }).unwrap();
+    closed_loop(&mut dual, x0, ticks, 0.02);
+    let last = ticks - 1;
+    for (i, c) in dual.predicted_cops().iter().enumerate() {
+        let r = if ((last + 1 + i) / 14).is_multiple_of(2) {
+            0.1
+        } else {
+            -0.1
+        };
+        assert!(
+            (c - r).abs() <= 0.02 + 1e-6,
+            "sample {i}: CoP {c}, box {r} ± 0.02"
+        );
+    }
+}
+
+/// The inputs of one solve: `x0`, `p_ref`, `lo`, `hi`.
+type SolveInputs<'a> = (&'a AxisState, &'a [f64], &'a [f64], &'a [f64]);
 
 #[test]
 fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
@@ -185,7 +328,11 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
     let mut qp = ClarabelMpc::new(s, bounds, QpForm::Sparse).unwrap();
     assert_eq!(
         qp.solve(&[0.0; 3], &[0.0; 3], &[0.0; 3], &[0.0; 3]),
-        MpcStatus::Failed
+        Err(MpcError::WrongLength {
+            what: "p_ref",
+            len: 3,
+            expected: n
+        })
     );
     assert_eq!(qp.jerk(), 0.0);
     assert!(ClarabelMpc::new(s, MpcBounds { jerk_max: f64::NAN }, QpForm::Sparse).is_err());
@@ -263,6 +410,45 @@ fn constrained_mpc_reports_bad_inputs_and_keeps_last_jerk() {
             assert!(
                 dual.jerks().iter().all(|u| u.is_finite()),
                 "Ok({info:?}) with non-finite jerks"
+            );
+        }
+    }
+    // Every solver of the family reports the same error for the same bad input, and keeps its solution.
+    let mut family: [(&str, Box<dyn JerkMpc>); 3] = [
+        ("closed form", Box::new(LipmMpc::new(s).unwrap())),
+        ("dual", Box::new(ConstrainedMpc::new(s, bounds).unwrap())),
+        ("clarabel", Box::new(qp)),
+    ];
+    for (name, mpc) in &mut family {
+        mpc.solve(&[0.0; 3], &r, &lo, &hi).expect("feasible");
+        let before = mpc.jerks().to_vec();
+        assert!(before[0] > 0.0, "{name}: {before:?}");
+        let cases: [SolveInputs; 4] = [
+            (&[0.0; 3], &r[..3], &lo, &hi),
+            (&[0.0; 3], &r, &lo, &bad),
+            (&[0.0, f64::INFINITY, 0.0], &r, &lo, &hi),
+            (&[0.0; 3], &r, &empty, &hi),
+        ];
+        for (x0, p, l, h) in cases {
+            let want = dual.solve(x0, p, l, h).unwrap_err();
+            let got = mpc.solve(x0, p, l, h).unwrap_err();
+            // Compared by their Debug text: a NaN value is not equal to itself.
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "{name}");
+            assert_eq!(
+                mpc.jerks(),
+                &before[..],
+                "{name}: {want} keeps the last solution"
+            );
+        }
+        // Finite but absurd inputs: an error or finite jerks, never a panic or a NaN answer.
+        let (huge, neg_huge) = (vec![1e300; n], vec![-1e300; n]);
+        if let Ok(info) = mpc.solve(&[1e300, -1e300, 1e300], &huge, &neg_huge, &huge) {
+            assert!(
+                mpc.jerks()
+                    .iter()
+                    .chain(mpc.predicted_cops())
+                    .all(|u| u.is_finite()),
+                "{name}: Ok({info:?}) with non-finite results"
             );
         }
     }

@@ -1,5 +1,6 @@
 //! The constrained MPC solve allocates nothing after construction (cold, crash start, warm, shifted warm start,
-//! and the error paths), counted by a global allocator that counts this thread's allocations only.
+//! and the error paths), nor does the closed form (its cheap `jerk`/`step` path, its `solve`, and the error
+//! paths), counted by a global allocator that counts this thread's allocations only.
 
 // A global allocator is an unsafe trait; it only forwards to the system allocator.
 #![allow(unsafe_code)]
@@ -9,7 +10,7 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use planner_high::mpc::lipm_step;
-use planner_high::{ConstrainedMpc, MpcBounds, MpcSettings};
+use planner_high::{ConstrainedMpc, JerkMpc, LipmMpc, MpcBounds, MpcSettings};
 
 struct Counting;
 
@@ -98,4 +99,46 @@ fn constrained_mpc_solve_allocates_nothing() {
         "constraints must be active, else the test proves little: {active} over 28 ticks"
     );
     assert_eq!(count, 0, "allocations during solves: {count}");
+}
+
+#[test]
+fn closed_form_mpc_allocates_nothing() {
+    let s = MpcSettings::default();
+    let n = s.horizon;
+    let mut mpc = LipmMpc::new(s).unwrap();
+    let r: Vec<f64> = (0..n)
+        .map(|i| {
+            if (i / 14).is_multiple_of(2) {
+                0.1
+            } else {
+                -0.1
+            }
+        })
+        .collect();
+    let lo: Vec<f64> = r.iter().map(|p| p - 0.02).collect();
+    let hi: Vec<f64> = r.iter().map(|p| p + 0.02).collect();
+    let mut bad_lo = lo.clone();
+    bad_lo[5] = hi[5] + 1.0;
+    let mut sum = 0.0;
+    let count = allocations_in(|| {
+        let mut x = [0.01, 0.2, 0.0];
+        for _ in 0..28 {
+            // The cheap path (the CoM reference's), with a full and a shortened reference.
+            let (next, u) = mpc.step(&x, &r);
+            sum += u + mpc.jerk(&x, &r[..10]);
+            // The family's solve, inherent and through the trait.
+            let info = mpc.solve(&x, &r, &lo, &hi).expect("valid inputs");
+            let dyn_mpc: &mut dyn JerkMpc = &mut mpc;
+            let again = dyn_mpc.solve(&x, &r, &lo, &hi).expect("valid inputs");
+            assert_eq!(info, again);
+            assert_eq!(info.jerk, u);
+            sum += dyn_mpc.jerks()[n - 1] + dyn_mpc.predicted_cops()[n - 1];
+            x = next;
+        }
+        assert!(mpc.solve(&x, &r, &bad_lo, &hi).is_err());
+        assert!(mpc.solve(&x, &r[..3], &lo, &hi).is_err());
+        assert!(mpc.solve(&[f64::NAN, 0.0, 0.0], &r, &lo, &hi).is_err());
+    });
+    assert!(sum.is_finite());
+    assert_eq!(count, 0, "allocations in the closed form: {count}");
 }

@@ -7,7 +7,7 @@ use planner_high::mpc::{lipm_cop, lipm_step, prediction_matrices};
 use planner_high::mpc_qp::eq3_cost;
 use planner_high::{
     AxisState, ClarabelMpc, ConstrainedMpc, MpcBounds, MpcConstraint, MpcError, MpcSettings,
-    MpcStatus, QpForm,
+    MpcSolveInfo, MpcStatus, QpForm,
 };
 use proptest::prelude::*;
 
@@ -286,7 +286,7 @@ proptest! {
         }
         let mut reference = ClarabelMpc::with_tolerance(c.s, bounds, QpForm::Condensed, 1e-10).unwrap();
         let status = reference.solve(&c.x0, &c.p_ref, &c.lo, &c.hi);
-        prop_assume!(matches!(status, MpcStatus::Solved));
+        prop_assume!(matches!(status, Ok(MpcSolveInfo { status: MpcStatus::Solved, .. })));
         let u_ref = reference.jerks().to_vec();
         let j_ref = eq3_cost(&c.s, &c.x0, &c.p_ref, &u_ref);
         let j = eq3_cost(&c.s, &c.x0, &c.p_ref, &u);
@@ -309,7 +309,10 @@ proptest! {
         // The sparse form (states as variables, Eq. 1 as equalities) is an independent route (other matrices):
         // the dual cost must not be worse than its cost either.
         let mut sparse = ClarabelMpc::with_tolerance(c.s, bounds, QpForm::Sparse, 1e-10).unwrap();
-        if matches!(sparse.solve(&c.x0, &c.p_ref, &c.lo, &c.hi), MpcStatus::Solved) {
+        if matches!(
+            sparse.solve(&c.x0, &c.p_ref, &c.lo, &c.hi),
+            Ok(MpcSolveInfo { status: MpcStatus::Solved, .. })
+        ) {
             let j_sparse = eq3_cost(&c.s, &c.x0, &c.p_ref, sparse.jerks());
             prop_assert!(j <= j_sparse * (1.0 + 1e-9) + 1e-12,
                 "dual cost {} above the sparse clarabel cost {}", j, j_sparse);
@@ -348,7 +351,8 @@ proptest! {
     }
 
     /// A CoP box beyond what the jerk bound can reach is infeasible: the dual solver returns
-    /// `MpcError::Infeasible` (clarabel agrees it cannot solve it), and the next feasible solve works.
+    /// `MpcError::Infeasible` naming a constraint, clarabel `MpcError::Infeasible` from its certificate, and
+    /// the next feasible solve works.
     #[test]
     fn infeasible_problems_give_an_error(
         x0 in prop::array::uniform3(-0.3f64..0.3),
@@ -373,11 +377,13 @@ proptest! {
         let bounds = MpcBounds { jerk_max };
         let mut dual = ConstrainedMpc::new(s, bounds).unwrap();
         let r = dual.solve(&x0, &p_ref, &lo, &hi);
-        prop_assert!(matches!(r, Err(MpcError::Infeasible { .. })), "dual: {:?}", r);
+        prop_assert!(matches!(r, Err(MpcError::Infeasible { constraint: Some(_) })), "dual: {:?}", r);
         let msg = r.unwrap_err().to_string();
         prop_assert!(msg.contains("infeasible"), "{}", msg);
         let mut reference = ClarabelMpc::new(s, bounds, QpForm::Sparse).unwrap();
-        prop_assert_eq!(reference.solve(&x0, &p_ref, &lo, &hi), MpcStatus::Failed);
+        let r = reference.solve(&x0, &p_ref, &lo, &hi);
+        // clarabel certifies infeasibility without naming a constraint (1500 of 1500 random cases).
+        prop_assert!(matches!(r, Err(MpcError::Infeasible { constraint: None })), "clarabel: {:?}", r);
         // Recovery: the same solver, a feasible problem (boxes wide open).
         let ok = dual.solve(&x0, &p_ref, &vec![-1e3; n], &vec![1e3; n]);
         prop_assert!(ok.is_ok(), "after infeasible: {:?}", ok);
