@@ -31,6 +31,7 @@ mod walkplan;
 /// A planar point in the world frame `[m]` (x forward, y left).
 pub type Point2 = [f64; 2];
 
+pub use error::SettingsError;
 pub use inflate::InflatedGrid;
 pub use map::{Cell, MapError, MapMeta, MapMode, OccupancyGrid};
 pub use mpc::{
@@ -41,6 +42,6 @@ pub use mpc_dual::{ConstrainedMpc, ConstrainedMpcModel};
 pub use mpc_qp::MpcBounds;
 pub use path::{Path, PathElement};
 pub use planner::{FootstepPlanner, PlanError, PlanStart, Planner};
-pub use settings::{PlannerSettings, SettingsError};
+pub use settings::PlannerSettings;
 pub use steps::{PlannedStep, end_of_step_capture_points};
 pub use walkplan::{ComSample, Foothold, TurnWindow, WalkPlan};

@@ -3,12 +3,13 @@
 use crate::Point2;
 use crate::astar::astar;
 use crate::com_ref::com_reference;
+use crate::error::SettingsError;
 use crate::footsteps::{nominal_foothold, optimise_turns, stations, turn_windows};
 use crate::inflate::InflatedGrid;
 use crate::map::OccupancyGrid;
 use crate::mpc::{AxisState, LipmMpc};
 use crate::path::{Path, shortcut, with_arcs};
-use crate::settings::{PlannerSettings, SettingsError};
+use crate::settings::PlannerSettings;
 use biped_core::Side;
 
 use crate::walkplan::{Foothold, WalkPlan};

@@ -3,7 +3,7 @@
 use biped_core::Range;
 use serde::{Deserialize, Serialize};
 
-pub use crate::error::SettingsError;
+use crate::error::SettingsError;
 use crate::mpc::MpcSettings;
 
 /// Parameters of the high-level planner. Every field has a unit and a range checked by [`Self::validate`].

@@ -5,11 +5,11 @@
 use std::path::Path;
 use std::time::Instant;
 
-use biped_core::{ContactEvents, Side};
+use biped_core::ContactEvents;
 use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use planner_high::WalkPlan;
-use wbos_low::{GaitSettings, GaitStateMachine, RobotModel, SolveStatus, WbosController};
+use wbos_low::{GaitStateMachine, RobotModel, SolveStatus, WbosController};
 
 use crate::error::RunError;
 use crate::plan::{RoutePlanner, make_plan};
@@ -120,22 +120,17 @@ impl<P: Plant> ClosedLoop<P> {
         };
         let height = HeightStage::new(crate::height::build(s, scenario_path)?, shape, sole_depth)
             .map_err(|e| setup::error("com-mid", e))?;
-        let gait_settings = GaitSettings {
-            stand_time: w.stand_s,
-            step_time: w.step_time_s,
-            min_swing_fraction: w.min_swing_fraction,
-            first_stance: Side::Left,
-        };
+        let first_stance = plan.step(0).stance;
         let s0 = plant.sensed();
         let contact = [s0.feet[0].in_contact, s0.feet[1].in_contact];
-        let gait = GaitStateMachine::new(gait_settings, contact)
+        let gait = GaitStateMachine::new(s.gait, w.step_time_s, first_stance, contact)
             .map_err(|e| setup::error("wbos-low", e))?;
         let targets = TargetStage::new(
-            setup::placement_settings(s)?,
-            setup::swing_settings(s)?,
+            s.placement,
+            s.swing,
             shape,
             sole_depth,
-            gait_settings.first_stance,
+            first_stance,
             w.foothold_integral_gain,
         );
         let n = (s.duration_s / plant.dt()).ceil() as usize + 1;

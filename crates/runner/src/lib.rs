@@ -8,6 +8,7 @@ pub mod closed_loop;
 pub mod convert;
 pub mod error;
 pub mod height;
+mod json;
 pub mod map_plot;
 pub mod outputs;
 pub mod plan;

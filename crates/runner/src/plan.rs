@@ -24,7 +24,7 @@ pub fn planner_settings(s: &Scenario) -> PlannerSettings {
         step_time: w.step_time_s,
         com_height: w.com_height_m,
         ramp_steps: w.ramp_steps as usize,
-        initial_shift_time: w.stand_s,
+        initial_shift_time: s.gait.stand_time,
         max_step_length: d.max_step_length.max(w.step_length_m),
         min_step_width: d.min_step_width.min(w.step_width_m),
         max_step_width: d.max_step_width.max(w.step_width_m),
@@ -136,7 +136,7 @@ pub fn make_plan(
     let goal = s.route.goal.unwrap_or_else(|| {
         let speed = s.walking.step_length_m / s.walking.step_time_s;
         // 30 % beyond what the duration needs, so that a robot ahead of the plan's clock does not run out of it.
-        let dist = 1.3 * speed * (s.duration_s - s.walking.stand_s).max(0.0);
+        let dist = 1.3 * speed * (s.duration_s - s.gait.stand_time).max(0.0);
         [x + c * dist, y + sn * dist]
     });
     let map = match &s.route.map {

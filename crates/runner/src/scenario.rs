@@ -43,6 +43,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use biped_core::OutOfRange;
+use wbos_low::{FootPlacementSettings, GaitSettings, SwingSettings, TaskGains};
+
 use crate::error::ScenarioError;
 
 /// A closed-loop experiment as read from its TOML file.
@@ -59,16 +62,25 @@ pub struct Scenario {
     pub robot: PathBuf,
     /// Simulated time [s], in (0, 3600].
     pub duration_s: f64,
-    /// Walking parameters.
+    /// The walk: step length, width and time, CoM height (handed to planner-high, com-mid and wbos-low).
     #[serde(default)]
     pub walking: Walking,
+    /// The walking state machine (wbos-low's [`GaitSettings`]).
+    #[serde(default)]
+    pub gait: GaitSettings,
+    /// The swing-foot reference (wbos-low's [`SwingSettings`]).
+    #[serde(default)]
+    pub swing: SwingSettings,
+    /// Foot placement, Eq. (45), and its limits Ω (wbos-low's [`FootPlacementSettings`]).
+    #[serde(default)]
+    pub placement: FootPlacementSettings,
     /// Optional map, start and goal.
     #[serde(default)]
     pub route: Route,
     /// The CoM-height controller of com-mid and its settings.
     #[serde(default)]
     pub height_controller: HeightControllerSpec,
-    /// Gains of the whole-body tasks.
+    /// Gains of the whole-body tasks, Eq. (44) (wbos-low's [`TaskGains`]).
     #[serde(default)]
     pub gains: TaskGains,
     /// When the run counts as a fall.
@@ -88,48 +100,26 @@ pub struct Scenario {
     pub expect: Expect,
 }
 
-/// Walking parameters of the plan and of the stepping glue.
+/// The walk: what the plan, the height controller's orbit and the foot placement share. The levels judge
+/// these values (planner-high's [`planner_high::PlannerSettings::validate`], com-mid's orbit, wbos-low's
+/// state machine); the scenario states no ranges of its own but for what only the runner uses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Walking {
-    /// Nominal step length [m] once the speed ramp is done, in [0, 0.4]; 0 steps in place.
+    /// Nominal step length [m] once the speed ramp is done, ≥ 0; 0 steps in place (no planner needed).
     pub step_length_m: f64,
-    /// Lateral distance between the feet [m], in [0.1, 0.4].
+    /// Lateral distance between the feet [m].
     pub step_width_m: f64,
-    /// Nominal CoM height above the ground [m], in [0.6, 0.85].
+    /// Nominal CoM height above the ground [m].
     pub com_height_m: f64,
-    /// Nominal step (swing) time [s], in [0.2, 0.8].
+    /// Nominal step (swing) time [s].
     pub step_time_s: f64,
-    /// Apex of the swing foot above the ground [m], in [0.01, 0.2].
-    pub swing_height_m: f64,
-    /// How far below the ground the swing target ends [m], in [0, 0.1]: contact then comes at about the
-    /// nominal step time and ends the swing (DESIGN.md, "landing on time").
-    pub touchdown_depth_m: f64,
-    /// Standing time in double support before the first step [s], in [0, 10].
-    pub stand_s: f64,
-    /// Steps over which the step length ramps up from zero, in [0, 100].
+    /// Steps over which the step length ramps up from zero.
     pub ramp_steps: u32,
-    /// Foot placement on the plan: fraction of the capture-point error left after one step, in [0, 1]
-    /// (1 = the plain capture-point rule, which holds the velocity but lets the position drift; 0 = dead-beat;
-    /// `wbos_low::place_foot_on_plan`).
-    pub position_decay: f64,
-    /// Integral gain κ on each foot's touchdown error (heading frame), in [0, 0.5]: the placement aims at the
+    /// Integral gain κ on each touchdown's error (heading frame), in [0, 0.5]: the placement aims at the
     /// planned foothold plus the learned offset, which removes the steady offset an unmodelled per-step drift
     /// leaves; 0 switches it off.
     pub foothold_integral_gain: f64,
-    /// Foot placement limit: largest lateral distance between the feet at touchdown (heading frame) [m], in
-    /// [0.1, 1]. Default 0.65: the hip spacing 0.2 m plus what the hip-roll limit allows, 0.8 m × sin 0.6 rad
-    /// = 0.45 m (docs/robot.md); the reach limit `reach_m` still applies on top.
-    pub max_width_m: f64,
-    /// Foot placement limit: largest step along the heading, forward or backward, from the stance foot [m], in
-    /// (0, 1].
-    pub max_step_m: f64,
-    /// Foot placement limit: reach l of Eq. (45), ‖r_foot − r_torso‖ < l [m], in (0.5, 1.2] (the leg is 0.81 m,
-    /// docs/robot.md).
-    pub reach_m: f64,
-    /// Fraction of the step time before which a contact of the swing foot is not taken as touchdown (lift-off
-    /// scuffs), in [0, 1].
-    pub min_swing_fraction: f64,
 }
 
 impl Default for Walking {
@@ -139,16 +129,8 @@ impl Default for Walking {
             step_width_m: 0.2,
             com_height_m: 0.78,
             step_time_s: 0.33,
-            swing_height_m: 0.06,
-            touchdown_depth_m: 0.03,
-            stand_s: 0.5,
             ramp_steps: 6,
-            position_decay: 0.3,
             foothold_integral_gain: 0.05,
-            max_width_m: 0.65,
-            max_step_m: 0.4,
-            reach_m: 0.85,
-            min_swing_fraction: 0.4,
         }
     }
 }
@@ -246,38 +228,6 @@ pub struct HeightControllerSpec {
     /// com-mid's defaults.
     #[serde(default)]
     pub settings: toml::Table,
-}
-
-/// Proportional-derivative gains of the whole-body tasks, Eq. (44): u = ẍ_ref + K_d ė + K_p e.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TaskGains {
-    /// CoM height stiffness [1/s²].
-    pub com_kp: f64,
-    /// CoM height damping [1/s].
-    pub com_kd: f64,
-    /// Torso pitch and roll stiffness [1/s²].
-    pub torso_kp: f64,
-    /// Torso pitch and roll damping [1/s].
-    pub torso_kd: f64,
-    /// Swing foot stiffness [1/s²].
-    pub swing_kp: f64,
-    /// Swing foot damping [1/s].
-    pub swing_kd: f64,
-}
-
-impl Default for TaskGains {
-    fn default() -> Self {
-        // DESIGN.md, "Task gains that worked".
-        Self {
-            com_kp: 100.0,
-            com_kd: 20.0,
-            torso_kp: 200.0,
-            torso_kd: 30.0,
-            swing_kp: 1500.0,
-            swing_kd: 80.0,
-        }
-    }
 }
 
 /// When a run counts as a fall (it then stops with `fell = true`).
@@ -421,20 +371,13 @@ impl Scenario {
         };
         check("duration_s", self.duration_s, 0.0, 3600.0, true)?;
         let w = &self.walking;
-        check("walking.step_length_m", w.step_length_m, 0.0, 0.4, false)?;
-        check("walking.step_width_m", w.step_width_m, 0.1, 0.4, false)?;
-        check("walking.com_height_m", w.com_height_m, 0.6, 0.85, false)?;
-        check("walking.step_time_s", w.step_time_s, 0.2, 0.8, false)?;
-        check("walking.swing_height_m", w.swing_height_m, 0.01, 0.2, false)?;
         check(
-            "walking.touchdown_depth_m",
-            w.touchdown_depth_m,
+            "walking.step_length_m",
+            w.step_length_m,
             0.0,
-            0.1,
+            f64::INFINITY,
             false,
         )?;
-        check("walking.stand_s", w.stand_s, 0.0, 10.0, false)?;
-        check("walking.position_decay", w.position_decay, 0.0, 1.0, false)?;
         check(
             "walking.foothold_integral_gain",
             w.foothold_integral_gain,
@@ -442,19 +385,7 @@ impl Scenario {
             0.5,
             false,
         )?;
-        check("walking.max_width_m", w.max_width_m, 0.1, 1.0, false)?;
-        check("walking.max_step_m", w.max_step_m, 0.0, 1.0, true)?;
-        check("walking.reach_m", w.reach_m, 0.5, 1.2, true)?;
-        check(
-            "walking.min_swing_fraction",
-            w.min_swing_fraction,
-            0.0,
-            1.0,
-            false,
-        )?;
-        if let Some(r) = self.route.inflation_m {
-            check("route.inflation_m", r, 0.0, 2.0, false)?;
-        }
+        self.validate_levels(path)?;
         let rp = &self.replan;
         check("replan.stance_foot_m", rp.stance_foot_m, 0.0, 10.0, true)?;
         check("replan.com_m", rp.com_m, 0.0, 10.0, true)?;
@@ -472,24 +403,6 @@ impl Scenario {
             1000.0,
             false,
         )?;
-        if w.ramp_steps > 100 {
-            return Err(bad(
-                "walking.ramp_steps",
-                f64::from(w.ramp_steps),
-                "[0, 100]",
-            ));
-        }
-        let g = &self.gains;
-        for (f, v) in [
-            ("gains.com_kp", g.com_kp),
-            ("gains.com_kd", g.com_kd),
-            ("gains.torso_kp", g.torso_kp),
-            ("gains.torso_kd", g.torso_kd),
-            ("gains.swing_kp", g.swing_kp),
-            ("gains.swing_kd", g.swing_kd),
-        ] {
-            check(f, v, 0.0, 1.0e5, false)?;
-        }
         check(
             "fall.min_torso_height_m",
             self.fall.min_torso_height_m,
@@ -597,6 +510,62 @@ impl Scenario {
         Ok(())
     }
 
+    /// The levels judge their own settings: planner-high the walk, wbos-low the state machine, swing,
+    /// placement and gains. Their errors name the scenario's field.
+    fn validate_levels(&self, path: &Path) -> Result<(), ScenarioError> {
+        let invalid = |field: String, reason: String| ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            field,
+            reason,
+        };
+        let level = |table: &str, e: wbos_low::SettingsError| match e {
+            wbos_low::SettingsError::OutOfRange(r) if r.name == "step_time" => {
+                invalid("walking.step_time_s".into(), r.to_string())
+            }
+            wbos_low::SettingsError::OutOfRange(r) => {
+                invalid(format!("{table}.{}", r.name), r.to_string())
+            }
+            other => invalid(table.to_owned(), other.to_string()),
+        };
+        let first_stance = biped_core::Side::Left;
+        wbos_low::GaitStateMachine::new(
+            self.gait,
+            self.walking.step_time_s,
+            first_stance,
+            [true; 2],
+        )
+        .map_err(|e| level("gait", e))?;
+        self.swing.validate().map_err(|e| level("swing", e))?;
+        self.placement
+            .validate()
+            .map_err(|e| level("placement", e))?;
+        self.gains.validate().map_err(|e| level("gains", e))?;
+        crate::plan::planner_settings(self)
+            .validate()
+            .map_err(|e| match e {
+                planner_high::SettingsError::OutOfRange(r) => {
+                    invalid(planner_field(&r).to_owned(), r.to_string())
+                }
+                other => invalid("walking".into(), other.to_string()),
+            })
+    }
+}
+
+/// The scenario field a planner setting comes from.
+fn planner_field(r: &OutOfRange) -> &'static str {
+    match r.name {
+        "step_length" | "max_step_length" => "walking.step_length_m",
+        "step_width" | "min_step_width" | "max_step_width" => "walking.step_width_m",
+        "step_time" | "mpc_period" => "walking.step_time_s",
+        "com_height" => "walking.com_height_m",
+        "ramp_steps" => "walking.ramp_steps",
+        "initial_shift_time" => "gait.stand_time",
+        "inflation_radius" => "route.inflation_m",
+        _ => "walking",
+    }
+}
+
+impl Scenario {
     /// Resolves a path of the scenario (the robot, the map): absolute as is; relative next to the scenario
     /// file if it exists there, else under the repository root. Errors name the field.
     pub fn resolve(
@@ -704,8 +673,14 @@ mod tests {
             [height_controller]
             kind = "hybrid"
             settings = { beta = 2.0 }
+            [gait]
+            stand_time = 0.4
+            [swing]
+            apex_height = 0.08
+            [placement]
+            max_width = 0.5
             [gains]
-            swing_kp = 1200.0
+            swing_foot = { kp = 1200.0, kd = 80.0 }
             [fall]
             max_tilt_rad = 0.5
             [[push]]
@@ -738,8 +713,21 @@ mod tests {
             s.pushes[0].impulse_ns()
         );
         assert_eq!(s.route.start_pose(), [1.0, 2.0, 0.5]);
-        assert_eq!(s.gains.swing_kp, 1200.0);
-        assert_eq!(s.gains.swing_kd, TaskGains::default().swing_kd);
+        assert_eq!(s.gains.swing_foot, wbos_low::tasks::Pd::new(1200.0, 80.0));
+        assert_eq!(s.gains.com_height, TaskGains::default().com_height);
+        assert_eq!(
+            (
+                s.gait.stand_time,
+                s.swing.apex_height,
+                s.placement.max_width
+            ),
+            (0.4, 0.08, 0.5)
+        );
+        assert_eq!(
+            s.swing.end_depth,
+            SwingSettings::default().end_depth,
+            "the level's defaults"
+        );
     }
 
     #[test]
@@ -806,19 +794,31 @@ mod tests {
         assert!(msg.contains("push[0].force_n[0]"), "message: {msg}");
     }
 
+    /// The levels judge the walk (planner-high's ranges here) and the error names the scenario's field.
     #[test]
-    fn out_of_range_walking_values_are_rejected() {
-        for (key, value) in [
-            ("step_width_m", "0.01"),
-            ("com_height_m", "1.5"),
-            ("swing_height_m", "0.0"),
+    fn out_of_range_walking_values_are_rejected_by_the_levels() {
+        for (key, value, level_name) in [
+            ("step_width_m", "0.01", "step_width"),
+            ("com_height_m", "10.0", "com_height"),
+            ("step_time_s", "0.01", "step_time"),
+            ("ramp_steps", "50", "ramp_steps"),
         ] {
             let msg = err_text(&format!("{MINIMAL}[walking]\n{key} = {value}\n"));
             assert!(
-                msg.contains(&format!("walking.{key}")),
+                msg.contains(&format!("walking.{key}")) && msg.contains(level_name),
                 "{key}: message: {msg}"
             );
         }
+        let msg = err_text(&format!("{MINIMAL}[walking]\nstep_length_m = -0.1\n"));
+        assert!(msg.contains("walking.step_length_m"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[swing]\napex_height = 0.6\n"));
+        assert!(msg.contains("swing.apex_height"), "message: {msg}");
+        let msg = err_text(&format!(
+            "{MINIMAL}[gains]\ncom_height = {{ kp = -1.0, kd = 20.0 }}\n"
+        ));
+        assert!(msg.contains("gains.com_height.kp"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[gains]\ncom_height = {{ kp = 1.0 }}\n"));
+        assert!(msg.contains("kd"), "a gain pair needs both gains: {msg}");
     }
 
     #[test]
@@ -849,17 +849,22 @@ mod tests {
         assert!(msg.contains("com_mm"), "message: {msg}");
         let msg = err_text(&format!("{MINIMAL}[route]\ninflation_m = -0.1\n"));
         assert!(msg.contains("route.inflation_m"), "message: {msg}");
-        for (key, value) in [
-            ("max_width_m", "0.05"),
-            ("max_step_m", "0.0"),
-            ("reach_m", "2.0"),
-            ("min_swing_fraction", "1.5"),
+        for (table, key, value) in [
+            ("placement", "max_width", "0.05"),
+            ("placement", "max_step_length", "0.0"),
+            ("placement", "reach", "6.0"),
+            ("placement", "position_decay", "1.2"),
+            ("gait", "min_swing_fraction", "1.5"),
+            ("gait", "stand_time", "-1.0"),
         ] {
-            let msg = err_text(&format!("{MINIMAL}[walking]\n{key} = {value}\n"));
-            assert!(msg.contains(&format!("walking.{key}")), "{key}: {msg}");
+            let msg = err_text(&format!("{MINIMAL}[{table}]\n{key} = {value}\n"));
+            assert!(msg.contains(&format!("{table}.{key}")), "{key}: {msg}");
         }
-        let msg = err_text(&format!("{MINIMAL}[walking]\nposition_decay = 1.2\n"));
-        assert!(msg.contains("walking.position_decay"), "message: {msg}");
+        let msg = err_text(&format!("{MINIMAL}[placement]\nreach_m = 0.9\n"));
+        assert!(
+            msg.contains("reach_m"),
+            "unknown keys of a level's table are named: {msg}"
+        );
         let msg = err_text(&format!(
             "{MINIMAL}[expect]\nfootholds_in_free_space = true\n"
         ));

@@ -122,7 +122,7 @@ impl Summary {
 
     /// Writes `summary.json`.
     pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
-        crate::outputs::write_pretty_json(path, self)
+        crate::json::write_pretty_json(path, self)
     }
 }
 
@@ -253,8 +253,8 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
                 .hypot(w[1].p_world_com[1] - w[0].p_world_com[1])
         })
         .sum();
-    let walking_time = (sim_time_s - s.walking.stand_s).max(1e-9);
-    let mean_speed_mps = if sim_time_s > s.walking.stand_s {
+    let walking_time = (sim_time_s - s.gait.stand_time).max(1e-9);
+    let mean_speed_mps = if sim_time_s > s.gait.stand_time {
         distance_m / walking_time
     } else {
         0.0
@@ -478,7 +478,7 @@ mod tests {
 
     fn scenario(extra: &str) -> Scenario {
         let text = format!(
-            "robot = \"robots/biped.urdf\"\nduration_s = 4.0\n[walking]\nstand_s = 1.0\n{extra}"
+            "robot = \"robots/biped.urdf\"\nduration_s = 4.0\n[gait]\nstand_time = 1.0\n{extra}"
         );
         Scenario::from_toml_str(&text, Path::new("t.toml")).expect("test scenario parses")
     }

@@ -48,13 +48,26 @@ fn a_walking_tick_allocates_nothing_after_warm_up() {
     assert!(sim.run_ticks(1000), "walk: {:?}", sim.stop);
     let allocs = ALLOCS.load(Ordering::SeqCst) - before;
     let steps = sim.steps.len() - steps0;
-    assert!(steps >= 2, "the robot walked {steps} steps in the measured second");
-    assert_eq!(sim.replans.len(), replans0, "no replan in the measured second");
-    assert_eq!(allocs, 0, "{allocs} allocations in 1000 ticks ({steps} steps)");
+    assert!(
+        steps >= 2,
+        "the robot walked {steps} steps in the measured second"
+    );
+    assert_eq!(
+        sim.replans.len(),
+        replans0,
+        "no replan in the measured second"
+    );
+    assert_eq!(
+        allocs, 0,
+        "{allocs} allocations in 1000 ticks ({steps} steps)"
+    );
 
     // Negative control: the counter does see the loop's allocations — setting up another loop allocates.
     let before = ALLOCS.load(Ordering::SeqCst);
     let other = ClosedLoop::new(&scenario, Path::new(&path)).expect("setup");
-    assert!(ALLOCS.load(Ordering::SeqCst) - before > 100, "setup allocates");
+    assert!(
+        ALLOCS.load(Ordering::SeqCst) - before > 100,
+        "setup allocates"
+    );
     drop(other);
 }

@@ -32,7 +32,7 @@ fn a_huge_push_is_a_fall_with_outputs_and_a_failed_expectation() {
         &dir,
         "shove",
         &format!(
-            "{ROBOT}duration_s = 4.0\n[walking]\nstand_s = 0.3\n[[push]]\nt_s = 1.0\nforce_n = [0.0, 2000.0, 0.0]\nduration_s = 0.1\n[expect]\nno_fall = true\nmin_steps = 5\n"
+            "{ROBOT}duration_s = 4.0\n[gait]\nstand_time = 0.3\n[[push]]\nt_s = 1.0\nforce_n = [0.0, 2000.0, 0.0]\nduration_s = 0.1\n[expect]\nno_fall = true\nmin_steps = 5\n"
         ),
     );
     let out = dir.join("out");
@@ -114,7 +114,7 @@ fn replanning_is_logged_and_the_walk_goes_on() {
         &dir,
         "replan",
         &format!(
-            "{ROBOT}duration_s = 8.0\n[walking]\nstep_length_m = 0.12\nstand_s = 0.3\n[replan]\nstance_foot_m = 0.005\ncom_m = 0.05\nmin_interval_s = 1.0\n[expect]\nno_fall = true\nmin_distance_m = 1.5\n"
+            "{ROBOT}duration_s = 8.0\n[walking]\nstep_length_m = 0.12\n[gait]\nstand_time = 0.3\n[replan]\nstance_foot_m = 0.005\ncom_m = 0.05\nmin_interval_s = 1.0\n[expect]\nno_fall = true\nmin_distance_m = 1.5\n"
         ),
     );
     let report = runner::run_scenario(&path, &s, &dir.join("out"), &mut |_| {}).expect("runs");

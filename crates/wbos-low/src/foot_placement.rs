@@ -42,8 +42,9 @@ use biped_core::{Range, Side};
 use crate::error::SettingsError;
 use nalgebra::{Vector2, Vector3};
 
-/// Settings of the foot-placement rule.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Settings of the foot-placement rule (the scenario table `[placement]`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FootPlacementSettings {
     /// Reach `l`: maximal distance torso origin – foot contact point [m]. Range (0, 5]; default 0.85
     /// (docs/robot.md).
@@ -51,18 +52,20 @@ pub struct FootPlacementSettings {
     /// Minimal lateral distance of the swing foot to the swing side of the stance foot, heading frame [m].
     /// Range [0, 1]; default 0.08.
     pub min_width: f64,
-    /// Gravity [m/s²]. Range (0, 100]; default 9.81.
+    /// Gravity [m/s²]. Range (0, 100]; default [`biped_core::GRAVITY`].
     pub gravity: f64,
     /// Smallest pendulum height used for ω [m]. Range (0, 10]; default 0.3.
     pub min_height: f64,
-    /// Largest step along the heading, forward or backward, from the stance foot [m]. Range (0, ∞];
-    /// default ∞ (no limit).
+    /// Largest step along the heading, forward or backward, from the stance foot [m]. Range (0, ∞] (∞: no
+    /// limit); default 0.4.
     pub max_step_length: f64,
     /// Largest lateral distance of the swing foot from the stance foot, heading frame [m]. Range
-    /// [`min_width`](Self::min_width), ∞]; default ∞ (no limit).
+    /// [[`min_width`](Self::min_width), ∞]; default 0.65: the paper robot's hip spacing 0.2 m plus what its
+    /// hip-roll limit allows, 0.8 m × sin 0.6 rad = 0.45 m (docs/robot.md); `reach` still applies on top.
     pub max_width: f64,
     /// [`place_foot_on_plan`]: the fraction `r` of the capture-point error left after one step (see the module
-    /// docs). Range [0, 1]; default 0.5.
+    /// docs). Range [0, 1]; default 0.3 (1 = the plain capture-point rule, which holds the velocity but lets
+    /// the position drift; 0 = dead-beat).
     pub position_decay: f64,
 }
 
@@ -73,9 +76,9 @@ impl Default for FootPlacementSettings {
             min_width: 0.08,
             gravity: biped_core::GRAVITY,
             min_height: 0.3,
-            max_step_length: f64::INFINITY,
-            max_width: f64::INFINITY,
-            position_decay: 0.5,
+            max_step_length: 0.4,
+            max_width: 0.65,
+            position_decay: 0.3,
         }
     }
 }

@@ -16,28 +16,23 @@ use biped_core::{ContactEvents, Range, Side, Support};
 
 use crate::error::SettingsError;
 
-/// Settings of the walking state machine.
+/// Settings of the walking state machine (the scenario table `[gait]`). The step time and the first stance
+/// foot come from the plan ([`GaitStateMachine::new`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GaitSettings {
     /// Double support before the first step [s], in [0, 10]. Default 0.5.
     pub stand_time: f64,
-    /// Nominal step (swing) time `T` [s], in [0.05, 5]. Default 0.33.
-    pub step_time: f64,
     /// Fraction of the step's nominal duration before which a contact of the swing foot is not taken as
-    /// touchdown, in [0, 1]. Default 0.4.
+    /// touchdown (lift-off scuffs), in [0, 1]. Default 0.4.
     pub min_swing_fraction: f64,
-    /// The stance foot of the first step. Default left.
-    pub first_stance: Side,
 }
 
 impl Default for GaitSettings {
     fn default() -> Self {
         Self {
             stand_time: 0.5,
-            step_time: 0.33,
             min_swing_fraction: 0.4,
-            first_stance: Side::Left,
         }
     }
 }
@@ -49,7 +44,6 @@ impl GaitSettings {
     /// [`SettingsError::OutOfRange`] naming the first field outside its range.
     pub fn validate(&self) -> Result<(), SettingsError> {
         Range::closed(0.0, 10.0).check("stand_time", self.stand_time)?;
-        Range::closed(0.05, 5.0).check("step_time", self.step_time)?;
         Range::closed(0.0, 1.0).check("min_swing_fraction", self.min_swing_fraction)?;
         Ok(())
     }
@@ -106,23 +100,34 @@ pub enum GaitEvent {
 #[derive(Debug, Clone)]
 pub struct GaitStateMachine {
     settings: GaitSettings,
+    step_time: f64,
+    first_stance: Side,
     phase: GaitPhase,
     contact: [bool; 2],
 }
 
 impl GaitStateMachine {
-    /// Starts standing until `settings.stand_time`, with the feet's contacts `contact` (per foot,
+    /// Starts standing until `settings.stand_time`, for steps of nominal duration `step_time` `T` [s] (in
+    /// [0.05, 5]) whose first stands on `first_stance`, with the feet's contacts `contact` (per foot,
     /// [`Side::index`]) as the plant reports them before its first step.
     ///
     /// # Errors
-    /// [`SettingsError::OutOfRange`] for settings outside their ranges.
-    pub fn new(settings: GaitSettings, contact: [bool; 2]) -> Result<Self, SettingsError> {
+    /// [`SettingsError::OutOfRange`] for settings or a step time outside their ranges.
+    pub fn new(
+        settings: GaitSettings,
+        step_time: f64,
+        first_stance: Side,
+        contact: [bool; 2],
+    ) -> Result<Self, SettingsError> {
         settings.validate()?;
+        Range::closed(0.05, 5.0).check("step_time", step_time)?;
         Ok(Self {
             phase: GaitPhase::Stand {
                 until: settings.stand_time,
             },
             settings,
+            step_time,
+            first_stance,
             contact,
         })
     }
@@ -170,8 +175,8 @@ impl GaitStateMachine {
         self.contact = events.apply(self.contact);
         match self.phase {
             GaitPhase::Stand { until } if t >= until => {
-                let half = 0.5 * self.settings.step_time;
-                let stance = self.settings.first_stance;
+                let half = 0.5 * self.step_time;
+                let stance = self.first_stance;
                 self.phase = GaitPhase::Single {
                     stance,
                     t0: t,
@@ -195,7 +200,7 @@ impl GaitStateMachine {
                     self.phase = GaitPhase::Single {
                         stance: swing,
                         t0: t,
-                        duration: self.settings.step_time,
+                        duration: self.step_time,
                         t_offset: 0.0,
                         k: k + 1,
                     };

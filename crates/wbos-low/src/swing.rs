@@ -16,8 +16,9 @@ use crate::error::SettingsError;
 
 use crate::tasks::PointTarget;
 
-/// Settings of the swing trajectory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Settings of the swing trajectory (the scenario table `[swing]`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SwingSettings {
     /// Apex height of the sine above the straight lift-off → landing line [m]. Range [0, 0.5]; default 0.06.
     pub apex_height: f64,

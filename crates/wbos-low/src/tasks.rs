@@ -19,7 +19,8 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use crate::error::SettingsError;
 
 /// A proportional–derivative gain pair.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Pd {
     /// Stiffness `K_p` [1/s²]. Range [0, 1e5].
     pub kp: f64,
@@ -50,8 +51,9 @@ impl Pd {
     }
 }
 
-/// Task gains (defaults from the reference run of DESIGN.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Task gains (defaults from the reference run of DESIGN.md; the scenario table `[gains]`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TaskGains {
     /// CoM height. Default 100 / 20.
     pub com_height: Pd,

@@ -9,10 +9,12 @@ const T: f64 = 0.33;
 fn settings() -> GaitSettings {
     GaitSettings {
         stand_time: 0.5,
-        step_time: T,
         min_swing_fraction: 0.4,
-        first_stance: Side::Left,
     }
+}
+
+fn machine(contact: [bool; 2]) -> GaitStateMachine {
+    GaitStateMachine::new(settings(), T, Side::Left, contact).expect("valid settings")
 }
 
 fn touchdown(side: Side) -> ContactEvents {
@@ -29,7 +31,7 @@ fn liftoff(side: Side) -> ContactEvents {
 
 #[test]
 fn stands_until_the_timer_then_starts_at_mid_stance_on_the_first_stance_foot() {
-    let mut g = GaitStateMachine::new(settings(), [true, true]).expect("valid settings");
+    let mut g = machine([true, true]);
     assert_eq!(g.support(), Support::Double);
     for i in 0..500 {
         let t = f64::from(i) * 1e-3;
@@ -60,7 +62,7 @@ fn stands_until_the_timer_then_starts_at_mid_stance_on_the_first_stance_foot() {
 /// and ends it at the first tick after; later steps have the full duration T and alternate the feet.
 #[test]
 fn touchdown_needs_contact_after_the_minimum_swing_time() {
-    let mut g = GaitStateMachine::new(settings(), [true, true]).expect("valid settings");
+    let mut g = machine([true, true]);
     g.update(0.5, &ContactEvents::NONE);
     // The right foot never left the ground: its contact is a scuff until 0.4 · T/2 = 66 ms.
     let mut t = 0.5;
@@ -101,7 +103,7 @@ fn touchdown_needs_contact_after_the_minimum_swing_time() {
 /// state, and a touchdown event after the minimum time ends the step on that tick.
 #[test]
 fn only_contact_events_end_a_swing() {
-    let mut g = GaitStateMachine::new(settings(), [true, true]).expect("valid settings");
+    let mut g = machine([true, true]);
     g.update(0.5, &ContactEvents::NONE);
     // The right (swing) foot lifts off at once.
     assert_eq!(g.update(0.501, &liftoff(Side::Right)), GaitEvent::None);
@@ -144,7 +146,7 @@ fn only_contact_events_end_a_swing() {
 /// the current step without changing the phase.
 #[test]
 fn early_touchdown_ends_the_step_and_a_replan_rebases_the_index() {
-    let mut g = GaitStateMachine::new(settings(), [true, false]).expect("valid settings");
+    let mut g = machine([true, false]);
     g.update(0.5, &ContactEvents::NONE);
     let min_end = 0.5 + 0.4 * 0.5 * T;
     assert!(matches!(
@@ -166,11 +168,8 @@ fn early_touchdown_ends_the_step_and_a_replan_rebases_the_index() {
 
 #[test]
 fn settings_out_of_range_are_named() {
-    let bad = GaitSettings {
-        step_time: 0.0,
-        ..settings()
-    };
-    let e = GaitStateMachine::new(bad, [true, true]).expect_err("zero step time");
+    let e = GaitStateMachine::new(settings(), 0.0, Side::Left, [true, true])
+        .expect_err("zero step time");
     assert!(e.to_string().contains("step_time"), "{e}");
     assert!(
         GaitSettings {

@@ -98,7 +98,13 @@ fn controller_tick_does_not_allocate_after_warm_up() {
 
     // The walking state machine — in the same test function, since the counter is global and tests of one
     // binary run on parallel threads.
-    let mut g = GaitStateMachine::new(GaitSettings::default(), [true, true]).expect("gait");
+    let mut g = GaitStateMachine::new(
+        GaitSettings::default(),
+        0.33,
+        biped_core::Side::Left,
+        [true, true],
+    )
+    .expect("gait");
     let before = ALLOCS.load(Ordering::SeqCst);
     let mut steps = 0;
     for i in 0..2000 {

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use biped_sim::{Plant, RobotSpec, ShapeSpec};
-use wbos_low::{FootPlacementSettings, RobotModel, SwingSettings, WbosSettings, tasks::Pd};
+use wbos_low::{RobotModel, WbosSettings};
 
 use crate::error::RunError;
 use crate::scenario::Scenario;
@@ -32,39 +32,10 @@ pub(super) fn check_joint_order<P: Plant>(plant: &P, model: &RobotModel) -> Resu
 
 /// The WBOS settings with the scenario's task gains.
 pub(super) fn wbos_settings(s: &Scenario) -> WbosSettings {
-    let g = &s.gains;
-    let mut ws = WbosSettings::default();
-    ws.gains.com_height = Pd::new(g.com_kp, g.com_kd);
-    ws.gains.torso_pitch = Pd::new(g.torso_kp, g.torso_kd);
-    ws.gains.torso_roll = Pd::new(g.torso_kp, g.torso_kd);
-    ws.gains.swing_foot = Pd::new(g.swing_kp, g.swing_kd);
-    ws
-}
-
-/// The limits of Eq. (45)'s Ω from the scenario: reach l, no leg crossing (8 cm between the feet), the step
-/// box; validated by wbos-low.
-pub(super) fn placement_settings(s: &Scenario) -> Result<FootPlacementSettings, RunError> {
-    let w = &s.walking;
-    let placement = FootPlacementSettings {
-        reach: w.reach_m,
-        min_width: 0.08,
-        max_width: w.max_width_m,
-        max_step_length: w.max_step_m,
-        position_decay: w.position_decay,
-        ..FootPlacementSettings::default()
-    };
-    placement.validate().map_err(|e| error("wbos-low", e))?;
-    Ok(placement)
-}
-
-/// The swing reference's settings from the scenario; validated by wbos-low.
-pub(super) fn swing_settings(s: &Scenario) -> Result<SwingSettings, RunError> {
-    let swing = SwingSettings {
-        apex_height: s.walking.swing_height_m,
-        end_depth: s.walking.touchdown_depth_m,
-    };
-    swing.validate().map_err(|e| error("wbos-low", e))?;
-    Ok(swing)
+    WbosSettings {
+        gains: s.gains,
+        ..WbosSettings::default()
+    }
 }
 
 /// Height of the feet's contact points (the foot link origins, on the ankle axes) above their soles [m]: the
@@ -102,8 +73,7 @@ pub(super) fn sole_depth(urdf: &Path, foot_link: &str) -> Result<f64, RunError> 
 /// An upper bound of the steps of a run (each lasts at least `min_swing_fraction` of half a step time), so
 /// that recording them allocates nothing after setup.
 pub(super) fn step_capacity(s: &Scenario) -> usize {
-    let w = &s.walking;
-    let shortest = (w.min_swing_fraction * 0.5 * w.step_time_s).max(1e-3);
+    let shortest = (s.gait.min_swing_fraction * 0.5 * s.walking.step_time_s).max(1e-3);
     ((s.duration_s / shortest).ceil() as usize)
         .saturating_add(8)
         .min(1 << 22)

@@ -118,7 +118,7 @@ pub struct PushSweepReport {
 impl PushSweepReport {
     /// Writes the report as pretty JSON.
     pub fn write_json(&self, path: &Path) -> Result<(), RunError> {
-        crate::outputs::write_pretty_json(path, self)
+        crate::json::write_pretty_json(path, self)
     }
 }
 
