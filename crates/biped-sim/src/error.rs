@@ -36,16 +36,9 @@ pub enum BuildError {
         /// What is wrong, naming the links or joints involved.
         problem: String,
     },
-    /// A settings field is out of its documented range.
-    #[error("settings: {field} = {value} is invalid ({expected})")]
-    BadSetting {
-        /// The field's name.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// The valid range.
-        expected: &'static str,
-    },
+    /// A settings field is out of its documented range (or not finite).
+    #[error("settings: {0}")]
+    BadSetting(#[from] biped_core::OutOfRange),
     /// A link named in the settings (e.g. a foot) is not in the URDF.
     #[error("settings: link '{name}' is not in the robot")]
     UnknownLink {

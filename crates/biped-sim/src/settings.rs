@@ -1,6 +1,7 @@
 //! [`SimSettings`]: every tunable of the plant, with units, ranges and defaults.
 
 use crate::error::BuildError;
+use biped_core::Range;
 
 /// The passive ankle's swing spring-damper: while its foot has no contact, the ankle gets the
 /// torque `τ = −g·(k·h + d·ḣ)` with `h = x̂_foot · ẑ_world` (how far the foot's x axis points up),
@@ -98,75 +99,23 @@ impl Default for SimSettings {
     }
 }
 
-fn check(
-    ok: bool,
-    field: &'static str,
-    value: f64,
-    expected: &'static str,
-) -> Result<(), BuildError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(BuildError::BadSetting {
-            field,
-            value,
-            expected,
-        })
-    }
-}
-
 impl SimSettings {
     /// Checks every field against its documented range.
+    ///
+    /// # Errors
+    /// [`BuildError::BadSetting`] naming the first field outside its range.
     pub fn validate(&self) -> Result<(), BuildError> {
-        check(
-            self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.01,
-            "dt",
-            self.dt,
-            "0 < dt <= 0.01 s",
-        )?;
-        check(
-            (1..=64).contains(&self.solver_iterations),
-            "solver_iterations",
-            self.solver_iterations as f64,
-            "1..=64",
-        )?;
-        check(
-            self.gravity_z.is_finite(),
-            "gravity_z",
-            self.gravity_z,
-            "finite",
-        )?;
-        check(
-            self.ground_friction.is_finite() && self.ground_friction >= 0.0,
-            "ground_friction",
-            self.ground_friction,
-            ">= 0",
-        )?;
+        let finite = Range::open(f64::NEG_INFINITY, f64::INFINITY);
+        let non_negative = Range::closed_open(0.0, f64::INFINITY);
+        Range::open_closed(0.0, 0.01).check("dt", self.dt)?;
+        Range::closed(1.0, 64.0).check("solver_iterations", self.solver_iterations as f64)?;
+        finite.check("gravity_z", self.gravity_z)?;
+        non_negative.check("ground_friction", self.ground_friction)?;
         let s = self.ankle_spring;
-        check(
-            s.stiffness.is_finite() && s.stiffness >= 0.0,
-            "ankle_spring.stiffness",
-            s.stiffness,
-            ">= 0",
-        )?;
-        check(
-            s.damping.is_finite() && s.damping >= 0.0,
-            "ankle_spring.damping",
-            s.damping,
-            ">= 0",
-        )?;
-        check(
-            self.extra_joint_damping.is_finite() && self.extra_joint_damping >= 0.0,
-            "extra_joint_damping",
-            self.extra_joint_damping,
-            ">= 0",
-        )?;
-        check(
-            self.contact_force_threshold.is_finite() && self.contact_force_threshold >= 0.0,
-            "contact_force_threshold",
-            self.contact_force_threshold,
-            ">= 0",
-        )?;
+        non_negative.check("ankle_spring.stiffness", s.stiffness)?;
+        non_negative.check("ankle_spring.damping", s.damping)?;
+        non_negative.check("extra_joint_damping", self.extra_joint_damping)?;
+        non_negative.check("contact_force_threshold", self.contact_force_threshold)?;
         Ok(())
     }
 }
@@ -224,7 +173,7 @@ mod tests {
         ];
         for (name, s) in cases {
             match s.validate() {
-                Err(BuildError::BadSetting { field, .. }) => assert_eq!(field, name),
+                Err(BuildError::BadSetting(e)) => assert_eq!(e.name, name),
                 other => panic!("{name}: expected BadSetting, got {other:?}"),
             }
         }

@@ -43,14 +43,9 @@ impl World {
 
     /// Checks the ground height and every obstacle.
     pub fn validate(&self) -> Result<(), BuildError> {
-        if let Some(h) = self.ground_height
-            && !h.is_finite()
-        {
-            return Err(BuildError::BadSetting {
-                field: "world.ground_height",
-                value: h,
-                expected: "finite",
-            });
+        if let Some(h) = self.ground_height {
+            biped_core::Range::open(f64::NEG_INFINITY, f64::INFINITY)
+                .check("world.ground_height", h)?;
         }
         for (index, o) in self.obstacles.iter().enumerate() {
             let t = o.iso_world_box.translation.vector;

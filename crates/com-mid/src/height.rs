@@ -147,10 +147,11 @@ mod tests {
         };
         assert_eq!(
             bad.validate(),
-            Err(SettingsError::NotPositive {
+            Err(SettingsError::OutOfRange(biped_core::OutOfRange {
                 name: "z_nominal",
-                value: 0.0
-            })
+                value: 0.0,
+                range: biped_core::Range::open(0.0, f64::INFINITY),
+            }))
         );
         let bad = HeightSettings {
             band: -0.01,
@@ -163,10 +164,10 @@ mod tests {
         };
         assert!(matches!(
             bad.validate(),
-            Err(SettingsError::NotFinite {
+            Err(SettingsError::OutOfRange(biped_core::OutOfRange {
                 name: "gravity",
                 ..
-            })
+            }))
         ));
     }
 }

@@ -56,12 +56,12 @@ impl HybridSettings {
         non_negative("eta_distance_on", self.eta_distance_on)?;
         positive("eta_distance_full", self.eta_distance_full)?;
         if self.eta_distance_full <= self.eta_distance_on {
-            return Err(SettingsError::OutOfRange {
+            return Err(biped_core::OutOfRange {
                 name: "eta_distance_full",
                 value: self.eta_distance_full,
-                min: self.eta_distance_on,
-                max: f64::INFINITY,
-            });
+                range: biped_core::Range::open(self.eta_distance_on, f64::INFINITY),
+            }
+            .into());
         }
         Ok(())
     }

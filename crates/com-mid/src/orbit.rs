@@ -129,10 +129,11 @@ mod tests {
         let e = NominalOrbit::periodic(9.81, 0.0, 0.35, 0.1, Side::Left).unwrap_err();
         assert_eq!(
             e,
-            SettingsError::NotPositive {
+            SettingsError::OutOfRange(biped_core::OutOfRange {
                 name: "z_nominal",
-                value: 0.0
-            }
+                value: 0.0,
+                range: biped_core::Range::open(0.0, f64::INFINITY),
+            })
         );
         assert!(NominalOrbit::periodic(9.81, 0.79, f64::NAN, 0.1, Side::Left).is_err());
     }

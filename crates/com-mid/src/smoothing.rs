@@ -243,10 +243,11 @@ mod tests {
         };
         assert_eq!(
             s.validate(),
-            Err(SettingsError::NotPositive {
+            Err(SettingsError::OutOfRange(biped_core::OutOfRange {
                 name: "beta",
-                value: -1.0
-            })
+                value: -1.0,
+                range: biped_core::Range::open(0.0, f64::INFINITY),
+            }))
         );
         let s = SmoothingSettings {
             alpha1: -1.0,
@@ -254,10 +255,11 @@ mod tests {
         };
         assert_eq!(
             s.validate(),
-            Err(SettingsError::Negative {
+            Err(SettingsError::OutOfRange(biped_core::OutOfRange {
                 name: "alpha1",
-                value: -1.0
-            })
+                value: -1.0,
+                range: biped_core::Range::closed_open(0.0, f64::INFINITY),
+            }))
         );
     }
 }

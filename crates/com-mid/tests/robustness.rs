@@ -1,6 +1,6 @@
 //! Bad input gives errors (setup) or a reported, safe tick (runtime), never a panic or a NaN.
 
-use biped_core::Side;
+use biped_core::{OutOfRange, Range, Side};
 use com_mid::{
     ControllerKind, ControllerSet, HeightController, HeightSettings, HybridSettings,
     LateralSimSettings, LateralState, NominalOrbit, OscillationSettings, SettingsError,
@@ -27,10 +27,11 @@ fn invalid_settings_are_errors() {
     };
     assert_eq!(
         h.validate(),
-        Err(SettingsError::NotPositive {
+        Err(SettingsError::OutOfRange(OutOfRange {
             name: "z_nominal",
-            value: -0.1
-        })
+            value: -0.1,
+            range: Range::open(0.0, f64::INFINITY),
+        }))
     );
     let sm = SmoothingSettings {
         alpha2: -0.5,
@@ -38,10 +39,11 @@ fn invalid_settings_are_errors() {
     };
     assert_eq!(
         sm.validate(),
-        Err(SettingsError::Negative {
+        Err(SettingsError::OutOfRange(OutOfRange {
             name: "alpha2",
-            value: -0.5
-        })
+            value: -0.5,
+            range: Range::closed_open(0.0, f64::INFINITY),
+        }))
     );
     let hy = HybridSettings {
         eta_distance_on: 0.01,
@@ -50,10 +52,10 @@ fn invalid_settings_are_errors() {
     };
     assert!(matches!(
         hy.validate(),
-        Err(SettingsError::OutOfRange {
+        Err(SettingsError::OutOfRange(OutOfRange {
             name: "eta_distance_full",
             ..
-        })
+        }))
     ));
     let mut hy = HybridSettings::default();
     hy.smoothing.height.z_nominal = 0.8;
@@ -70,7 +72,7 @@ fn invalid_settings_are_errors() {
     };
     assert!(matches!(
         sim.validate(),
-        Err(SettingsError::NotFinite { name: "dt", .. })
+        Err(SettingsError::OutOfRange(OutOfRange { name: "dt", .. }))
     ));
     let mut set = ControllerSet::default();
     set.oscillation.amplitude = -0.01;

@@ -52,16 +52,20 @@ mod tests {
     use biped_sim::Plant;
     use nalgebra::UnitQuaternion;
 
+    /// The sensed state of the standing robot after one step.
     fn standing() -> Sensed {
-        biped_sim::RapierBiped::from_urdf_path(
+        let mut p = biped_sim::RapierBiped::from_urdf_path(
             &crate::workspace_root().join("robots/biped.urdf"),
             biped_sim::SimSettings::default(),
-            &biped_sim::World::empty(),
+            &biped_sim::World {
+                ground_height: Some(0.0),
+                obstacles: Vec::new(),
+            },
             &biped_sim::InitialState::biped_standing(),
         )
-        .expect("biped builds")
-        .sensed()
-        .clone()
+        .expect("biped builds");
+        p.step().expect("steps");
+        p.sensed().clone()
     }
 
     /// Each criterion alone stops the run, on the right side of its limit; the standing robot does not.

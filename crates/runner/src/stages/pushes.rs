@@ -54,16 +54,21 @@ impl PushSchedule {
 mod tests {
     use super::*;
 
-    /// A push starts once, at the first tick at or after its time: its impulse reaches the robot once.
-    #[test]
-    fn a_push_starts_once_at_its_time() {
-        let mut plant = biped_sim::RapierBiped::from_urdf_path(
+    fn plant() -> biped_sim::RapierBiped {
+        biped_sim::RapierBiped::from_urdf_path(
             &crate::workspace_root().join("robots/biped.urdf"),
             biped_sim::SimSettings::default(),
             &biped_sim::World::empty(),
             &biped_sim::InitialState::biped_in_air(2.0),
         )
-        .expect("biped builds");
+        .expect("biped builds")
+    }
+
+    /// A push starts once, at the first tick at or after its time: asking the schedule every tick gives the
+    /// same robot, bit for bit, as starting the push by hand once at that tick; without it the torso does not
+    /// move sideways.
+    #[test]
+    fn a_push_starts_once_at_its_time() {
         let push = crate::scenario::Push {
             t_s: 0.003,
             link: "torso".into(),
@@ -71,17 +76,31 @@ mod tests {
             force_n: [0.0, 1000.0, 0.0],
             duration_s: 0.002,
         };
-        let mut sched = PushSchedule::new(&[push]);
-        for _ in 0..20 {
-            let t = plant.time();
-            sched.start_due(t, &mut plant).expect("valid push");
-            plant.step().expect("steps");
+        let (mut scheduled, mut by_hand, mut none) = (plant(), plant(), plant());
+        let mut sched = PushSchedule::new(std::slice::from_ref(&push));
+        for tick in 0..20 {
+            let t = scheduled.time();
+            sched.start_due(t, &mut scheduled).expect("valid push");
+            if tick == 3 {
+                by_hand
+                    .push(&PushSchedule::new(&[push.clone()]).pushes[0].1)
+                    .expect("push");
+            }
+            for p in [&mut scheduled, &mut by_hand, &mut none] {
+                p.step().expect("steps");
+            }
         }
-        // In free fall only the push moves the CoM sideways: momentum 2 N·s over 29.3 kg (the URDF's mass).
-        let vy = plant.sensed().v_world_torso.y;
+        let vy = |p: &biped_sim::RapierBiped| p.sensed().v_world_torso.y;
+        assert_eq!(vy(&scheduled), vy(&by_hand), "one push, at tick 3");
         assert!(
-            vy > 0.03 && vy < 0.1,
-            "torso lateral velocity {vy} m/s after one 2 N·s push"
+            vy(&scheduled) > 0.05,
+            "the push moved the torso: {} m/s",
+            vy(&scheduled)
+        );
+        assert!(
+            vy(&none).abs() < 1e-9,
+            "no push, no lateral motion: {} m/s",
+            vy(&none)
         );
         let mut again = PushSchedule::new(&[crate::scenario::Push {
             t_s: 0.0,
@@ -91,11 +110,11 @@ mod tests {
             duration_s: 0.01,
         }]);
         assert!(
-            again.start_due(0.0, &mut plant).is_err(),
+            again.start_due(0.0, &mut none).is_err(),
             "an unknown link is the plant's error"
         );
         assert!(
-            again.start_due(0.1, &mut plant).is_ok(),
+            again.start_due(0.1, &mut none).is_ok(),
             "and it is not retried"
         );
     }
