@@ -458,23 +458,32 @@ impl LipmMpc {
     }
 }
 
-impl JerkMpc for LipmMpc {
-    fn settings(&self) -> &MpcSettings {
-        LipmMpc::settings(self)
-    }
-    fn solve(
-        &mut self,
-        x0: &AxisState,
-        p_ref: &[f64],
-        lo: &[f64],
-        hi: &[f64],
-    ) -> Result<MpcSolveInfo, MpcError> {
-        LipmMpc::solve(self, x0, p_ref, lo, hi)
-    }
-    fn jerks(&self) -> &[f64] {
-        LipmMpc::jerks(self)
-    }
-    fn predicted_cops(&self) -> &[f64] {
-        LipmMpc::predicted_cops(self)
-    }
+/// Implements [`JerkMpc`] for a solver type by its inherent methods of the same names (the three solvers of
+/// the family keep those as inherent methods, so a caller needs no trait import).
+macro_rules! impl_jerk_mpc {
+    ($t:ty) => {
+        impl $crate::mpc::JerkMpc for $t {
+            fn settings(&self) -> &$crate::mpc::MpcSettings {
+                <$t>::settings(self)
+            }
+            fn solve(
+                &mut self,
+                x0: &$crate::mpc::AxisState,
+                p_ref: &[f64],
+                lo: &[f64],
+                hi: &[f64],
+            ) -> Result<$crate::mpc::MpcSolveInfo, $crate::mpc::MpcError> {
+                <$t>::solve(self, x0, p_ref, lo, hi)
+            }
+            fn jerks(&self) -> &[f64] {
+                <$t>::jerks(self)
+            }
+            fn predicted_cops(&self) -> &[f64] {
+                <$t>::predicted_cops(self)
+            }
+        }
+    };
 }
+pub(crate) use impl_jerk_mpc;
+
+impl_jerk_mpc!(LipmMpc);

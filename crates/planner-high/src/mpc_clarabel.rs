@@ -16,9 +16,7 @@ use clarabel::solver::{
 };
 
 use crate::error::SettingsError;
-use crate::mpc::{
-    AxisState, JerkMpc, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs,
-};
+use crate::mpc::{AxisState, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs};
 use crate::mpc_qp::{CondensedQp, MpcBounds};
 
 /// Which QP clarabel is given.
@@ -235,26 +233,7 @@ impl ClarabelMpc {
     }
 }
 
-impl JerkMpc for ClarabelMpc {
-    fn settings(&self) -> &MpcSettings {
-        ClarabelMpc::settings(self)
-    }
-    fn solve(
-        &mut self,
-        x0: &AxisState,
-        p_ref: &[f64],
-        lo: &[f64],
-        hi: &[f64],
-    ) -> Result<MpcSolveInfo, MpcError> {
-        ClarabelMpc::solve(self, x0, p_ref, lo, hi)
-    }
-    fn jerks(&self) -> &[f64] {
-        ClarabelMpc::jerks(self)
-    }
-    fn predicted_cops(&self) -> &[f64] {
-        ClarabelMpc::predicted_cops(self)
-    }
-}
+crate::mpc::impl_jerk_mpc!(ClarabelMpc);
 
 impl std::fmt::Debug for ClarabelMpc {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -30,7 +30,7 @@ use nalgebra::DMatrix;
 
 use crate::error::SettingsError;
 use crate::mpc::{
-    AxisState, JerkMpc, MpcConstraint, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs,
+    AxisState, MpcConstraint, MpcError, MpcSettings, MpcSolveInfo, MpcStatus, check_inputs,
 };
 use crate::mpc_qp::{CondensedQp, MpcBounds};
 
@@ -615,26 +615,7 @@ impl ConstrainedMpc {
     }
 }
 
-impl JerkMpc for ConstrainedMpc {
-    fn settings(&self) -> &MpcSettings {
-        ConstrainedMpc::settings(self)
-    }
-    fn solve(
-        &mut self,
-        x0: &AxisState,
-        p_ref: &[f64],
-        lo: &[f64],
-        hi: &[f64],
-    ) -> Result<MpcSolveInfo, MpcError> {
-        ConstrainedMpc::solve(self, x0, p_ref, lo, hi)
-    }
-    fn jerks(&self) -> &[f64] {
-        ConstrainedMpc::jerks(self)
-    }
-    fn predicted_cops(&self) -> &[f64] {
-        ConstrainedMpc::predicted_cops(self)
-    }
-}
+crate::mpc::impl_jerk_mpc!(ConstrainedMpc);
 
 impl std::fmt::Debug for ConstrainedMpc {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

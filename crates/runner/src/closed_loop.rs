@@ -61,23 +61,30 @@ pub struct ClosedLoop<P: Plant = RapierBiped> {
 }
 
 impl ClosedLoop<RapierBiped> {
-    /// Sets up the plan, the rapier plant of the scenario's robot and world, the model, the stages.
+    /// Sets up the plan, the rapier plant of the scenario's robot and world ([`rapier_plant`]), the model,
+    /// the stages.
     ///
     /// # Errors
     /// [`RunError`] naming the level that refused its setup.
     pub fn new(s: &Scenario, scenario_path: &Path) -> Result<Self, RunError> {
-        let robot = s.resolve(scenario_path, "robot", &s.robot)?;
-        let [x, y, yaw] = s.route.start_pose();
-        let mut initial = InitialState::biped_standing();
-        initial.iso_world_torso = Isometry3::from_parts(
-            Translation3::new(x, y, 0.8),
-            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-        );
-        let plant =
-            RapierBiped::from_urdf_path(&robot, SimSettings::default(), &world(s), &initial)
-                .map_err(|e| setup::error("biped-sim", e))?;
-        Self::with_plant(s, scenario_path, plant)
+        Self::with_plant(s, scenario_path, rapier_plant(s, scenario_path)?)
     }
+}
+
+/// The rapier plant of a scenario: its robot standing at the start pose, on flat ground with its boxes.
+///
+/// # Errors
+/// [`RunError`] for a robot that cannot be found or built.
+pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, RunError> {
+    let robot = s.resolve(scenario_path, "robot", &s.robot)?;
+    let [x, y, yaw] = s.route.start_pose();
+    let mut initial = InitialState::biped_standing();
+    initial.iso_world_torso = Isometry3::from_parts(
+        Translation3::new(x, y, 0.8),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+    );
+    RapierBiped::from_urdf_path(&robot, SimSettings::default(), &world(s), &initial)
+        .map_err(|e| setup::error("biped-sim", e))
 }
 
 /// The scenario's world: flat ground at z = 0 and its boxes.

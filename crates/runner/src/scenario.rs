@@ -3,6 +3,14 @@
 //! Every table rejects unknown keys; every error names the file and the offending field. Relative paths
 //! (`robot`, `route.map`) are looked up next to the scenario file first, then under the repository root.
 //!
+//! The tables of a level are that level's own settings types, with its defaults and its ranges: `[gait]`
+//! ([`wbos_low::GaitSettings`]), `[swing]` ([`wbos_low::SwingSettings`]), `[placement]`
+//! ([`wbos_low::FootPlacementSettings`]), `[gains]` ([`wbos_low::TaskGains`], each gain pair given whole:
+//! `swing_foot = { kp = 1500.0, kd = 80.0 }`), `[height_controller] settings` (com-mid's settings of the chosen
+//! kind). `[walking]` is the walk every level shares; planner-high's `PlannerSettings::validate` judges it. The
+//! runner's own tables (`[route]`, `[replan]`, `[fall]`, `[[push]]`, `[[obstacle]]`, `[expect]`) state their
+//! ranges here.
+//!
 //! ```toml
 //! description = "Stepping in place on flat ground (Fig. 11a)."
 //! robot = "robots/biped.urdf"
@@ -13,6 +21,13 @@
 //! step_width_m = 0.2
 //! com_height_m = 0.78
 //! step_time_s = 0.33
+//!
+//! [gait]
+//! stand_time = 0.3          # double support before the first step [s]
+//!
+//! [swing]
+//! apex_height = 0.06        # [m]
+//! end_depth = 0.03          # the swing aims this far below the ground, so contact ends it [m]
 //!
 //! [height_controller]
 //! kind = "constant"

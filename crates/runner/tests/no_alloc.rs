@@ -1,22 +1,36 @@
 //! The closed-loop tick allocates nothing after warm-up: a counting global allocator over 1000 ticks of a
-//! walk (plan following, stepping, the height controller, placement, swing, WBOS, the rapier step, the
-//! record), after the standing phase and the first steps have sized every buffer.
+//! walk (plan following, the gait state machine, the height controller, placement, swing, WBOS, actuation,
+//! the record), after the standing phase and the first steps have sized every buffer. The plant is wrapped
+//! so that the allocations inside rapier's own step (its narrow phase and change tracking allocate every
+//! step; not ours to change) are counted apart and reported.
 
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use runner::closed_loop::ClosedLoop;
+use biped_sim::{IndexMask, JointInfo, Plant, Push, RapierBiped, Sensed, SimError, StepEvents};
+use runner::closed_loop::{ClosedLoop, rapier_plant};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+/// Allocations outside the plant's own calls.
+static LOOP_ALLOCS: AtomicUsize = AtomicUsize::new(0);
+/// Allocations inside the plant's calls.
+static PLANT_ALLOCS: AtomicUsize = AtomicUsize::new(0);
+static IN_PLANT: AtomicBool = AtomicBool::new(false);
+
+fn count() {
+    if IN_PLANT.load(Ordering::SeqCst) {
+        PLANT_ALLOCS.fetch_add(1, Ordering::SeqCst);
+    } else {
+        LOOP_ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -25,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -34,19 +48,60 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The rapier plant, with its calls marked so that their allocations count apart.
+#[derive(Debug)]
+struct Marked(RapierBiped);
+
+fn in_plant<T>(f: impl FnOnce() -> T) -> T {
+    IN_PLANT.store(true, Ordering::SeqCst);
+    let r = f();
+    IN_PLANT.store(false, Ordering::SeqCst);
+    r
+}
+
+impl Plant for Marked {
+    type Error = SimError;
+    fn sensed(&self) -> &Sensed {
+        self.0.sensed()
+    }
+    fn joint_info(&self) -> &[JointInfo] {
+        self.0.joint_info()
+    }
+    fn set_torques(&mut self, tau: &[f64]) -> Result<IndexMask, SimError> {
+        in_plant(|| self.0.set_torques(tau))
+    }
+    fn step(&mut self) -> Result<StepEvents, SimError> {
+        in_plant(|| self.0.step())
+    }
+    fn push(&mut self, push: &Push) -> Result<(), SimError> {
+        in_plant(|| self.0.push(push))
+    }
+    fn time(&self) -> f64 {
+        self.0.time()
+    }
+    fn dt(&self) -> f64 {
+        self.0.dt()
+    }
+}
+
 /// 1000 ticks (1 s, three steps) of `walk_forward` after 2 s of warm-up (standing, the first steps, the
-/// early replan): no allocation in any stage, the rapier step included. A negative control shows the counter
-/// sees allocations of the loop (a replan allocates its new plan).
+/// early replan): no allocation in any stage of the loop. A negative control shows the counter sees the
+/// loop's allocations (setting up another loop), and the plant's count shows it sees rapier's.
 #[test]
 fn a_walking_tick_allocates_nothing_after_warm_up() {
     let path = runner::workspace_root().join("scenarios/walk_forward.toml");
     let scenario = runner::Scenario::load(&path).expect("scenario");
-    let mut sim = ClosedLoop::new(&scenario, Path::new(&path)).expect("setup");
+    let plant = Marked(rapier_plant(&scenario, &path).expect("plant"));
+    let mut sim = ClosedLoop::with_plant(&scenario, &path, plant).expect("setup");
     assert!(sim.run_ticks(2000), "warm-up: {:?}", sim.stop);
     let (steps0, replans0) = (sim.steps.len(), sim.replans.len());
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let (loop0, plant0) = (
+        LOOP_ALLOCS.load(Ordering::SeqCst),
+        PLANT_ALLOCS.load(Ordering::SeqCst),
+    );
     assert!(sim.run_ticks(1000), "walk: {:?}", sim.stop);
-    let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+    let loop_allocs = LOOP_ALLOCS.load(Ordering::SeqCst) - loop0;
+    let plant_allocs = PLANT_ALLOCS.load(Ordering::SeqCst) - plant0;
     let steps = sim.steps.len() - steps0;
     assert!(
         steps >= 2,
@@ -57,16 +112,23 @@ fn a_walking_tick_allocates_nothing_after_warm_up() {
         replans0,
         "no replan in the measured second"
     );
+    eprintln!(
+        "1000 ticks: {loop_allocs} allocations in the loop, {plant_allocs} inside rapier's step"
+    );
     assert_eq!(
-        allocs, 0,
-        "{allocs} allocations in 1000 ticks ({steps} steps)"
+        loop_allocs, 0,
+        "{loop_allocs} allocations in 1000 ticks ({steps} steps)"
+    );
+    assert!(
+        plant_allocs > 0,
+        "the counter sees the plant's allocations (rapier allocates per step)"
     );
 
     // Negative control: the counter does see the loop's allocations — setting up another loop allocates.
-    let before = ALLOCS.load(Ordering::SeqCst);
-    let other = ClosedLoop::new(&scenario, Path::new(&path)).expect("setup");
+    let before = LOOP_ALLOCS.load(Ordering::SeqCst);
+    let other = ClosedLoop::new(&scenario, &path).expect("setup");
     assert!(
-        ALLOCS.load(Ordering::SeqCst) - before > 100,
+        LOOP_ALLOCS.load(Ordering::SeqCst) - before > 100,
         "setup allocates"
     );
     drop(other);

@@ -83,7 +83,7 @@ mod tests {
             sched.start_due(t, &mut scheduled).expect("valid push");
             if tick == 3 {
                 by_hand
-                    .push(&PushSchedule::new(&[push.clone()]).pushes[0].1)
+                    .push(&PushSchedule::new(std::slice::from_ref(&push)).pushes[0].1)
                     .expect("push");
             }
             for p in [&mut scheduled, &mut by_hand, &mut none] {
