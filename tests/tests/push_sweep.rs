@@ -3,7 +3,7 @@
 //! `push_sweep.json`, that a tiny push is always survived, that a huge one never is, and that each cell's
 //! bracket is as narrow as the tolerance.
 
-use runner::HeightControllerKind;
+use com_mid::ControllerKind;
 use runner::sweep::{PushSweep, PushSweepSettings};
 
 #[test]
@@ -26,7 +26,7 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
     let sweep = PushSweep::new(
         &scenario,
         &path,
-        Some(HeightControllerKind::Constant),
+        Some(ControllerKind::Constant),
         settings.clone(),
     )
     .unwrap_or_else(|e| panic!("pilot: {e}"));

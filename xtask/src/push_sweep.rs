@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Mutex;
 
+use com_mid::ControllerKind;
 use indicatif::{ProgressBar, ProgressStyle};
-use runner::HeightControllerKind;
 use runner::sweep::{
     ObstacleSweepSettings, PushSweep, PushSweepReport, PushSweepSettings, SweepError,
     obstacle_height_sweep,
@@ -68,12 +68,12 @@ pub struct Args {
     quiet: bool,
 }
 
-fn parse_controller(name: &str) -> Result<HeightControllerKind, String> {
+fn parse_controller(name: &str) -> Result<ControllerKind, String> {
     [
-        HeightControllerKind::Constant,
-        HeightControllerKind::Oscillation,
-        HeightControllerKind::Smoothing,
-        HeightControllerKind::Hybrid,
+        ControllerKind::Constant,
+        ControllerKind::Oscillation,
+        ControllerKind::Smoothing,
+        ControllerKind::Hybrid,
     ]
     .into_iter()
     .find(|k| k.name() == name)
@@ -195,16 +195,16 @@ pub fn run(args: Args) -> ExitCode {
 /// The scenario's `[height_controller]` for `kind` with the height band (and the oscillation amplitude) set to
 /// `band` [m], every other setting com-mid's default; parsed from TOML like a scenario file's table.
 fn band_settings(
-    kind: HeightControllerKind,
+    kind: ControllerKind,
     band: f64,
 ) -> Result<runner::scenario::HeightControllerSpec, String> {
     let osc = format!("{{ height = {{ band = {band:?} }}, amplitude = {band:?} }}");
     let smooth = format!("{{ height = {{ band = {band:?} }} }}");
     let settings = match kind {
-        HeightControllerKind::Constant => format!("{{ band = {band:?} }}"),
-        HeightControllerKind::Oscillation => osc,
-        HeightControllerKind::Smoothing => smooth,
-        HeightControllerKind::Hybrid => format!("{{ oscillation = {osc}, smoothing = {smooth} }}"),
+        ControllerKind::Constant => format!("{{ band = {band:?} }}"),
+        ControllerKind::Oscillation => osc,
+        ControllerKind::Smoothing => smooth,
+        ControllerKind::Hybrid => format!("{{ oscillation = {osc}, smoothing = {smooth} }}"),
     };
     let text = format!(
         "robot = \"robots/biped.urdf\"\nduration_s = 1.0\n[height_controller]\nkind = \"{}\"\nsettings = {settings}\n",
@@ -284,8 +284,8 @@ fn run_obstacle(
     args: &Args,
     scenario: &runner::Scenario,
     path: &std::path::Path,
-    controller: Option<HeightControllerKind>,
-    kind: HeightControllerKind,
+    controller: Option<ControllerKind>,
+    kind: ControllerKind,
 ) -> ExitCode {
     let d = ObstacleSweepSettings::default();
     let settings = ObstacleSweepSettings {
@@ -388,7 +388,7 @@ mod tests {
     #[test]
     fn controller_names_are_the_scenario_names() {
         for k in ["constant", "oscillation", "smoothing", "hybrid"] {
-            assert_eq!(parse_controller(k).map(HeightControllerKind::name), Ok(k));
+            assert_eq!(parse_controller(k).map(ControllerKind::name), Ok(k));
         }
         let e = parse_controller("wobbly").expect_err("unknown");
         assert!(e.contains("wobbly"), "{e}");

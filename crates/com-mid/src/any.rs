@@ -10,11 +10,14 @@ use crate::orbit::{LateralState, NominalOrbit};
 use crate::oscillation::{OscillationController, OscillationSettings};
 use crate::smoothing::{SmoothingController, SmoothingSettings};
 
-/// The four height controllers of this crate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+/// The four height controllers of this crate (default: the constant-height LIPM baseline).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum ControllerKind {
     /// Constant height (LIPM baseline).
+    #[default]
     Constant,
     /// Oscillation controller, Algorithm 1.
     Oscillation,

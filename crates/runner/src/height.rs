@@ -4,19 +4,10 @@
 
 use std::path::Path;
 
-use com_mid::{AnyController, ControllerKind, ControllerSet};
+use com_mid::{AnyController, ControllerSet};
 
 use crate::error::{RunError, ScenarioError};
-use crate::scenario::{HeightControllerKind, Scenario};
-
-fn kind_of(k: HeightControllerKind) -> ControllerKind {
-    match k {
-        HeightControllerKind::Constant => ControllerKind::Constant,
-        HeightControllerKind::Oscillation => ControllerKind::Oscillation,
-        HeightControllerKind::Smoothing => ControllerKind::Smoothing,
-        HeightControllerKind::Hybrid => ControllerKind::Hybrid,
-    }
-}
+use crate::scenario::Scenario;
 
 /// Sets every `z_nominal` key in a settings tree.
 fn set_z_nominal(v: &mut toml::Value, z: f64) {
@@ -66,7 +57,7 @@ fn overlay(
 
 /// Builds the scenario's height controller (validated by com-mid).
 pub fn build(s: &Scenario, path: &Path) -> Result<AnyController, RunError> {
-    let kind = kind_of(s.height_controller.kind);
+    let kind = s.height_controller.kind;
     let invalid = |reason: String| ScenarioError::Invalid {
         path: path.to_path_buf(),
         field: "height_controller.settings".into(),

@@ -26,7 +26,7 @@ pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
 pub use record::{ReplanRecord, StepRecord, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
-pub use scenario::{Expect, HeightControllerKind, Scenario};
+pub use scenario::{Expect, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};
 pub use sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError};
 

@@ -252,4 +252,51 @@ mod tests {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+
+    /// The record stage puts each stage's output in its column: the CoM of the kinematics, the height
+    /// command and com-mid's signals, the swing target and the plan heading of the targets.
+    #[test]
+    fn a_row_takes_each_stage_output_in_its_column() {
+        use nalgebra::Vector3;
+        let kin = Kinematics {
+            com: Vector3::new(1.0, 2.0, 0.8),
+            com_vel: Vector3::new(0.3, -0.1, 0.05),
+            p_feet: [Vector3::zeros(); 2],
+        };
+        let height = HeightOut {
+            target: wbos_low::ScalarTarget {
+                pos: 0.79,
+                vel: 0.01,
+                acc: -0.5,
+            },
+            lambda: 12.0,
+            s: 1e-3,
+            v_lyap: 5e-7,
+            eta: 0.25,
+            limited: true,
+            y_rel: -0.04,
+            p_world_cop: [0.9, 2.1],
+        };
+        let tgt = TargetsOut {
+            tasks: wbos_low::TaskTargets::default(),
+            heading: 0.7,
+            p_world_swing_target: [1.1, 1.9, 0.05],
+        };
+        let r = TickRow::of_stages(&kin, &height, &tgt);
+        assert_eq!(
+            (r.p_world_com, r.v_world_com),
+            ([1.0, 2.0, 0.8], [0.3, -0.1, 0.05])
+        );
+        assert_eq!((r.z_des, r.zddot_des, r.lambda), (0.79, -0.5, 12.0));
+        assert_eq!(
+            (r.s, r.v_lyap, r.eta, r.height_limited),
+            (1e-3, 5e-7, 0.25, true)
+        );
+        assert_eq!((r.y_rel, r.p_world_cop), (-0.04, [0.9, 2.1]));
+        assert_eq!(
+            (r.heading_plan, r.p_world_swing_target),
+            (0.7, [1.1, 1.9, 0.05])
+        );
+        assert_eq!(r.support, Support::Double, "the rest at its defaults");
+    }
 }

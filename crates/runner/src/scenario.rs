@@ -59,6 +59,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use biped_core::OutOfRange;
+use com_mid::ControllerKind;
 use wbos_low::{FootPlacementSettings, GaitSettings, SwingSettings, TaskGains};
 
 use crate::error::ScenarioError;
@@ -205,40 +206,13 @@ impl Route {
     }
 }
 
-/// The four CoM-height controllers of com-mid (Section 4.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HeightControllerKind {
-    /// Constant height z = z_n (the LIPM).
-    #[default]
-    Constant,
-    /// Oscillation controller, Eq. (23)–(31), Algorithm 1.
-    Oscillation,
-    /// Smoothing controller, Eq. (33)–(37), Algorithm 2.
-    Smoothing,
-    /// Hybrid controller, Eq. (38)–(39).
-    Hybrid,
-}
-
-impl HeightControllerKind {
-    /// The name used in scenario files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Constant => "constant",
-            Self::Oscillation => "oscillation",
-            Self::Smoothing => "smoothing",
-            Self::Hybrid => "hybrid",
-        }
-    }
-}
-
 /// Which height controller runs, and its settings (handed to com-mid's settings type of that controller).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HeightControllerSpec {
     /// Which controller.
     #[serde(default)]
-    pub kind: HeightControllerKind,
+    pub kind: ControllerKind,
     /// Settings of that controller; keys are the fields of com-mid's settings struct; missing keys take
     /// com-mid's defaults.
     #[serde(default)]
@@ -668,7 +642,7 @@ mod tests {
         let s = parse(MINIMAL).expect("minimal scenario parses");
         assert_eq!(s.name, "example");
         assert_eq!(s.walking, Walking::default());
-        assert_eq!(s.height_controller.kind, HeightControllerKind::Constant);
+        assert_eq!(s.height_controller.kind, ControllerKind::Constant);
         assert!(s.pushes.is_empty() && s.obstacles.is_empty());
     }
 
@@ -712,7 +686,7 @@ mod tests {
         "#;
         let s = parse(text).expect("full scenario parses");
         assert_eq!(s.name, "full");
-        assert_eq!(s.height_controller.kind, HeightControllerKind::Hybrid);
+        assert_eq!(s.height_controller.kind, ControllerKind::Hybrid);
         assert_eq!(
             s.height_controller
                 .settings

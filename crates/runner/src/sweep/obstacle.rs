@@ -14,7 +14,9 @@ use super::error::SweepError;
 use super::push::sweep_base;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
-use crate::scenario::{BoxObstacle, HeightControllerKind, Scenario};
+use com_mid::ControllerKind;
+
+use crate::scenario::{BoxObstacle, Scenario};
 
 /// Settings of the obstacle-height sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,7 +155,7 @@ fn one_height(base: &Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, S
 pub fn obstacle_height_sweep(
     scenario: &Scenario,
     scenario_path: &Path,
-    controller: Option<HeightControllerKind>,
+    controller: Option<ControllerKind>,
     settings: &ObstacleSweepSettings,
 ) -> Result<ObstacleSweepReport, SweepError> {
     settings.validate()?;

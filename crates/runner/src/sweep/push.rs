@@ -14,12 +14,14 @@ use super::metrics::{HeightMetrics, height_metrics};
 use super::settings::PushSweepSettings;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
-use crate::scenario::{Expect, HeightControllerKind, HeightControllerSpec, Push, Scenario};
+use com_mid::ControllerKind;
+
+use crate::scenario::{Expect, HeightControllerSpec, Push, Scenario};
 use biped_core::Side;
 
 /// The base of every trial: `s` without its pushes and expectations, with the height controller replaced
 /// by `controller` if given (its settings then take com-mid's defaults, unless the kind is unchanged).
-pub fn sweep_base(s: &Scenario, controller: Option<HeightControllerKind>) -> Scenario {
+pub fn sweep_base(s: &Scenario, controller: Option<ControllerKind>) -> Scenario {
     let mut b = s.clone();
     b.pushes.clear();
     b.expect = Expect::default();
@@ -139,7 +141,7 @@ impl PushSweep {
     pub fn new(
         scenario: &Scenario,
         scenario_path: &Path,
-        controller: Option<HeightControllerKind>,
+        controller: Option<ControllerKind>,
         settings: PushSweepSettings,
     ) -> Result<Self, SweepError> {
         settings.validate()?;
