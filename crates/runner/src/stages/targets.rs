@@ -286,50 +286,31 @@ mod tests {
         let mut s = stage();
         let (p, mut k) = (plan(), kin());
         s.start_step(Side::Left, &k);
-        let phase = |_: ()| GaitPhase::Single {
+        let phase = GaitPhase::Single {
             stance: Side::Left,
             t0: 1.0,
             duration: T,
             t_offset: 0.0,
             k: 0,
         };
-        let o = s.update(&phase(()), &p, &HeightOut::default(), &k, &k.com, 1.0);
-        let start = o.p_world_swing_target;
+        let tick = |s: &mut TargetStage, k: &Kinematics, t_in: f64| {
+            s.update(&phase, &p, &HeightOut::default(), k, &k.com, 1.0 + t_in)
+        };
+        let start = tick(&mut s, &k, 0.0).p_world_swing_target;
         assert!(
             (start[0]).abs() < 1e-12 && (start[1] + D).abs() < 1e-12,
             "{start:?}"
         );
-        let _ = s.update(
-            &phase(()),
-            &p,
-            &HeightOut::default(),
-            &k,
-            &k.com,
-            1.0 + 0.8 * T,
-        );
+        tick(&mut s, &k, 0.8 * T);
         let frozen = s.landing_target();
         k.com_vel = Vector3::new(0.0, -0.5, 0.0);
-        let _ = s.update(
-            &phase(()),
-            &p,
-            &HeightOut::default(),
-            &k,
-            &k.com,
-            1.0 + 0.9 * T,
-        );
+        tick(&mut s, &k, 0.9 * T);
         assert_eq!(
             s.landing_target(),
             frozen,
             "frozen after {FREEZE_FRACTION} of the step"
         );
-        let _ = s.update(
-            &phase(()),
-            &p,
-            &HeightOut::default(),
-            &k,
-            &k.com,
-            1.0 + 0.5 * T,
-        );
+        tick(&mut s, &k, 0.5 * T);
         assert!(
             s.landing_target()[1] < frozen[1] - 1e-3,
             "a push to the right moves the landing right"
