@@ -154,7 +154,7 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// The planner settings the runner uses for the indoor scenarios (crates/runner/src/plan.rs::planner_settings
+/// The planner settings the runner uses for the indoor scenarios (crates/runner/src/scenario.rs::Scenario::planner_settings
 /// with scenarios/indoor_{walk,sandbox}.toml): 0.12 m steps of 0.33 s, 0.2 m wide, 6 ramp steps.
 fn runner_settings(inflation_radius: f64) -> PlannerSettings {
     PlannerSettings {

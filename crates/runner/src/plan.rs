@@ -7,32 +7,11 @@ use std::path::Path;
 
 use biped_core::{GRAVITY, Side};
 use planner_high::{
-    AxisState, FootstepPlanner, InflatedGrid, OccupancyGrid, PlanStart, Planner, PlannerSettings,
-    WalkPlan,
+    AxisState, FootstepPlanner, InflatedGrid, OccupancyGrid, PlanStart, Planner, WalkPlan,
 };
 
 use crate::error::RunError;
 use crate::scenario::Scenario;
-
-/// Planner settings from the scenario's walking parameters (and the route's inflation radius).
-pub fn planner_settings(s: &Scenario) -> PlannerSettings {
-    let w = &s.walking;
-    let d = PlannerSettings::default();
-    PlannerSettings {
-        step_length: w.step_length_m.max(0.02),
-        step_width: w.step_width_m,
-        step_time: w.step_time_s,
-        com_height: w.com_height_m,
-        ramp_steps: w.ramp_steps as usize,
-        initial_shift_time: s.gait.stand_time,
-        max_step_length: d.max_step_length.max(w.step_length_m),
-        min_step_width: d.min_step_width.min(w.step_width_m),
-        max_step_width: d.max_step_width.max(w.step_width_m),
-        mpc_period: w.step_time_s / 10.0,
-        inflation_radius: s.route.inflation_m.unwrap_or(d.inflation_radius),
-        ..d
-    }
-}
 
 /// A free map around the straight walk from `start` to `goal` (for scenarios without a map) [m].
 fn free_map(start: [f64; 2], goal: [f64; 2]) -> Result<OccupancyGrid, RunError> {
@@ -149,7 +128,7 @@ pub fn make_plan(
         }
         None => free_map([x, y], goal)?,
     };
-    let planner = Planner::new(&map, planner_settings(s)).map_err(planner_error)?;
+    let planner = Planner::new(&map, s.planner_settings()).map_err(planner_error)?;
     let route = RoutePlanner {
         planner,
         goal,

@@ -499,6 +499,26 @@ impl Scenario {
         Ok(())
     }
 
+    /// Planner settings from the scenario's walking parameters (and the route's inflation radius).
+    pub fn planner_settings(&self) -> planner_high::PlannerSettings {
+        let (s, w) = (self, &self.walking);
+        let d = planner_high::PlannerSettings::default();
+        planner_high::PlannerSettings {
+            step_length: w.step_length_m.max(0.02),
+            step_width: w.step_width_m,
+            step_time: w.step_time_s,
+            com_height: w.com_height_m,
+            ramp_steps: w.ramp_steps as usize,
+            initial_shift_time: s.gait.stand_time,
+            max_step_length: d.max_step_length.max(w.step_length_m),
+            min_step_width: d.min_step_width.min(w.step_width_m),
+            max_step_width: d.max_step_width.max(w.step_width_m),
+            mpc_period: w.step_time_s / 10.0,
+            inflation_radius: s.route.inflation_m.unwrap_or(d.inflation_radius),
+            ..d
+        }
+    }
+
     /// The levels judge their own settings: planner-high the walk, wbos-low the state machine, swing,
     /// placement and gains. Their errors name the scenario's field.
     fn validate_levels(&self, path: &Path) -> Result<(), ScenarioError> {
@@ -529,14 +549,12 @@ impl Scenario {
             .validate()
             .map_err(|e| level("placement", e))?;
         self.gains.validate().map_err(|e| level("gains", e))?;
-        crate::plan::planner_settings(self)
-            .validate()
-            .map_err(|e| match e {
-                planner_high::SettingsError::OutOfRange(r) => {
-                    invalid(planner_field(&r).to_owned(), r.to_string())
-                }
-                other => invalid("walking".into(), other.to_string()),
-            })
+        self.planner_settings().validate().map_err(|e| match e {
+            planner_high::SettingsError::OutOfRange(r) => {
+                invalid(planner_field(&r).to_owned(), r.to_string())
+            }
+            other => invalid("walking".into(), other.to_string()),
+        })
     }
 }
 
