@@ -9,7 +9,7 @@ pub enum BuildError {
     /// The URDF file could not be read or parsed.
     #[error("cannot read URDF {source_name}: {message}")]
     Urdf {
-        /// The path or "<string>".
+        /// The path or `"<string>"`.
         source_name: String,
         /// The parser's message.
         message: String,

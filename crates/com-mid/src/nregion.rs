@@ -63,7 +63,7 @@ pub struct NRegionMap {
     pub grid: Grid,
     /// How to index `cycles`.
     pub cycles_index: String,
-    /// `cycles[i][j]`: converged cycle of the initial state (y[j], ydot[i]); `None` (null) if not converged
+    /// `cycles[i][j]`: converged cycle of the initial state (`y[j]`, `ydot[i]`); `None` (null) if not converged
     /// within `max_cycles`.
     pub cycles: Vec<Vec<Option<u32>>>,
     /// Fraction of grid states that converged.

@@ -103,7 +103,7 @@ impl ClarabelMpc {
     }
 
     /// Solves the QP for state `x0`, references `p_ref` and CoP boxes `[lo_i, hi_i]` `[m]` (each of length N;
-    /// index i applies to sample k+1+i): the family's solve ([`JerkMpc::solve`]). `active` counts the
+    /// index i applies to sample k+1+i): the family's solve ([`JerkMpc::solve`](crate::JerkMpc::solve)). `active` counts the
     /// inequalities whose multiplier exceeds their slack at the interior-point solution. On error the previous
     /// solution is kept.
     ///

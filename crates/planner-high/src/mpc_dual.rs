@@ -227,7 +227,7 @@ impl ConstrainedMpc {
     /// Solves the QP for state `x0`, references `p_ref` and CoP boxes `[lo_i, hi_i]` `[m]` (each of length N;
     /// index i applies to sample k+1+i), warm-started from the active set of the previous solve (see
     /// [`Self::shift_warm_start`]), or, when there is none, from the constraints the unconstrained optimum
-    /// violates. The family's solve ([`JerkMpc::solve`]); on error the previous solution (jerks, predicted CoPs,
+    /// violates. The family's solve ([`JerkMpc::solve`](crate::JerkMpc::solve)); on error the previous solution (jerks, predicted CoPs,
     /// active set) is kept.
     ///
     /// # Errors

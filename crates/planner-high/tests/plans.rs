@@ -19,7 +19,7 @@ fn map(name: &str) -> OccupancyGrid {
     OccupancyGrid::load_yaml(&p).expect("map loads")
 }
 
-/// The documented pairs: (map, inflation radius [m], start, goal, minimum number of turns of the polyline).
+/// The documented pairs: (map, inflation radius `[m]`, start, goal, minimum number of turns of the polyline).
 /// tb3_sandbox is too tight for the default 0.3 m footprint (its posts leave ~0.9 m gaps and the path keeps
 /// inflation + W/2 + √2·res): it is planned with 0.2 m, as documented in docs/planner.md.
 type Pair = (&'static str, f64, [f64; 2], [f64; 2], usize);

@@ -56,7 +56,7 @@ pub struct ClosedLoop<P: Plant = RapierBiped> {
     pub controller_faults: usize,
     /// Why the run stopped early.
     pub stop: Option<Stop>,
-    /// Wall time spent in `run` [s].
+    /// Wall time spent in `run` `[s]`.
     pub wall_time_s: f64,
 }
 
@@ -165,7 +165,7 @@ impl<P: Plant> ClosedLoop<P> {
         })
     }
 
-    /// Simulated time reached [s].
+    /// Simulated time reached `[s]`.
     pub fn sim_time(&self) -> f64 {
         self.plant.time()
     }

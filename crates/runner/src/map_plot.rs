@@ -15,9 +15,9 @@ use crate::record::{StepRecord, TickRow};
 /// counted as occupied). Cells are axis-aligned squares (both maps here have yaw 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapRaster {
-    /// World position of the lower-left corner of cell (0, 0) [m].
+    /// World position of the lower-left corner of cell (0, 0) `[m]`.
     pub origin: [f64; 2],
-    /// Cell size [m].
+    /// Cell size `[m]`.
     pub resolution: f64,
     /// Columns.
     pub width: usize,
@@ -25,12 +25,12 @@ pub struct MapRaster {
     pub height: usize,
     /// Cell classes, row-major.
     pub cells: Vec<u8>,
-    /// Inflation radius [m].
+    /// Inflation radius `[m]`.
     pub inflation_radius: f64,
 }
 
 impl MapRaster {
-    /// Crops `grid` to the box `[lo, hi]` (world [m]).
+    /// Crops `grid` to the box `[lo, hi]` (world `[m]`).
     pub fn crop(grid: &InflatedGrid, lo: [f64; 2], hi: [f64; 2]) -> Self {
         let res = grid.resolution();
         let clamp_cell = |p: [f64; 2]| {
@@ -66,7 +66,7 @@ impl MapRaster {
         }
     }
 
-    /// The crop around everything a run drew: its plans, its CoM path, with `margin` [m].
+    /// The crop around everything a run drew: its plans, its CoM path, with `margin` `[m]`.
     pub fn around(grid: &InflatedGrid, plans: &[PlanTrace], rows: &[TickRow], margin: f64) -> Self {
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];

@@ -35,11 +35,11 @@ pub struct OutputInputs<'a> {
     pub rows: &'a [TickRow],
     /// Completed steps.
     pub steps: &'a [StepRecord],
-    /// Planned CoM path [m].
+    /// Planned CoM path `[m]`.
     pub plan_com: &'a [[f64; 2]],
-    /// Planned footholds [m].
+    /// Planned footholds `[m]`.
     pub plan_footholds: &'a [[f64; 2]],
-    /// Push times [s].
+    /// Push times `[s]`.
     pub push_times: &'a [f64],
     /// The planner's map around the walk, when the run had one.
     pub map: Option<&'a crate::map_plot::MapRaster>,

@@ -13,7 +13,7 @@ use planner_high::{
 use crate::error::RunError;
 use crate::scenario::Scenario;
 
-/// A free map around the straight walk from `start` to `goal` (for scenarios without a map) [m].
+/// A free map around the straight walk from `start` to `goal` (for scenarios without a map) `[m]`.
 fn free_map(start: [f64; 2], goal: [f64; 2]) -> Result<OccupancyGrid, RunError> {
     let res = 0.05;
     let margin = 1.5;
@@ -48,7 +48,7 @@ fn planner_error(e: impl std::fmt::Display) -> RunError {
 #[derive(Debug, Clone)]
 pub struct RoutePlanner {
     planner: Planner,
-    /// The goal [m].
+    /// The goal `[m]`.
     pub goal: [f64; 2],
     /// Whether the scenario has a real map (not the free map around a straight walk).
     pub has_map: bool,
@@ -61,7 +61,7 @@ impl RoutePlanner {
     }
 
     /// A new plan from the robot's current stance foot and CoM state (`PlanStart::Walking`), `time_in_step`
-    /// [s] after the stance foot touched down.
+    /// `[s]` after the stance foot touched down.
     pub fn replan(
         &self,
         stance: Side,

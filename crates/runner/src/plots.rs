@@ -15,11 +15,11 @@ pub struct PlotInputs<'a> {
     pub rows: &'a [TickRow],
     /// Completed steps.
     pub steps: &'a [StepRecord],
-    /// Planned CoM path, world frame [m].
+    /// Planned CoM path, world frame `[m]`.
     pub plan_com: &'a [[f64; 2]],
-    /// Planned footholds, world frame [m].
+    /// Planned footholds, world frame `[m]`.
     pub plan_footholds: &'a [[f64; 2]],
-    /// Push start times [s] (the phase portrait turns red after the first).
+    /// Push start times `[s]` (the phase portrait turns red after the first).
     pub push_times: &'a [f64],
     /// The planner's map around the walk, when the run had one.
     pub map: Option<&'a crate::map_plot::MapRaster>,

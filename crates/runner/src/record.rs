@@ -11,52 +11,52 @@ use crate::stages::{HeightOut, Kinematics, TargetsOut};
 /// The signals of one control tick (one row of `log.csv`). World frame, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TickRow {
-    /// Simulated time [s].
+    /// Simulated time `[s]`.
     pub t: f64,
-    /// CoM position, world frame [m].
+    /// CoM position, world frame `[m]`.
     pub p_world_com: [f64; 3],
     /// CoM velocity, world frame [m/s].
     pub v_world_com: [f64; 3],
-    /// Desired CoM height above the stance CoP (com-mid) [m].
+    /// Desired CoM height above the stance CoP (com-mid) `[m]`.
     pub z_des: f64,
     /// λ of the height command, Eq. (13) [1/s²].
     pub lambda: f64,
     /// Commanded CoM vertical acceleration z̈ of com-mid [m/s²] (0 in double support).
     pub zddot_des: f64,
-    /// Manifold distance s, Eq. (18) [m²].
+    /// Manifold distance s, Eq. (18) `[m²]`.
     pub s: f64,
-    /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
+    /// Lyapunov function V = s²/2, Eq. (21) `[m⁴]`.
     pub v_lyap: f64,
     /// Weight η of the hybrid blend, Eq. (38) (0 for the other controllers and in double support).
     pub eta: f64,
     /// com-mid limited its command this tick (height band or λ bounds; `TickStatus` not nominal).
     pub height_limited: bool,
-    /// Lateral CoM state relative to the stance CoP: y − y_CoP [m].
+    /// Lateral CoM state relative to the stance CoP: y − y_CoP `[m]`.
     pub y_rel: f64,
-    /// Stance CoP (stance foot position), world frame [m].
+    /// Stance CoP (stance foot position), world frame `[m]`.
     pub p_world_cop: [f64; 2],
     /// Which foot supports.
     pub support: Support,
     /// Contact of the left and right foot.
     pub contact: [bool; 2],
-    /// Vertical contact force of the left and right foot [N].
+    /// Vertical contact force of the left and right foot `[N]`.
     pub f_normal: [f64; 2],
     /// Torques of the actuated joints in plant order [N·m].
     pub tau: [f64; 6],
-    /// Task errors (desired − measured): CoM height [m], torso pitch [rad], torso roll [rad], swing foot
-    /// x, y, z [m].
+    /// Task errors (desired − measured): CoM height `[m]`, torso pitch `[rad]`, torso roll `[rad]`, swing foot
+    /// x, y, z `[m]`.
     pub task_err: [f64; 6],
-    /// Swing-foot target, world frame [m].
+    /// Swing-foot target, world frame `[m]`.
     pub p_world_swing_target: [f64; 3],
-    /// Torso roll, pitch, yaw [rad].
+    /// Torso roll, pitch, yaw `[rad]`.
     pub rpy_torso: [f64; 3],
-    /// Heading of the planned step being walked [rad] (the torso has no hip yaw to follow it).
+    /// Heading of the planned step being walked `[rad]` (the torso has no hip yaw to follow it).
     pub heading_plan: f64,
     /// A new plan was made in this tick (replanning from the robot's state).
     pub replanned: bool,
-    /// Wall time of the controller part of the tick [µs].
+    /// Wall time of the controller part of the tick `[µs]`.
     pub controller_us: f64,
-    /// Wall time of the plant step [µs].
+    /// Wall time of the plant step `[µs]`.
     pub plant_us: f64,
 }
 
@@ -65,30 +65,30 @@ pub struct TickRow {
 pub struct StepRecord {
     /// The swinging foot (it lands at the end of the step).
     pub swing: Side,
-    /// Lift-off time [s].
+    /// Lift-off time `[s]`.
     pub t_start: f64,
-    /// Touchdown time [s].
+    /// Touchdown time `[s]`.
     pub t_end: f64,
-    /// Where the swing foot landed, world frame [m].
+    /// Where the swing foot landed, world frame `[m]`.
     pub p_world_touchdown: [f64; 2],
-    /// Where the placement rule aimed at the end of the swing, world frame [m].
+    /// Where the placement rule aimed at the end of the swing, world frame `[m]`.
     pub p_world_target: [f64; 2],
-    /// The planned foothold of this step, world frame [m].
+    /// The planned foothold of this step, world frame `[m]`.
     pub p_world_planned: [f64; 2],
     /// Whether the touchdown lies in a free cell of the planner's inflated map (`None` without a map).
     pub in_free_space: Option<bool>,
-    /// Distance of the touchdown's map cell from the nearest obstacle cell [m] (`None` without a map).
+    /// Distance of the touchdown's map cell from the nearest obstacle cell `[m]` (`None` without a map).
     pub clearance_m: Option<f64>,
 }
 
 /// One replanning (planner-high `PlanStart::Walking`) at a touchdown.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ReplanRecord {
-    /// Time [s].
+    /// Time `[s]`.
     pub t: f64,
-    /// Distance of the new stance foot from its planned foothold [m].
+    /// Distance of the new stance foot from its planned foothold `[m]`.
     pub stance_error_m: f64,
-    /// Distance of the CoM from the plan's CoM at that foothold [m].
+    /// Distance of the CoM from the plan's CoM at that foothold `[m]`.
     pub com_error_m: f64,
     /// Whether the planner returned a plan (otherwise the old plan is kept).
     pub ok: bool,
@@ -120,7 +120,7 @@ impl TickRow {
 }
 
 impl StepRecord {
-    /// Swing time [s].
+    /// Swing time `[s]`.
     pub fn swing_time(&self) -> f64 {
         self.t_end - self.t_start
     }

@@ -20,7 +20,7 @@ pub struct RunReport {
 }
 
 /// Runs `scenario` (read from `scenario_path`) and writes its outputs into `out_dir`. `progress` receives
-/// the simulated time [s] as the run goes. A fall or a simulator fault is an outcome (`fell = true`), not an
+/// the simulated time `[s]` as the run goes. A fall or a simulator fault is an outcome (`fell = true`), not an
 /// error: the outputs are written all the same. Errors are bad input (scenario, robot, map, settings) or
 /// outputs that cannot be written.
 pub fn run_scenario(

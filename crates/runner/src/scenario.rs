@@ -23,11 +23,11 @@
 //! step_time_s = 0.33
 //!
 //! [gait]
-//! stand_time = 0.3          # double support before the first step [s]
+//! stand_time = 0.3          # double support before the first step `[s]`
 //!
 //! [swing]
-//! apex_height = 0.06        # [m]
-//! end_depth = 0.03          # the swing aims this far below the ground, so contact ends it [m]
+//! apex_height = 0.06        # `[m]`
+//! end_depth = 0.03          # the swing aims this far below the ground, so contact ends it `[m]`
 //!
 //! [height_controller]
 //! kind = "constant"
@@ -41,7 +41,7 @@
 //! ```toml
 //! [route]
 //! map = "maps/depot.yaml"
-//! start = [3.0, 12.0, -0.3325]   # x, y [m], yaw [rad]: face the path's first segment
+//! start = [3.0, 12.0, -0.3325]   # x, y `[m]`, yaw `[rad]`: face the path's first segment
 //! goal = [25.0, 4.4]
 //! inflation_m = 0.3              # planner-high's inflation radius
 //!
@@ -76,7 +76,7 @@ pub struct Scenario {
     pub description: String,
     /// The robot's URDF (relative to the scenario file or the repository root).
     pub robot: PathBuf,
-    /// Simulated time [s], in (0, 3600].
+    /// Simulated time `[s]`, in (0, 3600].
     pub duration_s: f64,
     /// The walk: step length, width and time, CoM height (handed to planner-high, com-mid and wbos-low).
     #[serde(default)]
@@ -122,13 +122,13 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Walking {
-    /// Nominal step length [m] once the speed ramp is done, ≥ 0; 0 steps in place (no planner needed).
+    /// Nominal step length `[m]` once the speed ramp is done, ≥ 0; 0 steps in place (no planner needed).
     pub step_length_m: f64,
-    /// Lateral distance between the feet [m].
+    /// Lateral distance between the feet `[m]`.
     pub step_width_m: f64,
-    /// Nominal CoM height above the ground [m].
+    /// Nominal CoM height above the ground `[m]`.
     pub com_height_m: f64,
-    /// Nominal step (swing) time [s].
+    /// Nominal step (swing) time `[s]`.
     pub step_time_s: f64,
     /// Steps over which the step length ramps up from zero.
     pub ramp_steps: u32,
@@ -161,10 +161,10 @@ pub struct Route {
     /// Start pose `[x, y, yaw]` in the world frame [m, m, rad]; default the origin facing +x.
     #[serde(default)]
     pub start: Option<[f64; 3]>,
-    /// Goal position `[x, y]` in the world frame [m].
+    /// Goal position `[x, y]` in the world frame `[m]`.
     #[serde(default)]
     pub goal: Option<[f64; 2]>,
-    /// Inflation radius of the planner's map [m], in [0, 2]; default planner-high's (0.3 m).
+    /// Inflation radius of the planner's map `[m]`, in [0, 2]; default planner-high's (0.3 m).
     #[serde(default)]
     pub inflation_m: Option<f64>,
 }
@@ -177,11 +177,11 @@ pub struct Route {
 pub struct Replan {
     /// Whether to replan at all.
     pub enabled: bool,
-    /// Largest distance of the stance foot from its planned foothold before replanning [m], in (0, 10].
+    /// Largest distance of the stance foot from its planned foothold before replanning `[m]`, in (0, 10].
     pub stance_foot_m: f64,
-    /// Largest distance of the CoM from the plan's CoM before replanning [m], in (0, 10].
+    /// Largest distance of the CoM from the plan's CoM before replanning `[m]`, in (0, 10].
     pub com_m: f64,
-    /// Least time between two replans [s], in [0, 100].
+    /// Least time between two replans `[s]`, in [0, 100].
     pub min_interval_s: f64,
     /// No replanning when fewer planned steps than this remain, in [0, 1000].
     pub min_steps_left: u32,
@@ -223,9 +223,9 @@ pub struct HeightControllerSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FallLimits {
-    /// Lowest allowed height of the torso frame above the ground [m], in (0, 1).
+    /// Lowest allowed height of the torso frame above the ground `[m]`, in (0, 1).
     pub min_torso_height_m: f64,
-    /// Largest allowed tilt of the torso from upright [rad], in (0, π/2].
+    /// Largest allowed tilt of the torso from upright `[rad]`, in (0, π/2].
     pub max_tilt_rad: f64,
 }
 
@@ -242,17 +242,17 @@ impl Default for FallLimits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Push {
-    /// Start time [s].
+    /// Start time `[s]`.
     pub t_s: f64,
     /// Link pushed (a link of the URDF).
     #[serde(default = "default_push_link")]
     pub link: String,
-    /// Point of application in the link frame [m].
+    /// Point of application in the link frame `[m]`.
     #[serde(default)]
     pub point_m: [f64; 3],
-    /// Force in the world frame [N].
+    /// Force in the world frame `[N]`.
     pub force_n: [f64; 3],
-    /// Duration [s], > 0.
+    /// Duration `[s]`, > 0.
     pub duration_s: f64,
 }
 
@@ -272,11 +272,11 @@ impl Push {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxObstacle {
-    /// Centre of the box's footprint on the ground, world frame [m].
+    /// Centre of the box's footprint on the ground, world frame `[m]`.
     pub position_m: [f64; 2],
-    /// Size along its own x, y and z [m], each > 0.
+    /// Size along its own x, y and z `[m]`, each > 0.
     pub size_m: [f64; 3],
-    /// Rotation about the vertical [rad].
+    /// Rotation about the vertical `[rad]`.
     #[serde(default)]
     pub yaw_rad: f64,
 }
@@ -288,25 +288,25 @@ pub struct Expect {
     /// The robot must not fall.
     #[serde(default)]
     pub no_fall: Option<bool>,
-    /// Least forward distance walked by the CoM [m].
+    /// Least forward distance walked by the CoM `[m]`.
     #[serde(default)]
     pub min_distance_m: Option<f64>,
     /// Least average forward speed after the standing phase [m/s].
     #[serde(default)]
     pub min_speed_mps: Option<f64>,
-    /// Largest lateral drift of the CoM from the start line [m].
+    /// Largest lateral drift of the CoM from the start line `[m]`.
     #[serde(default)]
     pub max_lateral_drift_m: Option<f64>,
     /// Least number of steps (touchdowns).
     #[serde(default)]
     pub min_steps: Option<u32>,
-    /// Largest standard deviation of the swing times [s] ("steady swing times").
+    /// Largest standard deviation of the swing times `[s]` ("steady swing times").
     #[serde(default)]
     pub max_swing_time_std_s: Option<f64>,
-    /// Largest distance of the final CoM from the goal [m].
+    /// Largest distance of the final CoM from the goal `[m]`.
     #[serde(default)]
     pub goal_tolerance_m: Option<f64>,
-    /// After each push, the lateral CoM state must return to its bounded ball within this time [s].
+    /// After each push, the lateral CoM state must return to its bounded ball within this time `[s]`.
     #[serde(default)]
     pub recover_within_s: Option<f64>,
     /// Every touchdown must lie in a free cell of the planner's inflated map (needs `route.map`).

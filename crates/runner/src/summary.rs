@@ -13,13 +13,13 @@ use crate::scenario::Scenario;
 /// Outcome of one push.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PushOutcome {
-    /// Start time of the push [s].
+    /// Start time of the push `[s]`.
     pub t: f64,
     /// Impulse ‖F‖ Δt [N·s].
     pub impulse_ns: f64,
     /// The lateral CoM state came back to its ball (see [`recovery_time`]) before the run ended.
     pub recovered: bool,
-    /// Time from the end of the push to the recovery [s], if it recovered.
+    /// Time from the end of the push to the recovery `[s]`, if it recovered.
     pub recovery_time_s: Option<f64>,
 }
 
@@ -47,36 +47,36 @@ pub struct Summary {
     pub fell: bool,
     /// Why the run ended early, if it did.
     pub fall_reason: Option<String>,
-    /// Simulated time reached [s].
+    /// Simulated time reached `[s]`.
     pub sim_time_s: f64,
-    /// Wall time of the loop [s].
+    /// Wall time of the loop `[s]`.
     pub wall_time_s: f64,
     /// Simulated seconds per wall second.
     pub realtime_factor: f64,
-    /// Forward distance of the CoM along the start heading [m].
+    /// Forward distance of the CoM along the start heading `[m]`.
     pub distance_m: f64,
-    /// Length of the horizontal CoM path, sampled every 0.1 s (which averages out most of the sway) [m].
+    /// Length of the horizontal CoM path, sampled every 0.1 s (which averages out most of the sway) `[m]`.
     pub com_path_length_m: f64,
     /// Average forward speed after the standing phase [m/s].
     pub mean_speed_mps: f64,
-    /// Lateral offset of the CoM from the start line at the end, averaged over the last second [m].
+    /// Lateral offset of the CoM from the start line at the end, averaged over the last second `[m]`.
     pub lateral_drift_m: f64,
-    /// Change of the torso heading from start to end, unwrapped [rad].
+    /// Change of the torso heading from start to end, unwrapped `[rad]`.
     pub heading_change_rad: f64,
-    /// Torso yaw minus the heading of the planned step at the end of the run, wrapped to (−π, π] [rad]
+    /// Torso yaw minus the heading of the planned step at the end of the run, wrapped to (−π, π] `[rad]`
     /// (the robot has no hip yaw: it follows the path by where it steps, not by turning its torso).
     pub heading_drift_final_rad: f64,
-    /// Largest |torso yaw − planned step heading| over the walk [rad].
+    /// Largest |torso yaw − planned step heading| over the walk `[rad]`.
     pub heading_drift_max_abs_rad: f64,
-    /// Mean |torso yaw − planned step heading| over the walk [rad].
+    /// Mean |torso yaw − planned step heading| over the walk `[rad]`.
     pub heading_drift_mean_abs_rad: f64,
-    /// Mean distance of the touchdowns from their planned footholds [m] (steps with a planned foothold).
+    /// Mean distance of the touchdowns from their planned footholds `[m]` (steps with a planned foothold).
     pub foothold_error_mean_m: f64,
-    /// Largest distance of a touchdown from its planned foothold [m].
+    /// Largest distance of a touchdown from its planned foothold `[m]`.
     pub foothold_error_max_m: f64,
     /// Successful replans.
     pub replans: usize,
-    /// Times of the successful replans [s].
+    /// Times of the successful replans `[s]`.
     pub replan_times_s: Vec<f64>,
     /// Replanning attempts the planner refused (the old plan was kept).
     pub replan_failures: usize,
@@ -84,29 +84,29 @@ pub struct Summary {
     pub footholds_checked: usize,
     /// Touchdowns outside the free cells of the inflated map.
     pub footholds_outside_free_space: usize,
-    /// Smallest distance of a touchdown's cell from an obstacle cell [m] (`null` without a map).
+    /// Smallest distance of a touchdown's cell from an obstacle cell `[m]` (`null` without a map).
     pub min_foothold_clearance_m: Option<f64>,
-    /// The planner's inflation radius [m] (`null` without a map).
+    /// The planner's inflation radius `[m]` (`null` without a map).
     pub inflation_radius_m: Option<f64>,
-    /// Distance of the final CoM from the goal [m]; `null` without a goal.
+    /// Distance of the final CoM from the goal `[m]`; `null` without a goal.
     pub goal_error_m: Option<f64>,
     /// Number of completed steps (touchdowns ending a swing).
     pub steps: usize,
-    /// Swing time of each step [s].
+    /// Swing time of each step `[s]`.
     pub swing_times_s: Vec<f64>,
-    /// Mean and standard deviation of the swing times after the first two steps [s].
+    /// Mean and standard deviation of the swing times after the first two steps `[s]`.
     pub swing_time_mean_s: f64,
     /// See `swing_time_mean_s`.
     pub swing_time_std_s: f64,
     /// Pushes and whether the robot recovered.
     pub pushes: Vec<PushOutcome>,
-    /// Largest wall time of one tick (controller + plant) [µs].
+    /// Largest wall time of one tick (controller + plant) `[µs]`.
     pub max_tick_us: f64,
-    /// Mean wall time of one tick [µs].
+    /// Mean wall time of one tick `[µs]`.
     pub mean_tick_us: f64,
-    /// Mean wall time of the controller part [µs].
+    /// Mean wall time of the controller part `[µs]`.
     pub mean_controller_us: f64,
-    /// Mean wall time of the plant step [µs].
+    /// Mean wall time of the plant step `[µs]`.
     pub mean_plant_us: f64,
     /// Ticks whose low-level solve did not succeed (the last safe torques were kept).
     pub controller_faults: usize,
@@ -139,19 +139,19 @@ pub struct RunFacts<'a> {
     pub rows: &'a [TickRow],
     /// Completed steps.
     pub steps: &'a [StepRecord],
-    /// Wall time of the loop [s].
+    /// Wall time of the loop `[s]`.
     pub wall_time_s: f64,
     /// Low-level ticks that failed.
     pub controller_faults: usize,
-    /// Simulated time reached at the end of the last step [s].
+    /// Simulated time reached at the end of the last step `[s]`.
     pub sim_time_s: f64,
     /// Replanning attempts.
     pub replans: &'a [ReplanRecord],
-    /// The planner's inflation radius, when the run had a map [m].
+    /// The planner's inflation radius, when the run had a map `[m]`.
     pub inflation_radius_m: Option<f64>,
 }
 
-/// Wraps an angle to (−π, π] [rad].
+/// Wraps an angle to (−π, π] `[rad]`.
 fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let w = a - t * (a / t).round();
@@ -168,7 +168,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
-/// The time after the end of `push_end` [s] at which the lateral state at touchdown came back near its
+/// The time after the end of `push_end` `[s]` at which the lateral state at touchdown came back near its
 /// pre-push value for two consecutive steps of the same walk: |Δ(y − y_CoP)| ≤ 0.03 m and |Δẏ| ≤ 0.15 m/s
 /// against the mean of the touchdowns of the same stance side in the 2 s before the push. `None` if it
 /// never did (or there were no touchdowns before the push to compare with).

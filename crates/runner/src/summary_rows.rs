@@ -4,7 +4,7 @@
 use crate::summary::Summary;
 
 impl Summary {
-    /// The replans in one line: count, times [s], and how many the planner refused.
+    /// The replans in one line: count, times `[s]`, and how many the planner refused.
     pub fn replans_line(&self) -> String {
         let times: Vec<String> = self
             .replan_times_s

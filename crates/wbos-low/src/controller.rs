@@ -33,7 +33,7 @@ pub struct WbosSettings {
     pub left_foot_link: String,
     /// Link of the right foot. Default `right_foot`.
     pub right_foot_link: String,
-    /// Contact point in the foot link frame [m]. Default (0, 0, 0): the ankle axis (see the module docs).
+    /// Contact point in the foot link frame `[m]`. Default (0, 0, 0): the ankle axis (see the module docs).
     pub contact_point: Vector3<f64>,
     /// Clamp torques to the URDF effort limits (reported in the status). Default true.
     pub clamp_to_effort: bool,
@@ -115,7 +115,7 @@ pub struct WbosOutput {
     pub task_error_rate: [f64; 6],
     /// Commanded task accelerations `u` [m/s² or rad/s²].
     pub u: [f64; 6],
-    /// Contact force implied on the robot, world axes (left foot first in double support) [N]; first 3 or 6.
+    /// Contact force implied on the robot, world axes (left foot first in double support) `[N]`; first 3 or 6.
     pub contact_force: [f64; 6],
     /// Generalized acceleration predicted by the constrained model (nv).
     pub qdd: DVector<f64>,
@@ -230,7 +230,7 @@ impl WbosController {
         }
     }
 
-    /// World position of a foot's contact point at the state of the last tick [m].
+    /// World position of a foot's contact point at the state of the last tick `[m]`.
     pub fn foot_position(&self, side: Side) -> Vector3<f64> {
         point_position(
             &self.model,
@@ -498,7 +498,7 @@ impl WbosController {
     }
 }
 
-/// Wraps an angle into (−π, π] [rad].
+/// Wraps an angle into (−π, π] `[rad]`.
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
     let mut x = a % two_pi;

@@ -91,7 +91,7 @@ impl DynamicsData {
         &self.gravity
     }
 
-    /// CoM position in the world [m] from the last [`center_of_mass`] or [`compute_all_terms`].
+    /// CoM position in the world `[m]` from the last [`center_of_mass`] or [`compute_all_terms`].
     pub fn com(&self) -> Vector3<f64> {
         self.com
     }
@@ -434,7 +434,7 @@ fn check_link(model: &RobotModel, link: LinkId) -> Result<(usize, Pose), Dynamic
     Ok((info.body, info.offset))
 }
 
-/// World-aligned 6 × nv Jacobian of the point `p_link` [m] (link frame) on `link`: rows 0–2 the point's
+/// World-aligned 6 × nv Jacobian of the point `p_link` `[m]` (link frame) on `link`: rows 0–2 the point's
 /// linear velocity, rows 3–5 the link's angular velocity, world axes. Needs the poses of a previous
 /// kinematics call (any of them). Writes into `out` (6 × nv).
 pub fn point_jacobian(
@@ -515,7 +515,7 @@ pub fn point_jacobian_dot_v(
     Ok(Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
 }
 
-/// Position of a point of a link in the world [m], from the poses of the last kinematics call.
+/// Position of a point of a link in the world `[m]`, from the poses of the last kinematics call.
 pub fn point_position(
     model: &RobotModel,
     data: &DynamicsData,
@@ -603,7 +603,7 @@ fn com_impl(model: &RobotModel, data: &mut DynamicsData, with_drift: bool) {
     }
 }
 
-/// Centre of mass in the world [m] at `q`.
+/// Centre of mass in the world `[m]` at `q`.
 pub fn center_of_mass(
     model: &RobotModel,
     data: &mut DynamicsData,

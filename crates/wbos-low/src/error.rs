@@ -64,7 +64,7 @@ pub enum ModelError {
     NonFiniteMass {
         /// The link.
         link: String,
-        /// The mass read [kg].
+        /// The mass read `[kg]`.
         mass: f64,
     },
     /// A negative mass on any link, or a zero total mass on a link moved by a joint.
@@ -72,7 +72,7 @@ pub enum ModelError {
     NonPositiveMass {
         /// The link.
         link: String,
-        /// The mass [kg].
+        /// The mass `[kg]`.
         mass: f64,
     },
     /// An inertia tensor that is not symmetric positive definite (or has non-finite entries).

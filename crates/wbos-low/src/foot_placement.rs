@@ -46,20 +46,20 @@ use nalgebra::{Vector2, Vector3};
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FootPlacementSettings {
-    /// Reach `l`: maximal distance torso origin – foot contact point [m]. Range (0, 5]; default 0.85
+    /// Reach `l`: maximal distance torso origin – foot contact point `[m]`. Range (0, 5]; default 0.85
     /// (docs/robot.md).
     pub reach: f64,
-    /// Minimal lateral distance of the swing foot to the swing side of the stance foot, heading frame [m].
+    /// Minimal lateral distance of the swing foot to the swing side of the stance foot, heading frame `[m]`.
     /// Range [0, 1]; default 0.08.
     pub min_width: f64,
     /// Gravity [m/s²]. Range (0, 100]; default [`biped_core::GRAVITY`].
     pub gravity: f64,
-    /// Smallest pendulum height used for ω [m]. Range (0, 10]; default 0.3.
+    /// Smallest pendulum height used for ω `[m]`. Range (0, 10]; default 0.3.
     pub min_height: f64,
-    /// Largest step along the heading, forward or backward, from the stance foot [m]. Range (0, ∞] (∞: no
+    /// Largest step along the heading, forward or backward, from the stance foot `[m]`. Range (0, ∞] (∞: no
     /// limit); default 0.4.
     pub max_step_length: f64,
-    /// Largest lateral distance of the swing foot from the stance foot, heading frame [m]. Range
+    /// Largest lateral distance of the swing foot from the stance foot, heading frame `[m]`. Range
     /// [[`min_width`](Self::min_width), ∞]; default 0.65: the paper robot's hip spacing 0.2 m plus what its
     /// hip-roll limit allows, 0.8 m × sin 0.6 rad = 0.45 m (docs/robot.md); `reach` still applies on top.
     pub max_width: f64,
@@ -103,40 +103,40 @@ impl FootPlacementSettings {
 /// Inputs of one placement (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FootPlacementInput {
-    /// Stance foot contact point `p` [m].
+    /// Stance foot contact point `p` `[m]`.
     pub p_stance: Vector3<f64>,
-    /// CoM position [m].
+    /// CoM position `[m]`.
     pub com: Vector3<f64>,
     /// CoM velocity [m/s].
     pub com_vel: Vector3<f64>,
-    /// Torso origin `r_torso` [m].
+    /// Torso origin `r_torso` `[m]`.
     pub p_torso: Vector3<f64>,
-    /// Heading (torso yaw) [rad].
+    /// Heading (torso yaw) `[rad]`.
     pub heading: f64,
     /// The swinging side.
     pub swing_side: Side,
-    /// Time left in the step, `t_rem ≥ 0` [s].
+    /// Time left in the step, `t_rem ≥ 0` `[s]`.
     pub t_remaining: f64,
-    /// Nominal step time `T` [s].
+    /// Nominal step time `T` `[s]`.
     pub step_time: f64,
-    /// Planned step length ℓ along the heading (stance foot to next foot) [m].
+    /// Planned step length ℓ along the heading (stance foot to next foot) `[m]`.
     pub step_length: f64,
-    /// Planned half step width `d` [m].
+    /// Planned half step width `d` `[m]`.
     pub half_width: f64,
-    /// Height of the landing contact point (ground height + ankle height) [m].
+    /// Height of the landing contact point (ground height + ankle height) `[m]`.
     pub landing_z: f64,
 }
 
 /// Result of one placement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FootPlacement {
-    /// Target of the swing foot's contact point (world; z = `landing_z`) [m].
+    /// Target of the swing foot's contact point (world; z = `landing_z`) `[m]`.
     pub target: Vector3<f64>,
-    /// Instantaneous capture point `ρ₀ = ξ + ξ̇/ω` [m].
+    /// Instantaneous capture point `ρ₀ = ξ + ξ̇/ω` `[m]`.
     pub capture_point: Vector2<f64>,
-    /// Capture point predicted to the end of the step `ξ_end` [m].
+    /// Capture point predicted to the end of the step `ξ_end` `[m]`.
     pub predicted: Vector2<f64>,
-    /// `λ = 1/ω` [s].
+    /// `λ = 1/ω` `[s]`.
     pub lambda: f64,
     /// The reach clamp acted.
     pub clamped_reach: bool,
@@ -149,9 +149,9 @@ pub struct FootPlacement {
 /// The step of a plan that [`place_foot_on_plan`] tracks (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanTarget {
-    /// The planned landing foothold `p*_{k+1}` of this swing [m].
+    /// The planned landing foothold `p*_{k+1}` of this swing `[m]`.
     pub p_world_foothold: Vector2<f64>,
-    /// The capture point the plan implies at the end of this step, `ξ*_k` (planner-high's `end_of_step_capture_points`) [m].
+    /// The capture point the plan implies at the end of this step, `ξ*_k` (planner-high's `end_of_step_capture_points`) `[m]`.
     pub xi_end_nominal: Vector2<f64>,
 }
 

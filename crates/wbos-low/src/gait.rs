@@ -21,7 +21,7 @@ use crate::error::SettingsError;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GaitSettings {
-    /// Double support before the first step [s], in [0, 10]. Default 0.5.
+    /// Double support before the first step `[s]`, in [0, 10]. Default 0.5.
     pub stand_time: f64,
     /// Fraction of the step's nominal duration before which a contact of the swing foot is not taken as
     /// touchdown (lift-off scuffs), in [0, 1]. Default 0.4.
@@ -52,20 +52,20 @@ impl GaitSettings {
 /// A walking phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum GaitPhase {
-    /// Double support until `until` [s].
+    /// Double support until `until` `[s]`.
     Stand {
-        /// End of the standing phase [s].
+        /// End of the standing phase `[s]`.
         until: f64,
     },
     /// Single support on `stance`: step `k` of the plan being followed.
     Single {
         /// The stance foot.
         stance: Side,
-        /// Start of the step (lift-off of the swing foot) [s].
+        /// Start of the step (lift-off of the swing foot) `[s]`.
         t0: f64,
-        /// Nominal duration of this step [s] (`T`, or `T/2` for the first step).
+        /// Nominal duration of this step `[s]` (`T`, or `T/2` for the first step).
         duration: f64,
-        /// Added to the time in the step for the height controller's step clock [s] (`T/2` for the first
+        /// Added to the time in the step for the height controller's step clock `[s]` (`T/2` for the first
         /// step, which starts at mid-stance; 0 otherwise).
         t_offset: f64,
         /// Index of the step in the plan being followed (stands on foothold `k`, lands on `k + 1`).
@@ -89,9 +89,9 @@ pub enum GaitEvent {
         side: Side,
         /// Index of the step that ended.
         k: usize,
-        /// Start of the step that ended [s].
+        /// Start of the step that ended `[s]`.
         t_start: f64,
-        /// Touchdown time [s].
+        /// Touchdown time `[s]`.
         t_end: f64,
     },
 }
@@ -107,7 +107,7 @@ pub struct GaitStateMachine {
 }
 
 impl GaitStateMachine {
-    /// Starts standing until `settings.stand_time`, for steps of nominal duration `step_time` `T` [s] (in
+    /// Starts standing until `settings.stand_time`, for steps of nominal duration `step_time` `T` `[s]` (in
     /// [0.05, 5]) whose first stands on `first_stance`, with the feet's contacts `contact` (per foot,
     /// [`Side::index`]) as the plant reports them before its first step.
     ///
@@ -170,7 +170,7 @@ impl GaitStateMachine {
         }
     }
 
-    /// Applies the contact events of the last plant step, then advances the phase to time `t` [s].
+    /// Applies the contact events of the last plant step, then advances the phase to time `t` `[s]`.
     pub fn update(&mut self, t: f64, events: &ContactEvents) -> GaitEvent {
         self.contact = events.apply(self.contact);
         match self.phase {

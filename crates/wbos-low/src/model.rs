@@ -20,11 +20,11 @@ pub struct LinkId(pub usize);
 /// The kind of a moving joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
-    /// Rotation about the axis, within limits [rad].
+    /// Rotation about the axis, within limits `[rad]`.
     Revolute,
-    /// Rotation about the axis without limits [rad] (one angle in q, not cos/sin).
+    /// Rotation about the axis without limits `[rad]` (one angle in q, not cos/sin).
     Continuous,
-    /// Translation along the axis [m].
+    /// Translation along the axis `[m]`.
     Prismatic,
 }
 
@@ -76,7 +76,7 @@ pub(crate) struct LinkInfo {
     pub body: usize,
     /// `X_body_link`: the link frame in its body frame.
     pub offset: Pose,
-    /// Mass of the link alone [kg].
+    /// Mass of the link alone `[kg]`.
     pub mass: f64,
 }
 
@@ -479,12 +479,12 @@ impl RobotModel {
         self.link_names.iter().position(|n| n == name).map(LinkId)
     }
 
-    /// Mass of one URDF link alone [kg].
+    /// Mass of one URDF link alone `[kg]`.
     pub fn link_mass(&self, link: LinkId) -> Option<f64> {
         self.links.get(link.0).map(|l| l.mass)
     }
 
-    /// Total mass [kg].
+    /// Total mass `[kg]`.
     pub fn total_mass(&self) -> f64 {
         self.total_mass
     }

@@ -133,7 +133,7 @@ pub struct Projection {
     l_a: DMatrix<f64>,
     y: DMatrix<f64>,
     g_c: DMatrix<f64>,
-    /// `Λ_c` (k × k) [kg].
+    /// `Λ_c` (k × k) `[kg]`.
     pub lambda_c: DMatrix<f64>,
     w: DMatrix<f64>,
     /// `Φ` (n_a × n_a).
@@ -164,7 +164,7 @@ pub struct Projection {
     pub tau: DVector<f64>,
     /// Predicted generalized acceleration `q̈` of the constrained dynamics (nv).
     pub qdd: DVector<f64>,
-    /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` [N].
+    /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` `[N]`.
     pub contact_force: DVector<f64>,
     z: Vec<f64>,
     zg: Vec<f64>,

@@ -6,12 +6,12 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-/// Rigid transform `a ← b`: rotation `rot` [-] and translation `trans` [m] (origin of `b` in `a`).
+/// Rigid transform `a ← b`: rotation `rot` [-] and translation `trans` `[m]` (origin of `b` in `a`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     /// Rotation matrix `R_a_b`.
     pub rot: Matrix3<f64>,
-    /// Position of the origin of `b`, expressed in `a` [m].
+    /// Position of the origin of `b`, expressed in `a` `[m]`.
     pub trans: Vector3<f64>,
 }
 
@@ -115,7 +115,7 @@ impl Motion {
     }
 }
 
-/// A spatial force: moment about the frame origin [N·m] and force [N].
+/// A spatial force: moment about the frame origin [N·m] and force `[N]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Force {
     /// Moment about the frame origin.
@@ -153,18 +153,18 @@ impl Force {
         }
     }
 
-    /// Dot product with a motion (power [W]).
+    /// Dot product with a motion (power `[W]`).
     #[inline]
     pub fn dot(&self, m: &Motion) -> f64 {
         self.ang.dot(&m.ang) + self.lin.dot(&m.lin)
     }
 }
 
-/// Spatial inertia about a frame origin: mass `m` [kg], first moment `h = m c` [kg·m] and rotational inertia
+/// Spatial inertia about a frame origin: mass `m` `[kg]`, first moment `h = m c` [kg·m] and rotational inertia
 /// about the origin `i_o` [kg·m²], all in that frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialInertia {
-    /// Mass [kg].
+    /// Mass `[kg]`.
     pub mass: f64,
     /// First moment of mass `m c` [kg·m].
     pub h: Vector3<f64>,
@@ -198,7 +198,7 @@ impl SpatialInertia {
         }
     }
 
-    /// Centre of mass [m] (zero for a massless inertia).
+    /// Centre of mass `[m]` (zero for a massless inertia).
     pub fn com(&self) -> Vector3<f64> {
         if self.mass > 0.0 {
             self.h / self.mass
@@ -244,7 +244,7 @@ impl SpatialInertia {
     }
 }
 
-/// Rotation by angle `q` [rad] about the unit `axis` (Rodrigues' formula).
+/// Rotation by angle `q` `[rad]` about the unit `axis` (Rodrigues' formula).
 #[inline]
 pub fn axis_angle(axis: &Vector3<f64>, q: f64) -> Matrix3<f64> {
     let (s, c) = q.sin_cos();

@@ -20,9 +20,9 @@ use crate::tasks::PointTarget;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SwingSettings {
-    /// Apex height of the sine above the straight lift-off → landing line [m]. Range [0, 0.5]; default 0.06.
+    /// Apex height of the sine above the straight lift-off → landing line `[m]`. Range [0, 0.5]; default 0.06.
     pub apex_height: f64,
-    /// Depth below the landing height aimed at when the phase reaches 1 [m]. Range [0, 0.2]; default 0.03.
+    /// Depth below the landing height aimed at when the phase reaches 1 `[m]`. Range [0, 0.2]; default 0.03.
     pub end_depth: f64,
 }
 
@@ -46,8 +46,8 @@ impl SwingSettings {
         Ok(())
     }
 
-    /// Duration [s] to give [`swing_target`] so that, on flat ground (lift-off and landing at the same height),
-    /// the descending foot reaches the landing height at `step_time` [s]: the reference crosses it at the phase
+    /// Duration `[s]` to give [`swing_target`] so that, on flat ground (lift-off and landing at the same height),
+    /// the descending foot reaches the landing height at `step_time` `[s]`: the reference crosses it at the phase
     /// `φ_c ∈ (½, 1)` where `h sin(πφ) = end_depth · φ` (bisection to machine precision), so the reference is
     /// stretched to `step_time / φ_c`. Without an end depth (or apex) it is `step_time`.
     pub fn reference_duration(&self, step_time: f64) -> f64 {
@@ -83,9 +83,9 @@ fn min_jerk(phi: f64) -> (f64, f64, f64) {
     )
 }
 
-/// Desired swing-foot point at time `t` [s] after lift-off, for a reference of duration `duration` [s] (see
+/// Desired swing-foot point at time `t` `[s]` after lift-off, for a reference of duration `duration` `[s]` (see
 /// [`SwingSettings::reference_duration`]), from `p_lift` to `target` (target z = landing height of the task
-/// point) [m]; the module docs give the profile.
+/// point) `[m]`; the module docs give the profile.
 pub fn swing_target(
     s: &SwingSettings,
     p_lift: &Vector3<f64>,

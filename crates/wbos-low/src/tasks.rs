@@ -1,12 +1,12 @@
 //! The operational-space tasks of Eq. 43–44 and their feedback `u = ẍ_des + K_p e + K_d ė`.
 //!
 //! Task coordinates (rows of `J_walking`, Eq. 43, in the order of Eq. 44):
-//! - `z_com`: CoM height in the world [m];
+//! - `z_com`: CoM height in the world `[m]`;
 //! - torso pitch and roll: the torso's angular velocity about the y and x axes of the **heading frame** (world
 //!   frame turned by the torso's current yaw about z, frozen over the tick) [rad/s]; the errors are the y and
 //!   x components, in that frame, of the rotation vector `log(R_des R_torsoᵀ)`, where `R_des` has the torso's
 //!   current yaw and the desired pitch and roll (ZYX angles);
-//! - swing foot x, y, z: world position of the swing foot's contact point [m].
+//! - swing foot x, y, z: world position of the swing foot's contact point `[m]`.
 //!
 //! Double support keeps: CoM height, torso pitch, roll, yaw (world z angular velocity) and the CoM's lateral
 //! position along the heading y axis. The CoM's motion along the heading x axis is left passive (with point
@@ -124,7 +124,7 @@ impl ScalarTarget {
 /// Desired position, velocity and acceleration of a point in the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointTarget {
-    /// Position [m].
+    /// Position `[m]`.
     pub pos: Vector3<f64>,
     /// Velocity [m/s].
     pub vel: Vector3<f64>,
@@ -145,32 +145,32 @@ impl Default for PointTarget {
 /// Targets of one tick (Eq. 44). Which ones are used depends on the stance (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskTargets {
-    /// CoM height in the world [m].
+    /// CoM height in the world `[m]`.
     pub com_height: ScalarTarget,
-    /// Torso pitch (ZYX) [rad].
+    /// Torso pitch (ZYX) `[rad]`.
     pub torso_pitch: ScalarTarget,
-    /// Torso roll (ZYX) [rad].
+    /// Torso roll (ZYX) `[rad]`.
     pub torso_roll: ScalarTarget,
-    /// Swing-foot contact point in the world (single support only) [m].
+    /// Swing-foot contact point in the world (single support only) `[m]`.
     pub swing_foot: PointTarget,
-    /// Torso yaw (ZYX) [rad] (double support only).
+    /// Torso yaw (ZYX) `[rad]` (double support only).
     pub torso_yaw: ScalarTarget,
-    /// CoM position along the heading frame's y axis, `(R_z(ψ)ᵀ p_world_com).y` [m] (double support only).
+    /// CoM position along the heading frame's y axis, `(R_z(ψ)ᵀ p_world_com).y` `[m]` (double support only).
     pub com_lateral: ScalarTarget,
 }
 
-/// ZYX angles (roll, pitch, yaw) of a rotation matrix [rad].
+/// ZYX angles (roll, pitch, yaw) of a rotation matrix `[rad]`.
 pub fn roll_pitch_yaw(r: &Matrix3<f64>) -> (f64, f64, f64) {
     Rotation3::from_matrix_unchecked(*r).euler_angles()
 }
 
-/// Rotation about z by `yaw` [rad].
+/// Rotation about z by `yaw` `[rad]`.
 pub fn yaw_rotation(yaw: f64) -> Matrix3<f64> {
     *Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).matrix()
 }
 
 /// Orientation error `log(R_des R_torsoᵀ)` in world axes, `R_des` having the torso's yaw and the desired
-/// roll and pitch [rad].
+/// roll and pitch `[rad]`.
 pub fn torso_orientation_error(
     r_world_torso: &Matrix3<f64>,
     roll_des: f64,

@@ -24,10 +24,10 @@ use wbos_low::controller::{WbosController, WbosOutput, WbosSettings};
 use wbos_low::tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
 use wbos_low::{DynamicsData, LinkId, RobotModel};
 
-/// Step of the central differences [s] (see [`Tolerance`]).
+/// Step of the central differences `[s]` (see [`Tolerance`]).
 const H: f64 = 1e-5;
 /// Upper bound on the distance from the torso origin of every point whose position enters a task, over all
-/// joint angles [m]: the chain offsets of robots/biped.urdf add up to 0.1 (hip) + 0.4 (thigh) + 0.4 (shank) =
+/// joint angles `[m]`: the chain offsets of robots/biped.urdf add up to 0.1 (hip) + 0.4 (thigh) + 0.4 (shank) =
 /// 0.9 to the foot origin (the contact point), 0.905 to the foot's CoM; the torso's CoM is 0.25 above.
 const L_MAX: f64 = 1.0;
 /// Number of rounding errors of size `ε · magnitude` allowed for one computed position or angle: forward
@@ -190,7 +190,7 @@ struct Measured {
     feet_rate: [Vector3<f64>; 2],
     /// Torso angular velocity [rad/s], world axes.
     omega_world: Vector3<f64>,
-    /// Torso ZYX yaw [rad].
+    /// Torso ZYX yaw `[rad]`.
     yaw: f64,
     /// The heading frame: world turned by `yaw` about z.
     heading: UnitQuaternion<f64>,

@@ -38,7 +38,7 @@ pub(super) fn wbos_settings(s: &Scenario) -> WbosSettings {
     }
 }
 
-/// Height of the feet's contact points (the foot link origins, on the ankle axes) above their soles [m]: the
+/// Height of the feet's contact points (the foot link origins, on the ankle axes) above their soles `[m]`: the
 /// depth of the lowest (axis-aligned) collision box below the link origin of the foot `foot_link`, from the
 /// URDF.
 pub(super) fn sole_depth(urdf: &Path, foot_link: &str) -> Result<f64, RunError> {

@@ -14,13 +14,13 @@ use crate::stages::Kinematics;
 /// A plan the loop followed, for the report: when it was made, its path and its planned footholds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanTrace {
-    /// Time the plan was made [s] (0 for the first plan).
+    /// Time the plan was made `[s]` (0 for the first plan).
     pub t: f64,
-    /// The planned path with its arcs, sampled every 5 cm [m]; empty for stepping in place.
+    /// The planned path with its arcs, sampled every 5 cm `[m]`; empty for stepping in place.
     pub path: Vec<[f64; 2]>,
-    /// The planned footholds (without the stepping in place after the end) [m].
+    /// The planned footholds (without the stepping in place after the end) `[m]`.
     pub footholds: Vec<[f64; 2]>,
-    /// The planned CoM path [m].
+    /// The planned CoM path `[m]`.
     pub com: Vec<[f64; 2]>,
 }
 

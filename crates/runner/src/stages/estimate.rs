@@ -9,15 +9,15 @@ use crate::convert::{ConvertError, sensed_to_qv_into};
 /// The estimated state of one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimate {
-    /// Time of the state [s].
+    /// Time of the state `[s]`.
     pub t: f64,
     /// Generalized coordinates (wbos-low layout: base pose, then joints).
     pub q: DVector<f64>,
     /// Generalized velocities (base twist in the base frame, then joints).
     pub v: DVector<f64>,
-    /// Torso (base) origin, world frame [m].
+    /// Torso (base) origin, world frame `[m]`.
     pub p_world_torso: Vector3<f64>,
-    /// Torso roll, pitch, yaw (ZYX Euler angles of world ← torso) [rad].
+    /// Torso roll, pitch, yaw (ZYX Euler angles of world ← torso) `[rad]`.
     pub rpy_torso: [f64; 3],
 }
 

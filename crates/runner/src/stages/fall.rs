@@ -10,7 +10,7 @@ pub use crate::scenario::FallLimits;
 pub enum Stop {
     /// The torso fell below the limit.
     TooLow(f64),
-    /// The torso tilted beyond the limit [rad].
+    /// The torso tilted beyond the limit `[rad]`.
     Tilted(f64),
     /// A link other than a foot touched the world.
     BodyContact,

@@ -14,17 +14,17 @@ pub struct HeightOut {
     pub target: ScalarTarget,
     /// λ of the command, Eq. (13) [1/s²] (0 while standing).
     pub lambda: f64,
-    /// Manifold distance s, Eq. (18) [m²].
+    /// Manifold distance s, Eq. (18) `[m²]`.
     pub s: f64,
-    /// Lyapunov function V = s²/2, Eq. (21) [m⁴].
+    /// Lyapunov function V = s²/2, Eq. (21) `[m⁴]`.
     pub v_lyap: f64,
     /// Weight η of the hybrid blend, Eq. (38).
     pub eta: f64,
     /// com-mid limited its command (height band or λ bounds).
     pub limited: bool,
-    /// Lateral CoM position relative to the stance CoP, heading frame: y − y_CoP [m].
+    /// Lateral CoM position relative to the stance CoP, heading frame: y − y_CoP `[m]`.
     pub y_rel: f64,
-    /// The CoP: the stance foot, or the midpoint of the feet while standing, world frame [m].
+    /// The CoP: the stance foot, or the midpoint of the feet while standing, world frame `[m]`.
     pub p_world_cop: [f64; 2],
 }
 
@@ -40,7 +40,7 @@ pub struct HeightStage {
 }
 
 impl HeightStage {
-    /// The stage for `gait` (the periodic orbit of its steps); the feet's contact points are `sole_depth` [m]
+    /// The stage for `gait` (the periodic orbit of its steps); the feet's contact points are `sole_depth` `[m]`
     /// above their soles.
     ///
     /// # Errors
@@ -87,7 +87,7 @@ impl HeightStage {
         self.controller.start_step(&self.orbit);
     }
 
-    /// The height command at time `t` [s] in `phase`, for a step of heading `heading` [rad].
+    /// The height command at time `t` `[s]` in `phase`, for a step of heading `heading` `[rad]`.
     pub fn update(
         &mut self,
         phase: &GaitPhase,

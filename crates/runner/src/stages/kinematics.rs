@@ -8,11 +8,11 @@ use wbos_low::{FailReason, WbosController};
 /// What the stages above the WBOS read of the robot's kinematics, world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kinematics {
-    /// CoM position [m].
+    /// CoM position `[m]`.
     pub com: Vector3<f64>,
     /// CoM velocity [m/s].
     pub com_vel: Vector3<f64>,
-    /// Contact points of the left and right foot ([`Side::index`]) [m].
+    /// Contact points of the left and right foot ([`Side::index`]) `[m]`.
     pub p_feet: [Vector3<f64>; 2],
 }
 
@@ -43,7 +43,7 @@ impl Kinematics {
         })
     }
 
-    /// The contact point of `side`'s foot [m].
+    /// The contact point of `side`'s foot `[m]`.
     pub fn foot(&self, side: Side) -> Vector3<f64> {
         self.p_feet[side.index()]
     }

@@ -5,7 +5,7 @@
 //!   ─► height command (com-mid) ─► foot placement + swing targets ─► WBOS ─► actuate ─► plant.step ─► record
 //! ```
 //!
-//! [`crate::closed_loop::ClosedLoop::tick`] calls them in this order. Sensing is the plant's
+//! `ClosedLoop::tick` ([`crate::closed_loop`]) calls them in this order. Sensing is the plant's
 //! ([`biped_sim::Plant::sensed`]); the estimate is the identity on that ground truth today
 //! ([`GroundTruth`]); actuation is the identity ([`Actuator`]). Frames: world x forward, y left, z up; the
 //! *heading frame* of a step is the world turned by the step's heading ([`biped_core::Heading`]).
@@ -24,11 +24,11 @@ pub use actuate::Actuator;
 /// placement's periodic offsets assume.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaitShape {
-    /// Nominal step time T [s].
+    /// Nominal step time T `[s]`.
     pub step_time: f64,
-    /// Half the step width d [m].
+    /// Half the step width d `[m]`.
     pub half_width: f64,
-    /// Nominal CoM height z_n above the ground [m] (ω = √(g / z_n)).
+    /// Nominal CoM height z_n above the ground `[m]` (ω = √(g / z_n)).
     pub z_nominal: f64,
 }
 pub use estimate::{Estimate, GroundTruth};

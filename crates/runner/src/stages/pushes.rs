@@ -32,7 +32,7 @@ impl PushSchedule {
         }
     }
 
-    /// Starts on `plant` every push due at time `t` [s] (within 1 ns) that has not started yet.
+    /// Starts on `plant` every push due at time `t` `[s]` (within 1 ns) that has not started yet.
     ///
     /// # Errors
     /// The plant's error for a push it rejects (unknown link, bad numbers); later pushes are still started.

@@ -22,9 +22,9 @@ const FREEZE_FRACTION: f64 = 0.85;
 pub struct TargetsOut {
     /// The WBOS task targets.
     pub tasks: TaskTargets,
-    /// Heading of the planned step being walked (the start heading while standing) [rad].
+    /// Heading of the planned step being walked (the start heading while standing) `[rad]`.
     pub heading: f64,
-    /// The swing-foot target, world frame [m] (zero while standing).
+    /// The swing-foot target, world frame `[m]` (zero while standing).
     pub p_world_swing_target: [f64; 3],
 }
 
@@ -42,7 +42,7 @@ pub struct TargetStage {
     first_stance: Side,
     swing_start: Vector3<f64>,
     land: Vector3<f64>,
-    /// The integral of the touchdown errors in the heading frame (along, left) [m], added to the planned
+    /// The integral of the touchdown errors in the heading frame (along, left) `[m]`, added to the planned
     /// foothold the placement aims at (one for both feet: per-foot integrators let the step width drift and
     /// fell in closed loop).
     foot_bias: Vector2<f64>,
@@ -50,8 +50,8 @@ pub struct TargetStage {
 }
 
 impl TargetStage {
-    /// The stage for `gait` (step time T [s], half width d [m] and nominal CoM height z_n [m] above the
-    /// ground), first stance `first_stance`, contact points `sole_depth` [m] above the soles; the touchdown
+    /// The stage for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n `[m]` above the
+    /// ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles; the touchdown
     /// errors are integrated with gain `foothold_integral_gain` (0: off).
     pub fn new(
         placement: FootPlacementSettings,
@@ -83,13 +83,13 @@ impl TargetStage {
         self.land = self.swing_start;
     }
 
-    /// Where the placement aimed at the end of the last swing, world frame [m].
+    /// Where the placement aimed at the end of the last swing, world frame `[m]`.
     pub fn landing_target(&self) -> [f64; 2] {
         [self.land.x, self.land.y]
     }
 
-    /// Integral action on the touchdown error at the end of a step of heading `heading` [rad] that landed at
-    /// `td` instead of `planned` (world frame [m]): `β ← β + κ (touchdown − planned)` in the heading frame,
+    /// Integral action on the touchdown error at the end of a step of heading `heading` `[rad]` that landed at
+    /// `td` instead of `planned` (world frame `[m]`): `β ← β + κ (touchdown − planned)` in the heading frame,
     /// `|β| ≤ 0.1 m`. The placement aims at `planned + β`; this removes the steady offset an unmodelled
     /// per-step bias leaves (docs/architecture.md).
     pub fn learn_foot_bias(&mut self, heading: f64, td: [f64; 2], planned: [f64; 2]) {
@@ -108,7 +108,7 @@ impl TargetStage {
         }
     }
 
-    /// The task targets at time `t` [s] in `phase`, following `plan`, with the height command `height`.
+    /// The task targets at time `t` `[s]` in `phase`, following `plan`, with the height command `height`.
     pub fn update(
         &mut self,
         phase: &GaitPhase,
@@ -197,7 +197,7 @@ impl TargetStage {
 
     /// The CoM's lateral target while standing (heading frame): from between the feet toward the first
     /// stance foot, to the mid-stance point of the periodic orbit, `d / cosh(ωT/2)` from that foot, along a
-    /// min-jerk ramp that ends at `until` [s].
+    /// min-jerk ramp that ends at `until` `[s]`.
     fn weight_shift(&self, heading: f64, kin: &Kinematics, until: f64, t: f64) -> f64 {
         let h = Heading::new(heading);
         let lat = |p: &Vector3<f64>| h.left(p.x, p.y);

@@ -24,7 +24,7 @@ pub enum SweepError {
         scenario: String,
         /// Height controller.
         controller: String,
-        /// Time of the fall [s].
+        /// Time of the fall `[s]`.
         t_s: f64,
         /// The fall check that fired.
         reason: String,
@@ -36,9 +36,9 @@ pub enum SweepError {
     NoStepToPush {
         /// Base scenario.
         scenario: String,
-        /// `push_after_s` [s].
+        /// `push_after_s` `[s]`.
         after_s: f64,
-        /// Pilot duration [s].
+        /// Pilot duration `[s]`.
         pilot_s: f64,
     },
     /// The obstacle sweep needs a base scenario with at least one `[[obstacle]]`.

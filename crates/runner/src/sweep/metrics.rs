@@ -13,15 +13,15 @@ pub struct HeightMetrics {
     /// Total variation of the commanded z̈ per second of stance, Σ|z̈_k − z̈_(k−1)| / time, within stance
     /// phases (stance switches excluded) [m/s³].
     pub chattering_m_s3: f64,
-    /// Root mean square of the CoM-height task error (desired − measured) [m].
+    /// Root mean square of the CoM-height task error (desired − measured) `[m]`.
     pub height_rms_error_m: f64,
-    /// Largest absolute CoM-height task error [m].
+    /// Largest absolute CoM-height task error `[m]`.
     pub height_max_error_m: f64,
-    /// Single-support time the metrics cover [s].
+    /// Single-support time the metrics cover `[s]`.
     pub stance_time_s: f64,
 }
 
-/// Metrics over the single-support rows with t ≥ `from_t` [s]. Consecutive rows belong to the same stance
+/// Metrics over the single-support rows with t ≥ `from_t` `[s]`. Consecutive rows belong to the same stance
 /// phase when they have the same support and are one tick apart (≤ 1.5 tick of the median spacing).
 pub fn height_metrics(rows: &[TickRow], from_t: f64) -> HeightMetrics {
     let start = rows.partition_point(|r| r.t < from_t);

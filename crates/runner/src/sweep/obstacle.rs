@@ -21,9 +21,9 @@ use crate::scenario::{BoxObstacle, Scenario};
 /// Settings of the obstacle-height sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstacleSweepSettings {
-    /// Spacing of the heights tried [m], in [0.001, 0.1].
+    /// Spacing of the heights tried `[m]`, in [0.001, 0.1].
     pub step_m: f64,
-    /// Tallest height tried [m], in [step_m, 0.5].
+    /// Tallest height tried `[m]`, in [step_m, 0.5].
     pub max_height_m: f64,
 }
 
@@ -62,7 +62,7 @@ impl ObstacleSweepSettings {
         Ok(())
     }
 
-    /// The heights tried [m].
+    /// The heights tried `[m]`.
     pub fn heights(&self) -> Vec<f64> {
         let n = (self.max_height_m / self.step_m + 1e-9).floor() as usize;
         (1..=n).map(|k| k as f64 * self.step_m).collect()
@@ -72,7 +72,7 @@ impl ObstacleSweepSettings {
 /// The outcome at one height.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleOutcome {
-    /// Box height [m].
+    /// Box height `[m]`.
     pub height_m: f64,
     /// No fall and a touchdown on a box's top.
     pub passed: bool,
@@ -80,9 +80,9 @@ pub struct ObstacleOutcome {
     pub fall_reason: Option<String>,
     /// Touchdowns inside a box's footprint.
     pub touchdowns_on_box: usize,
-    /// Duration [s] of the swings that landed on a box's top (first one first).
+    /// Duration `[s]` of the swings that landed on a box's top (first one first).
     pub swing_times_on_box_s: Vec<f64>,
-    /// Mean swing time of the steps before the first touchdown on a box [s].
+    /// Mean swing time of the steps before the first touchdown on a box `[s]`.
     pub swing_time_before_s: f64,
 }
 
@@ -93,13 +93,13 @@ pub struct ObstacleSweepReport {
     pub controller: String,
     /// Base scenario.
     pub scenario: String,
-    /// Tallest height that passed with every lower height of the list [m]; 0 if the lowest failed.
+    /// Tallest height that passed with every lower height of the list `[m]`; 0 if the lowest failed.
     pub max_height_m: f64,
-    /// Lowest height that failed [m]; `null` if none did.
+    /// Lowest height that failed `[m]`; `null` if none did.
     pub first_failure_m: Option<f64>,
     /// Every height tried, lowest first.
     pub outcomes: Vec<ObstacleOutcome>,
-    /// Wall time [s].
+    /// Wall time `[s]`.
     pub wall_time_s: f64,
 }
 
@@ -110,7 +110,7 @@ impl ObstacleSweepReport {
     }
 }
 
-/// Whether a world point [m] lies inside the footprint of `b` (its yaw taken into account).
+/// Whether a world point `[m]` lies inside the footprint of `b` (its yaw taken into account).
 fn on_top(b: &BoxObstacle, p: [f64; 2]) -> bool {
     let (s, c) = b.yaw_rad.sin_cos();
     let (dx, dy) = (p[0] - b.position_m[0], p[1] - b.position_m[1]);

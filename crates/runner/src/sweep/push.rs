@@ -41,15 +41,15 @@ pub fn sweep_base(s: &Scenario, controller: Option<ControllerKind>) -> Scenario 
 pub struct PilotFacts {
     /// Height controller.
     pub controller: String,
-    /// Mass of the robot (URDF) [kg].
+    /// Mass of the robot (URDF) `[kg]`.
     pub mass_kg: f64,
-    /// Lift-off of the pushed swing (left foot) [s].
+    /// Lift-off of the pushed swing (left foot) `[s]`.
     pub pushed_swing_start_s: f64,
-    /// Touchdown of the pushed swing [s].
+    /// Touchdown of the pushed swing `[s]`.
     pub pushed_swing_end_s: f64,
     /// Steps completed in the pilot.
     pub steps: usize,
-    /// Mean swing time of the pilot's steps after the first two [s].
+    /// Mean swing time of the pilot's steps after the first two `[s]`.
     pub swing_time_mean_s: f64,
     /// Height metrics of the pilot from `push_after_s` on.
     pub height: HeightMetrics,
@@ -62,14 +62,14 @@ pub struct TrialOutcome {
     pub survived: bool,
     /// The fall check that fired, if one did.
     pub fall_reason: Option<String>,
-    /// Simulated time reached [s].
+    /// Simulated time reached `[s]`.
     pub t_end_s: f64,
 }
 
 /// The result of one cell of the sweep (one row of `push_sweep.json`'s `results`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PushResult {
-    /// Push direction in the horizontal plane [deg]: 0 forward (+x), 90 left (+y).
+    /// Push direction in the horizontal plane `[deg]`: 0 forward (+x), 90 left (+y).
     pub direction_deg: f64,
     /// Fraction of the pushed swing at which the push starts.
     pub phase: f64,
@@ -82,7 +82,7 @@ pub struct PushResult {
     pub robust_impulse_ns: f64,
     /// Some impulse tried below `max_impulse_ns` ended in a fall: survival is not monotone in the impulse.
     pub non_monotone: bool,
-    /// Start time of the push [s].
+    /// Start time of the push `[s]`.
     pub push_t_s: f64,
     /// Trials (closed-loop runs) of this cell.
     pub trials: usize,
@@ -93,13 +93,13 @@ pub struct PushResult {
 pub struct PushSweepReport {
     /// Height controller.
     pub controller: String,
-    /// Mass of the robot [kg].
+    /// Mass of the robot `[kg]`.
     pub mass_kg: f64,
     /// Base scenario.
     pub scenario: String,
-    /// Push duration [s].
+    /// Push duration `[s]`.
     pub push_duration_s: f64,
-    /// Time after the push start without a fall that counts as survived [s].
+    /// Time after the push start without a fall that counts as survived `[s]`.
     pub settle_s: f64,
     /// Bisection range [N·s] and tolerance [N·s].
     pub bisection_max_ns: f64,
@@ -111,7 +111,7 @@ pub struct PushSweepReport {
     pub pilot: PilotFacts,
     /// Closed-loop runs of the sweep, pilot excluded.
     pub trials: usize,
-    /// Wall time of the sweep, pilot included [s].
+    /// Wall time of the sweep, pilot included `[s]`.
     pub wall_time_s: f64,
     /// One row per direction and phase, directions outer.
     pub results: Vec<PushResult>,
@@ -207,13 +207,13 @@ impl PushSweep {
         &self.settings
     }
 
-    /// Start time [s] of a push at `phase` (fraction) of the pushed swing.
+    /// Start time `[s]` of a push at `phase` (fraction) of the pushed swing.
     pub fn push_time(&self, phase: f64) -> f64 {
         let p = &self.pilot;
         p.pushed_swing_start_s + phase * (p.pushed_swing_end_s - p.pushed_swing_start_s)
     }
 
-    /// The trial's scenario: the base, a horizontal push of `impulse_ns` [N·s] toward `direction_deg` [deg]
+    /// The trial's scenario: the base, a horizontal push of `impulse_ns` [N·s] toward `direction_deg` `[deg]`
     /// on the torso at `phase` of the pushed swing, and a duration ending `settle_s` after the push start.
     pub fn trial_scenario(&self, direction_deg: f64, phase: f64, impulse_ns: f64) -> Scenario {
         let s = &self.settings;

@@ -9,22 +9,22 @@ pub struct PushSweepSettings {
     pub directions: usize,
     /// Swing phases per direction, in [1, 20]: phase j of n is the fraction (j + ½)/n of the pushed swing.
     pub phases: usize,
-    /// Duration of a push [s], in (0, 0.5]. Default 2 ms, the paper's (Fig. 12): an impulsive push, the case of
+    /// Duration of a push `[s]`, in (0, 0.5]. Default 2 ms, the paper's (Fig. 12): an impulsive push, the case of
     /// the capture-point bound J/m = ω l e^(−ω Δt) (the CoM velocity jumps by J/m before the next step).
     pub push_duration_s: f64,
     /// The pushed swing is the first swing of the left foot (right foot in stance) that starts at or after
-    /// this time [s], in [0, 60]: late enough for the gait to be periodic.
+    /// this time `[s]`, in [0, 60]: late enough for the gait to be periodic.
     pub push_after_s: f64,
-    /// Simulated time after the push start that must pass without a fall [s], in [0.5, 60].
+    /// Simulated time after the push start that must pass without a fall `[s]`, in [0.5, 60].
     pub settle_s: f64,
-    /// Duration of the pilot run without a push [s], ≥ push_after_s + 1: it times the pushed swing and gives
+    /// Duration of the pilot run without a push `[s]`, ≥ push_after_s + 1: it times the pushed swing and gives
     /// the height metrics.
     pub pilot_s: f64,
     /// Upper end of the bisection [N·s], in (0, 1000]; a cell surviving it is reported as capped.
     pub max_impulse_ns: f64,
     /// Bisection stops when the bracket is this narrow [N·s], in (0, max_impulse_ns).
     pub tolerance_ns: f64,
-    /// Point of application in the torso frame [m]: the torso's CoM (docs/robot.md), so that the line of
+    /// Point of application in the torso frame `[m]`: the torso's CoM (docs/robot.md), so that the line of
     /// action of every horizontal push passes through it (no yaw moment), as a push normal to a face would.
     pub p_torso_point_m: [f64; 3],
 }
@@ -131,7 +131,7 @@ impl PushSweepSettings {
         Ok(())
     }
 
-    /// Push directions [deg].
+    /// Push directions `[deg]`.
     pub fn directions_deg(&self) -> Vec<f64> {
         (0..self.directions)
             .map(|i| 360.0 * i as f64 / self.directions as f64)
