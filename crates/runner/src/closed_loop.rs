@@ -140,6 +140,7 @@ impl<P: Plant> ClosedLoop<P> {
             first_stance,
             w.foothold_integral_gain,
         );
+        let actuator = Actuator::new(&s.actuation, plant.dt(), Actuator::efforts(&plant));
         let n = (s.duration_s / plant.dt()).ceil() as usize + 1;
         Ok(Self {
             scenario: s.clone(),
@@ -154,7 +155,7 @@ impl<P: Plant> ClosedLoop<P> {
             gait,
             height,
             targets,
-            actuator: Actuator::default(),
+            actuator,
             pushes: PushSchedule::new(&s.pushes),
             last_events: ContactEvents::NONE,
             rows: Vec::with_capacity(n),

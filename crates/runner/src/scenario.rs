@@ -96,6 +96,9 @@ pub struct Scenario {
     /// The CoM-height controller of com-mid and its settings.
     #[serde(default)]
     pub height_controller: HeightControllerSpec,
+    /// The actuators: latency, torque bandwidth ([`crate::stages::ActuationSettings`]).
+    #[serde(default)]
+    pub actuation: crate::stages::ActuationSettings,
     /// Gains of the whole-body tasks, Eq. (44) (wbos-low's [`TaskGains`]).
     #[serde(default)]
     pub gains: TaskGains,
@@ -549,6 +552,9 @@ impl Scenario {
             .validate()
             .map_err(|e| level("placement", e))?;
         self.gains.validate().map_err(|e| level("gains", e))?;
+        self.actuation
+            .validate()
+            .map_err(|r| invalid(format!("actuation.{}", r.name), r.to_string()))?;
         self.planner_settings().validate().map_err(|e| match e {
             planner_high::SettingsError::OutOfRange(r) => {
                 invalid(planner_field(&r).to_owned(), r.to_string())

@@ -18,7 +18,7 @@ mod kinematics;
 mod pushes;
 mod targets;
 
-pub use actuate::Actuator;
+pub use actuate::{ActuationSettings, Actuator};
 
 /// The shape of the nominal gait the stages share: what the plan, the height controller's orbit and the
 /// placement's periodic offsets assume.
