@@ -1,5 +1,6 @@
 //! N-region analysis (Fig. 10): for a grid of initial lateral states around the nominal orbit's start, the
-//! number of cycles after which the state stays inside the tube, computed in parallel with rayon.
+//! number of cycles after which the state stays inside the tube (for at least the last two simulated cycles:
+//! see [`crate::SimSummary::converged_cycle`]), computed in parallel with rayon.
 
 use rayon::prelude::*;
 
@@ -19,7 +20,7 @@ pub struct NRegionSettings {
     pub span_y: f64,
     /// Half-span of the grid in ẏ around the nominal ẏ₀ `[m/s]`, > 0. Default 0.25.
     pub span_ydot: f64,
-    /// K, the number of cycles simulated, in [1, 1000]. Default 10.
+    /// K, the number of cycles simulated, in [2, 1000] (convergence needs two cycles in the tube). Default 10.
     pub max_cycles: usize,
 }
 
@@ -40,7 +41,7 @@ impl NRegionSettings {
         in_range("grid", self.grid as f64, 2.0, 2000.0)?;
         positive("span_y", self.span_y)?;
         positive("span_ydot", self.span_ydot)?;
-        in_range("max_cycles", self.max_cycles as f64, 1.0, 1000.0)?;
+        in_range("max_cycles", self.max_cycles as f64, 2.0, 1000.0)?;
         Ok(())
     }
 }
@@ -63,8 +64,8 @@ pub struct NRegionMap {
     pub grid: Grid,
     /// How to index `cycles`.
     pub cycles_index: String,
-    /// `cycles[i][j]`: converged cycle of the initial state (y[j], ydot[i]); `None` (null) if not converged
-    /// within `max_cycles`.
+    /// `cycles[i][j]`: converged cycle of the initial state (y[j], ydot[i]), at most `max_cycles − 2` (the state
+    /// stays in the tube for at least two cycles); `None` (null) if not converged within `max_cycles`.
     pub cycles: Vec<Vec<Option<u32>>>,
     /// Fraction of grid states that converged.
     pub converged_fraction: f64,
@@ -159,4 +160,32 @@ pub fn n_region(
         nominal: LateralState::new(orbit.y0_rel, orbit.ydot0),
         sim: *sim,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Convergence needs two cycles in the tube ([`crate::SimSummary::converged_cycle`]), so a map over one
+    /// cycle could converge nothing: K = 1 is rejected.
+    #[test]
+    fn one_cycle_maps_are_rejected() {
+        let nr = NRegionSettings {
+            max_cycles: 1,
+            ..Default::default()
+        };
+        assert_eq!(
+            nr.validate(),
+            Err(SettingsError::OutOfRange(biped_core::OutOfRange {
+                name: "max_cycles",
+                value: 1.0,
+                range: biped_core::Range::closed(2.0, 1000.0),
+            }))
+        );
+        let nr = NRegionSettings {
+            max_cycles: 2,
+            ..Default::default()
+        };
+        assert_eq!(nr.validate(), Ok(()));
+    }
 }

@@ -13,6 +13,8 @@
 //! - A **cycle is one step** (one stance phase, the paper's "period T of the LIPM").
 //! - Tube: a tick is inside the tube of radius r when [`distance_to_nominal`] ≤ r, the CoM is on the inner
 //!   side of the stance foot (side·(y − y_CoP) < 0) and |ẏ|/√λ_n ≤ |ẏ₀|/√λ_n + r (the nominal segment).
+//! - Converged: from some cycle c on, every tick up to the last simulated cycle is inside the tube, and that
+//!   is at least two cycles (c ≤ K − 2 of K simulated): one entry into the tube is not convergence.
 
 use biped_core::Side;
 
@@ -140,8 +142,10 @@ impl Recorder for Vec<Sample> {
 pub struct SimSummary {
     /// Steps (cycles) simulated.
     pub steps: usize,
-    /// The first cycle from which every later tick (up to the last simulated cycle) is inside the tube;
-    /// `None` if the last cycle left the tube or the run diverged. `Some(0)`: never left it.
+    /// The first cycle from which every later tick (up to the last simulated cycle) is inside the tube, if the
+    /// run stayed inside for at least two cycles (two steps, one period of the lateral motion) from it;
+    /// `None` if one of the last two cycles left the tube, the run had fewer than two cycles, or it diverged.
+    /// `Some(0)`: never left it.
     pub converged_cycle: Option<usize>,
     /// |y − y_CoP| exceeded the divergence bound (or the state stopped being finite).
     pub diverged: bool,
@@ -152,6 +156,18 @@ pub struct SimSummary {
     pub clamped_ticks: usize,
     /// Largest |z − z_n| commanded `[m]`.
     pub max_height_deviation: f64,
+}
+
+/// Cycles (steps) a run must stay inside the tube, up to its last simulated cycle, to count as converged: two,
+/// so that one entry into the tube at the last step (which the next step could leave again) is not taken for
+/// convergence. Two steps are one period of the lateral motion (left and right stance).
+pub(crate) const MIN_CYCLES_IN_TUBE: usize = 2;
+
+/// The converged cycle of a run from its per-cycle "left the tube" flags: the first cycle from which every
+/// later cycle stayed inside, provided that is at least [`MIN_CYCLES_IN_TUBE`] cycles; `None` otherwise.
+fn converged_from(left_tube: &[bool]) -> Option<usize> {
+    let first_inside = left_tube.iter().rposition(|&o| o).map_or(0, |j| j + 1);
+    (left_tube.len() >= first_inside + MIN_CYCLES_IN_TUBE).then_some(first_inside)
 }
 
 /// The chattering measure used throughout: the total variation of the commanded z̈ per second of stance,
@@ -246,11 +262,7 @@ pub fn simulate<C: HeightController + ?Sized, R: Recorder + ?Sized>(
         ctrl.start_step(&orbit);
     }
     if !summary.diverged {
-        summary.converged_cycle = match out.iter().rposition(|&o| o) {
-            None => Some(0),
-            Some(j) if j + 1 == cycles => None,
-            Some(j) => Some(j + 1),
-        };
+        summary.converged_cycle = converged_from(&out);
     }
     if let Some(c) = summary.converged_cycle {
         let time: f64 = dur[c..].iter().sum();
@@ -259,4 +271,51 @@ pub fn simulate<C: HeightController + ?Sized, R: Recorder + ?Sized>(
         }
     }
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constant::ConstantHeight;
+
+    /// The converged cycle from the per-cycle "left the tube" flags: the first cycle of the final in-tube run,
+    /// and only if that run is at least [`MIN_CYCLES_IN_TUBE`] = 2 cycles long.
+    #[test]
+    fn converged_needs_two_cycles_in_the_tube() {
+        for (left, want) in [
+            (&[][..], None),
+            (&[false][..], None),
+            (&[true][..], None),
+            (&[false, false][..], Some(0)),
+            (&[true, false][..], None),
+            (&[false, true][..], None),
+            (&[true, false, false][..], Some(1)),
+            (&[true, true, false, false, false][..], Some(2)),
+            (&[false, true, false, false, true, false][..], None),
+            (
+                &[false, true, false, false, true, false, false][..],
+                Some(5),
+            ),
+        ] {
+            assert_eq!(converged_from(left), want, "left-the-tube flags {left:?}");
+        }
+    }
+
+    /// The rule in a simulation: the constant-height LIPM started on its nominal orbit stays in the tube, but
+    /// one simulated cycle is not enough to call that convergence; two are.
+    #[test]
+    fn a_single_cycle_in_the_tube_is_not_convergence() {
+        let sim = LateralSimSettings::default();
+        let o = sim.orbit(Side::Left).expect("valid orbit");
+        let x0 = LateralState::new(o.y0_rel, o.ydot0);
+        for (cycles, want) in [(1, None), (2, Some(0)), (3, Some(0))] {
+            let mut c = ConstantHeight::new(sim.height).expect("valid");
+            let s = simulate(&mut c, &sim, x0, cycles, &mut ()).expect("valid sim");
+            assert!(!s.diverged, "{s:?}");
+            assert_eq!(
+                s.converged_cycle, want,
+                "{cycles} cycle(s) from the nominal start: {s:?}"
+            );
+        }
+    }
 }
