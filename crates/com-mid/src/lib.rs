@@ -22,6 +22,8 @@ mod orbit;
 mod oscillation;
 mod sim;
 mod smoothing;
+#[cfg(test)]
+mod tally;
 
 pub use any::{AnyController, ControllerKind, ControllerSet};
 pub use constant::ConstantHeight;

@@ -227,6 +227,7 @@ impl HeightController for OscillationController {
 mod tests {
     use super::*;
     use crate::sim::{LateralSimSettings, Sample, simulate};
+    use crate::tally::Tally;
     use biped_core::Side;
     use proptest::prelude::*;
 
@@ -284,45 +285,6 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// Under condition (29) (with |ẏ₀² − ẏ²| ≥ δ), the analytic V̇ of Eq. (28) is ≤ −ρ of Eq. (30) with the
-        /// ρ of [`OscillationSettings::rho`], whatever the sign of ẏ₀² − ẏ².
-        #[test]
-        fn eq29_30_vdot_below_minus_rho(y in -0.16..-0.04f64, v in -0.5..0.5f64, t in 0.0..0.525f64) {
-            let s = OscillationSettings::default();
-            let o = orbit();
-            let x = LateralState::new(y, v);
-            let (eps, delta) = (1e-6, 1e-3);
-            let sign = [1.0, -1.0].into_iter().find(|&sg| s.condition_29(x, &o, t, sg, eps, delta));
-            prop_assume!(sign.is_some());
-            let sign = sign.unwrap_or(1.0);
-            let vd = s.v_dot(x, &o, t, sign);
-            let rho = s.rho(eps, delta);
-            prop_assert!(rho > 0.0);
-            prop_assert!(vd <= -rho, "V̇ = {vd:e} should be ≤ −ρ = {:e}", -rho);
-        }
-
-        /// The switching law gives V̇ ≤ 0 for every state and time (the sign of ẏ₀² − ẏ² included).
-        #[test]
-        fn switching_law_gives_nonpositive_vdot(y in -0.2..0.0f64, v in -0.6..0.6f64, t in 0.0..0.525f64) {
-            let s = OscillationSettings::default();
-            let o = orbit();
-            let x = LateralState::new(y, v);
-            // The law is evaluated with s at the λ it produces (fixed point over the two signs).
-            let mut best = None;
-            for sg in [1.0, -1.0] {
-                let c = s.command(sg, t);
-                let sv = manifold_s(x, &o, c.lambda);
-                let e = o.ydot0 * o.ydot0 - v * v;
-                let cs = (s.omega * t + s.phase).cos();
-                if OscillationSettings::switch_sign(sv, e, cs, sg) == sg {
-                    best = Some(sg);
-                }
-            }
-            prop_assume!(best.is_some());
-            let vd = s.v_dot(x, &o, t, best.unwrap_or(1.0));
-            prop_assert!(vd <= 0.0, "V̇ = {vd:e} > 0");
-        }
-
         /// Eq. (28) against Eq. (21) with ṡ of Eq. (20) and a finite-difference λ̇: two routes, O(h²).
         #[test]
         fn eq28_matches_eq21_with_numeric_lambda_dot(y in -0.2..0.0f64, v in -0.6..0.6f64, t in 0.0..0.5f64,
@@ -339,52 +301,267 @@ mod tests {
             let route1 = s.v_dot(x, &o, t, sign);
             prop_assert!((route1 - route2).abs() <= 1e-6 * route1.abs() + 1e-14, "Eq. 28 {route1:e}, Eq. 21 {route2:e}");
         }
+    }
 
-        /// Along the simulated trajectory of one step (Algorithm 1 with the crate's plant), V never increases
-        /// before s first reaches the manifold (changes sign), and V at the end of the step is not above V at
-        /// the start. "Start" is the first tick after the step's first command: at the stance switch the height
-        /// restarts on the sinusoid, λ jumps and so does s (Eq. 18 depends on λ); that jump is not part of
-        /// the continuous-time claim. Tolerances come from the plant's integrator: symplectic Euler conserves
-        /// s only up to its modified invariant, s + h y ẏ, h = dt/N. With N = 50 (h = 2e-5 s) that term
-        /// changes by ≤ h (ẏ² + λ y²) dt ≈ 6e-9 m² per tick (we allow |s|·1e-7 of V) and by ≤ 2 h max|y ẏ|
-        /// ≤ h · 0.1 m² over the step (we allow |s| h 0.1).
-        #[test]
-        fn v_decreases_along_the_simulated_step(dy in -0.02..0.02f64, dv in -0.1..0.1f64) {
-            let o = orbit();
-            let mut c = OscillationController::new(OscillationSettings::default()).expect("valid");
-            let sim = LateralSimSettings { substeps: 50, ..Default::default() };
-            let h = sim.dt / sim.substeps as f64;
+    /// Under condition (29) (with |ẏ₀² − ẏ²| ≥ δ), the analytic V̇ of Eq. (28) is ≤ −ρ of Eq. (30) with the
+    /// ρ of [`OscillationSettings::rho`], whatever the sign of ẏ₀² − ẏ². A case where (29) holds for neither
+    /// sign is outside the claim and discarded (counted; at most 10 %).
+    #[test]
+    fn eq29_30_vdot_below_minus_rho() {
+        let s = OscillationSettings::default();
+        let o = orbit();
+        let (eps, delta) = (1e-6, 1e-3);
+        let rho = s.rho(eps, delta);
+        assert!(rho > 0.0, "ρ = {rho:e}");
+        let mut tally = Tally::new("eq29_30_vdot_below_minus_rho");
+        let mut least = f64::INFINITY;
+        for _ in 0..256 {
+            let (y, v, t) = tally.draw(&(-0.16..-0.04f64, -0.5..0.5f64, 0.0..0.525f64));
+            let x = LateralState::new(y, v);
+            let e = o.ydot0 * o.ydot0 - v * v;
+            let Some(sign) = [1.0, -1.0]
+                .into_iter()
+                .find(|&sg| s.condition_29(x, &o, t, sg, eps, delta))
+            else {
+                tally.discard(if e.abs() < delta {
+                    "|ẏ₀² − ẏ²| < δ"
+                } else {
+                    "(29) holds for neither sign"
+                });
+                continue;
+            };
+            let vd = s.v_dot(x, &o, t, sign);
+            least = least.min(-vd / rho);
+            assert!(
+                vd <= -rho,
+                "V̇ = {vd:e} should be ≤ −ρ = {:e} at (y, ẏ, t) = ({y}, {v}, {t})",
+                -rho
+            );
+        }
+        tally.note(format!("smallest −V̇/ρ = {least:.3e} (claim: ≥ 1)"));
+        tally.finish();
+    }
+
+    /// The switching law gives V̇ ≤ 0 for every state and time (the sign of ẏ₀² − ẏ² included), with s taken
+    /// at the λ the law produces (a fixed point over the two signs). A case with no fixed point (s changes sign
+    /// between the two λ's: the state is within the jump band of the manifold) is discarded (counted; at most
+    /// 10 %); [`switching_law_as_implemented_gives_nonpositive_vdot_off_the_jump_band`] covers every case.
+    #[test]
+    fn switching_law_gives_nonpositive_vdot() {
+        let s = OscillationSettings::default();
+        let o = orbit();
+        let mut tally = Tally::new("switching_law_gives_nonpositive_vdot");
+        let mut largest = f64::NEG_INFINITY;
+        for _ in 0..256 {
+            let (y, v, t) = tally.draw(&(-0.2..0.0f64, -0.6..0.6f64, 0.0..0.525f64));
+            let x = LateralState::new(y, v);
+            let e = o.ydot0 * o.ydot0 - v * v;
+            let cs = (s.omega * t + s.phase).cos();
+            let fixed: Vec<f64> = [1.0, -1.0]
+                .into_iter()
+                .filter(|&sg| {
+                    let sv = manifold_s(x, &o, s.command(sg, t).lambda);
+                    OscillationSettings::switch_sign(sv, e, cs, sg) == sg
+                })
+                .collect();
+            if fixed.is_empty() {
+                tally.discard("no fixed point of the switching law");
+                continue;
+            }
+            for sign in fixed {
+                let vd = s.v_dot(x, &o, t, sign);
+                largest = largest.max(vd);
+                assert!(
+                    vd <= 0.0,
+                    "V̇ = {vd:e} > 0 at (y, ẏ, t, σ) = ({y}, {v}, {t}, {sign})"
+                );
+            }
+        }
+        tally.note(format!("largest V̇ = {largest:e} m⁴/s (claim: ≤ 0)"));
+        tally.finish();
+    }
+
+    /// The switching law as Algorithm 1 applies it: σ from s at the λ applied over the last tick (drawn with
+    /// either previous sign, at t − dt), then V̇ of Eq. (28) at the new λ. No case is discarded. V̇ ≤ 0 unless
+    /// the state is inside the jump band: s at the new λ has the other sign than s at the old one, which needs
+    /// |s| ≤ |ẏ² − ẏ₀²| · |1/λ_new − 1/λ_old| (Eq. 18: s moves by that when λ jumps at fixed state); that
+    /// band is one tick's λ-move wide, and there V = s²/2 is bounded by half its square.
+    #[test]
+    fn switching_law_as_implemented_gives_nonpositive_vdot_off_the_jump_band() {
+        let s = OscillationSettings::default();
+        let o = orbit();
+        let dt = LateralSimSettings::default().dt;
+        let mut tally =
+            Tally::new("switching_law_as_implemented_gives_nonpositive_vdot_off_the_jump_band");
+        let (mut in_band, mut widest, mut largest_off) = (0, 0.0f64, f64::NEG_INFINITY);
+        for _ in 0..512 {
+            let (y, v, t, prev_neg) = tally.draw(&(
+                -0.2..0.0f64,
+                -0.6..0.6f64,
+                dt..0.525f64,
+                proptest::bool::ANY,
+            ));
+            let x = LateralState::new(y, v);
+            let prev = if prev_neg { -1.0 } else { 1.0 };
+            let l_old = s.command(prev, t - dt).lambda;
+            let s_old = manifold_s(x, &o, l_old);
+            let e = o.ydot0 * o.ydot0 - v * v;
+            let cs = (s.omega * t + s.phase).cos();
+            let sign = OscillationSettings::switch_sign(s_old, e, cs, prev);
+            let l_new = s.command(sign, t).lambda;
+            let s_new = manifold_s(x, &o, l_new);
+            // The band a priori, from t and ẏ alone: |1/λ_new − 1/λ_old| ≤ the gap between the two signs' λ
+            // at t plus one sign's change over dt.
+            let band = e.abs() * lambda_move(&s, t, dt);
+            let vd = s.v_dot(x, &o, t, sign);
+            if s_new * s_old < 0.0 {
+                in_band += 1;
+                widest = widest.max(band);
+                assert!(
+                    s_new.abs() <= band * (1.0 + 1e-9),
+                    "s changed sign outside the jump band: |s| = {:e} > {band:e} at (y, ẏ, t, σ_prev) = \
+                     ({y}, {v}, {t}, {prev})",
+                    s_new.abs()
+                );
+            } else {
+                largest_off = largest_off.max(vd);
+                assert!(
+                    vd <= 0.0,
+                    "V̇ = {vd:e} > 0 off the jump band at (y, ẏ, t, σ_prev) = ({y}, {v}, {t}, {prev})"
+                );
+            }
+        }
+        tally.note(format!(
+            "{in_band} cases in the jump band (widest {widest:.3e} m²); largest V̇ off it {largest_off:e} m⁴/s (claim: ≤ 0)"
+        ));
+        tally.finish();
+    }
+
+    /// The largest change of 1/λ `[s²]` Algorithm 1 can make in one tick ending at `t`: the gap between the
+    /// two signs' λ of Eq. (25) at t (a flip of σ) plus one sign's own change over dt (the sinusoid).
+    fn lambda_move(set: &OscillationSettings, t: f64, dt: f64) -> f64 {
+        let inv = |sg: f64, t: f64| 1.0 / set.command(sg, t).lambda;
+        let gap = (inv(1.0, t) - inv(-1.0, t)).abs();
+        let own = (inv(1.0, t) - inv(1.0, t - dt))
+            .abs()
+            .max((inv(-1.0, t) - inv(-1.0, t - dt)).abs());
+        gap + own
+    }
+
+    /// One tick's a-priori move `[m²]` of the controller's s (Eq. 18) at tick time `t` and state `x`, with `h`
+    /// the plant's substep: s(x, λ) moves by |ẏ² − ẏ₀²| |Δ(1/λ)| when λ changes at fixed state
+    /// ([`lambda_move`]), plus the integrator's [`drift`] over the held tick.
+    fn tick_move(
+        set: &OscillationSettings,
+        o: &NominalOrbit,
+        x: LateralState,
+        lambda: f64,
+        t: f64,
+        dt: f64,
+        h: f64,
+    ) -> f64 {
+        let e2 = (x.ydot * x.ydot - o.ydot0 * o.ydot0).abs();
+        e2 * lambda_move(set, t, dt) + drift(x, lambda, dt, h)
+    }
+
+    /// Bound on the change of s over one held tick from the plant's integrator: symplectic Euler with substep h
+    /// conserves q² − ẏ²/λ − h q ẏ exactly (q = y − y_CoP) at constant λ, so s (Eq. 18) moves by h Δ(q ẏ), and
+    /// d(q ẏ)/dt = ẏ² + λ q², which varies by ≤ 2√λ dt ≈ 0.7 % over a tick: 1.05 h dt (ẏ² + λ q²).
+    fn drift(x: LateralState, lambda: f64, dt: f64, h: f64) -> f64 {
+        1.05 * h * dt * (x.ydot * x.ydot + lambda * x.y_rel * x.y_rel)
+    }
+
+    /// Along the simulated trajectory of one step (Algorithm 1 with the crate's plant), with s the controller's
+    /// own (at the λ applied over the last tick):
+    /// - before s first reaches the manifold (changes sign), V = s²/2 never increases beyond the plant's drift
+    ///   ([`drift`]) and, at a sign flip of σ caused by ẏ² crossing ẏ₀², the jump |ẏ² − ẏ₀²| · |Δ(1/λ)| (zero
+    ///   in continuous time, where the flip happens exactly at ẏ² = ẏ₀²);
+    /// - after it (the sliding regime, where σ chatters), |s| stays within twice the largest a-priori tick move
+    ///   ([`tick_move`]) since the crossing: a crossing lands within one move of 0, the flip it causes adds at
+    ///   most one more, and in between s moves toward 0;
+    /// - V at the end of the step is not above V at the start (or, once reached, not above the band's V).
+    ///
+    /// "Start" is the first tick after the step's first command: at the stance switch the height restarts on
+    /// the sinusoid, λ jumps and so does s (Eq. 18 depends on λ); that jump is not part of the continuous-time
+    /// claim. No case is discarded: states on or near the manifold reach it at once and are held to the band.
+    #[test]
+    fn v_decreases_along_the_simulated_step() {
+        let o = orbit();
+        let set = OscillationSettings::default();
+        let sim = LateralSimSettings {
+            substeps: 50,
+            ..Default::default()
+        };
+        let h = sim.dt / sim.substeps as f64;
+        let mut tally = Tally::new("v_decreases_along_the_simulated_step");
+        let (mut reached_runs, mut band_ticks) = (0, 0);
+        let (mut worst_pre, mut worst_band, mut worst_end) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..64 {
+            let (dy, dv) = tally.draw(&(-0.02..0.02f64, -0.1..0.1f64));
+            let mut c = OscillationController::new(set).expect("valid");
             let x0 = LateralState::new(o.y0_rel + dy, o.ydot0 + dv);
-            let s0 = manifold_s(x0, &o, o.lambda_n);
-            prop_assume!(s0.abs() > 2e-4);
             let mut rec: Vec<Sample> = Vec::new();
             simulate(&mut c, &sim, x0, 1, &mut rec).expect("valid sim");
-            prop_assume!(rec.len() > 10);
+            // ẏ ≥ ẏ₀ − 0.1 > 0 at the start: the step ends only after ẏ has reversed, ≫ 10 ticks later.
+            assert!(
+                rec.len() > 10,
+                "step of {} ticks from ({dy}, {dv})",
+                rec.len()
+            );
             let rec = &rec[1..];
             let sgn0 = rec[0].diag.s.signum();
-            let mut reached = false;
+            let mut reach: Option<usize> = None;
+            let mut band: f64 = 0.0;
             for i in 2..rec.len() {
                 let (before, cur, next) = (&rec[i - 2], &rec[i - 1], &rec[i]);
-                if next.diag.s.signum() != sgn0 {
-                    reached = true;
+                if reach.is_none() && next.diag.s.signum() != sgn0 {
+                    reach = Some(i);
                 }
-                if reached {
-                    break;
+                if reach.is_some() {
+                    band = band.max(
+                        2.0 * tick_move(&set, &o, cur.state, cur.cmd.lambda, cur.t_step, sim.dt, h),
+                    );
+                    band_ticks += 1;
+                    worst_band = worst_band.max(next.diag.s.abs() / band);
+                    assert!(
+                        next.diag.s.abs() <= band,
+                        "sliding regime: |s| = {:e} left the band {band:e} at t = {} (from ({dy}, {dv}))",
+                        next.diag.s.abs(),
+                        next.t
+                    );
+                    continue;
                 }
-                // Discrete switching: when σ flips at the tick where ẏ² crosses ẏ₀², λ jumps and s moves by
-                // |ẏ² − ẏ₀²| · |Δ(1/λ)| (zero in continuous time, where the flip happens exactly at ẏ² = ẏ₀²).
-                let mut tol = cur.diag.s.abs() * 1e-7;
+                let d = drift(cur.state, cur.cmd.lambda, sim.dt, h);
+                let mut tol = cur.diag.s.abs() * d + 0.5 * d * d;
                 if cur.diag.switch_sign != before.diag.switch_sign {
                     let e = (cur.state.ydot * cur.state.ydot - o.ydot0 * o.ydot0).abs();
                     let jump = e * (1.0 / cur.cmd.lambda - 1.0 / before.cmd.lambda).abs();
                     tol += 2.0 * cur.diag.s.abs() * jump + jump * jump;
                 }
-                prop_assert!(next.diag.v <= cur.diag.v + tol,
-                    "V rose from {:e} to {:e} at t = {} (tolerance {tol:e})", cur.diag.v, next.diag.v, next.t);
+                worst_pre = worst_pre.max((next.diag.v - cur.diag.v) / tol);
+                assert!(
+                    next.diag.v <= cur.diag.v + tol,
+                    "V rose from {:e} to {:e} at t = {} (tolerance {tol:e}, from ({dy}, {dv}))",
+                    cur.diag.v,
+                    next.diag.v,
+                    next.t
+                );
             }
+            reached_runs += usize::from(reach.is_some());
             let (v_first, v_last) = (rec[0].diag.v, rec[rec.len() - 1].diag.v);
-            let tol = rec[0].diag.s.abs() * h * 0.1;
-            prop_assert!(v_last <= v_first + tol, "V(end) = {v_last:e} not below V(start) = {v_first:e} + {tol:e}");
+            // The drift of s over the step is h Δ(q ẏ), |q ẏ| ≤ 0.12 · 0.3 here: ≤ h · 0.1 m² (as before).
+            let allowed = (v_first + rec[0].diag.s.abs() * h * 0.1).max(0.5 * band * band);
+            worst_end = worst_end.max(v_last / allowed);
+            assert!(
+                v_last <= allowed,
+                "V(end) = {v_last:e} above V(start) = {v_first:e} and the band's V (allowed {allowed:e}, from ({dy}, {dv}))"
+            );
         }
+        tally.note(format!(
+            "{reached_runs} runs reached the manifold ({band_ticks} ticks checked in the band); largest rise / \
+             tolerance before reaching {worst_pre:.3}, largest |s| / band after {worst_band:.3}, largest V(end) / \
+             allowed {worst_end:.3} (claims: ≤ 1)"
+        ));
+        tally.finish();
     }
 }
