@@ -9,7 +9,8 @@ use runner::closed_loop::ClosedLoop;
 
 fn walk_forward_with(actuation: &str) -> ClosedLoop {
     let path = runner::workspace_root().join("scenarios/walk_forward.toml");
-    let text = std::fs::read_to_string(&path).expect("scenario file") + "\n[actuation]\n" + actuation;
+    let text =
+        std::fs::read_to_string(&path).expect("scenario file") + "\n[actuation]\n" + actuation;
     let s = runner::Scenario::from_toml_str(&text, Path::new(&path)).expect("scenario parses");
     let mut sim = ClosedLoop::new(&s, &path).expect("setup");
     sim.run(&mut |_| {});
@@ -19,7 +20,11 @@ fn walk_forward_with(actuation: &str) -> ClosedLoop {
 #[test]
 fn two_ms_latency_and_50_hz_bandwidth_walk_and_30_ms_latency_falls() {
     let sim = walk_forward_with("latency_s = 0.002\nbandwidth_hz = 50.0\n");
-    assert!(sim.stop.is_none(), "2 ms latency, 50 Hz: stopped by {:?}", sim.stop);
+    assert!(
+        sim.stop.is_none(),
+        "2 ms latency, 50 Hz: stopped by {:?}",
+        sim.stop
+    );
     let walked = sim.rows.last().map_or(0.0, |r| r.p_world_com[0]);
     assert!(walked > 5.0, "walked {walked} m (walk_forward expects 5 m)");
     let sim = walk_forward_with("latency_s = 0.03\n");

@@ -67,7 +67,12 @@ pub enum FailReason {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProjectionSettings {
     /// Eigenvalues of `Φ` below this fraction of the largest are treated as zero [-]. Range (0, 1e-3];
-    /// default 1e-9.
+    /// default 1e-6. Why: `Φ` is computed through `A⁻¹` with cond(A) ≈ 1e6 (the 0.2 kg feet), so its entries
+    /// carry ≈ 1e6 ε ≈ 2e-10 relative rounding, and the structural zero eigenvalue of double support shows up
+    /// at 1e-17 … 1e-9 of the largest; inverting it (a regular tolerance of 1e-9 let one through in about
+    /// 1 of 3000 random states) injects a spurious internal force and breaks the tasks. Genuine eigenvalues
+    /// of random double-support states lie above 6e-3 of the largest, so 1e-6 leaves three orders of margin
+    /// on both sides.
     pub phi_rank_tol: f64,
     /// If (min pivot / max pivot)² of `J* Φ J*ᵀ` is below this, `Λ*` is damped [-]. Range (0, 1e-2];
     /// default 1e-10.
@@ -79,7 +84,7 @@ pub struct ProjectionSettings {
 impl Default for ProjectionSettings {
     fn default() -> Self {
         Self {
-            phi_rank_tol: 1e-9,
+            phi_rank_tol: 1e-6,
             singular_threshold: 1e-10,
             damping: 1e-6,
         }

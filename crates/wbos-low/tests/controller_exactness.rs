@@ -391,3 +391,67 @@ fn unknown_foot_link_is_a_setup_error() {
     };
     assert!(WbosController::new(&model, s).is_err());
 }
+
+/// Regression (found by CI's random seed, about 1 in 3000 random double-support states): `Φ`'s structural
+/// zero eigenvalue came out of rounding at ≈ 1e-9 of the largest, passed the former rank tolerance 1e-9, and
+/// its inverse put a spurious internal force into the torques — the tasks were missed by up to 2 rad/s²
+/// while the status said `Exact`. With the tolerance 1e-6 the null direction is cut and the tasks are met.
+#[test]
+fn regression_rounding_level_eigenvalue_of_phi_is_not_inverted() {
+    let model = biped();
+    let q = DVector::from_row_slice(&[
+        0.1,
+        -0.2,
+        0.78,
+        0.0,
+        0.0,
+        0.06872363161369978,
+        0.9976357363576269,
+        0.05847639401621219,
+        -0.18522358112315693,
+        0.5365599033909858,
+        -0.5693845972009225,
+        -0.2329738874608117,
+        -0.1464214552778161,
+        0.5402003413755261,
+        -0.5842809943840389,
+    ]);
+    let v = DVector::zeros(model.nv());
+    let targets = TaskTargets {
+        com_height: ScalarTarget::hold(0.8),
+        ..TaskTargets::default()
+    };
+    let contacts = contacts_of(&model, Support::Double);
+    // Negative control: with the former tolerance the tasks are missed (by 0.38 and 2.1 rad/s² here).
+    let mut former = unclamped();
+    former.projection.phi_rank_tol = 1e-9;
+    let mut c = WbosController::new(&model, former).expect("controller");
+    let out = c.compute(&q, &v, Support::Double, &targets).clone();
+    let (qdd, _) = constrained_forward_dynamics(&model, &q, &v, &out.joint_torques, &contacts);
+    let acc = task_accelerations(&model, &q, &v, &qdd, Support::Double);
+    let missed = (0..out.n_tasks)
+        .map(|i| (acc[i] - out.u[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        missed > 0.1,
+        "the former tolerance should miss the tasks: {missed}"
+    );
+    let mut c = WbosController::new(&model, unclamped()).expect("controller");
+    let out = c.compute(&q, &v, Support::Double, &targets).clone();
+    assert_eq!(
+        out.status.solve,
+        SolveStatus::PseudoInverse { rank: 5 },
+        "{:?}",
+        out.status
+    );
+    let (qdd, _) = constrained_forward_dynamics(&model, &q, &v, &out.joint_torques, &contacts);
+    let acc = task_accelerations(&model, &q, &v, &qdd, Support::Double);
+    for i in 0..out.n_tasks {
+        let u = out.u[i];
+        assert!(
+            (acc[i] - u).abs() < 1e-8 * (1.0 + u.abs()),
+            "task {i}: J q̈ + J̇ v = {} vs u = {u}",
+            acc[i]
+        );
+    }
+}
