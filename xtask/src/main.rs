@@ -2,8 +2,9 @@
 //!
 //! Run `cargo xtask --help` for the list of commands and `cargo xtask <command> --help` for each one.
 //! Exit codes: 0 success, 1 an expectation failed, 2 bad input (one-line error on stderr).
-// The doc comments of the commands are their `--help` texts, written for a terminal (`<name>` placeholders).
-#![allow(rustdoc::invalid_html_tags)]
+// The doc comments of the commands are their `--help` texts, written for a terminal (`<name>` placeholders,
+// units in brackets), not rustdoc pages.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use std::process::ExitCode;
 

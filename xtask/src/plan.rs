@@ -17,13 +17,13 @@ pub struct Args {
     /// The map_server YAML file.
     #[arg(long)]
     map: PathBuf,
-    /// Start `X,Y` in the world frame `[m]`.
+    /// Start `X,Y` in the world frame [m].
     #[arg(long, allow_hyphen_values = true)]
     start: String,
-    /// Goal `X,Y` in the world frame `[m]`.
+    /// Goal `X,Y` in the world frame [m].
     #[arg(long, allow_hyphen_values = true)]
     goal: String,
-    /// Inflation radius `[m]` (the robot's footprint radius; default 0.3, use 0.2 on tb3_sandbox).
+    /// Inflation radius [m] (the robot's footprint radius; default 0.3, use 0.2 on tb3_sandbox).
     #[arg(long)]
     inflation: Option<f64>,
     /// Output folder for plan.json and plan.png.
@@ -123,7 +123,7 @@ pub fn register_font() {
 
 /// Draws a plan over its map (Fig. 4 style): obstacles black, unknown dark grey, inflation light grey, path
 /// black, arcs blue, footholds red (left) / blue (right), midpoints green, CoM red. `view` = `[x0, x1, y0, y1]`
-/// `[m]` zooms in; `None` shows the whole map.
+/// [m] zooms in; `None` shows the whole map.
 pub fn draw_plan(
     out: &Path,
     map: &OccupancyGrid,

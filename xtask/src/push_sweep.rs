@@ -38,7 +38,7 @@ pub struct Args {
     /// Output folder (default runs/push_sweep/<controller>/ or runs/obstacle_sweep/<controller>/).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Push duration `[s]` (default 0.002, the paper's impulsive push).
+    /// Push duration [s] (default 0.002, the paper's impulsive push).
     #[arg(long)]
     push_duration: Option<f64>,
     /// Upper end of the bisection [N·s].
@@ -47,20 +47,20 @@ pub struct Args {
     /// Bisection tolerance [N·s].
     #[arg(long)]
     tolerance: Option<f64>,
-    /// Time after the push start that must pass without a fall `[s]`.
+    /// Time after the push start that must pass without a fall [s].
     #[arg(long)]
     settle: Option<f64>,
-    /// Half-width of the com-mid height band `[m]` for the chosen controller (also the oscillation amplitude);
+    /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude);
     /// default com-mid's (0.04 m).
     #[arg(long)]
     height_band: Option<f64>,
     /// Sweep the height of the scenario's obstacles instead of pushes.
     #[arg(long)]
     obstacle: bool,
-    /// Obstacle sweep: spacing of the heights tried `[m]`.
+    /// Obstacle sweep: spacing of the heights tried [m].
     #[arg(long)]
     height_step: Option<f64>,
-    /// Obstacle sweep: tallest height tried `[m]`.
+    /// Obstacle sweep: tallest height tried [m].
     #[arg(long)]
     max_height: Option<f64>,
     /// No progress bar.
@@ -193,7 +193,7 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 /// The scenario's `[height_controller]` for `kind` with the height band (and the oscillation amplitude) set to
-/// `band` `[m]`, every other setting com-mid's default; parsed from TOML like a scenario file's table.
+/// `band` [m], every other setting com-mid's default; parsed from TOML like a scenario file's table.
 fn band_settings(
     kind: ControllerKind,
     band: f64,

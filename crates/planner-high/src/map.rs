@@ -514,6 +514,9 @@ pub fn parse_meta(yaml: &str) -> Result<MapMeta, MapError> {
     })
 }
 
+/// The largest image a map may have, in pixels (10 000 × 10 000).
+const MAX_PIXELS: usize = 100_000_000;
+
 /// A decoded grey image: `shade` in `[0, max]`, row 0 at the top (image order).
 struct GrayImage {
     width: usize,
@@ -572,7 +575,20 @@ fn decode_pgm(bytes: &[u8]) -> Result<GrayImage, String> {
     if maxval > 65535 {
         return Err(format!("maxval {maxval} > 65535"));
     }
-    let n = width.checked_mul(height).ok_or("image too large")?;
+    // Bound the size before allocating: a header may claim any size. Every pixel takes at least one byte
+    // of the file, and a map of more than MAX_PIXELS cells (10 000 × 10 000: 500 m square at 5 cm) is refused.
+    let n = width
+        .checked_mul(height)
+        .filter(|&n| n <= MAX_PIXELS)
+        .ok_or_else(|| {
+            format!("image of {width} × {height} pixels is larger than {MAX_PIXELS} pixels")
+        })?;
+    let remaining = bytes.len().saturating_sub(pos);
+    if remaining < n {
+        return Err(format!(
+            "header claims {width} × {height} pixels but only {remaining} bytes of data follow"
+        ));
+    }
     let mut shade = Vec::with_capacity(n);
     if binary {
         pos += 1; // exactly one whitespace after maxval

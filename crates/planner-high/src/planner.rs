@@ -105,6 +105,21 @@ pub enum PlanError {
         /// Goal `[m]`.
         goal: Point2,
     },
+    /// Start and goal are closer than one map cell: there is no path to plan.
+    #[error(
+        "start ({:.3}, {:.3}) and goal ({:.3}, {:.3}) are {distance:.3} m apart, closer than one map cell ({cell} m): nothing to plan",
+        start[0], start[1], goal[0], goal[1]
+    )]
+    StartIsGoal {
+        /// Start `[m]`.
+        start: Point2,
+        /// Goal `[m]`.
+        goal: Point2,
+        /// Their distance `[m]`.
+        distance: f64,
+        /// The map's cell size `[m]`.
+        cell: f64,
+    },
     /// A foothold ended in a blocked cell of the inflated map.
     #[error("foothold {index} at ({x:.3}, {y:.3}) is not in free space")]
     FootholdBlocked {
@@ -261,6 +276,16 @@ impl FootstepPlanner for Planner {
                 ([com_x[0], com_y[0]], stance_side, 0)
             }
         };
+        let distance = (goal_world[0] - p_start[0]).hypot(goal_world[1] - p_start[1]);
+        let cell = self.footholds_grid.resolution();
+        if distance < cell {
+            return Err(PlanError::StartIsGoal {
+                start: p_start,
+                goal: goal_world,
+                distance,
+                cell,
+            });
+        }
         let (poly, path) = self.plan_path(p_start, goal_world)?;
         let sigma = stations(path.length, st.step_length, ramp_up, st.ramp_steps);
         let n = sigma.len();

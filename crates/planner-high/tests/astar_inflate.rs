@@ -1,8 +1,12 @@
 //! A* optimality (against an independent Dijkstra), the distance transform (against brute force), line of
 //! sight and the path errors.
 
+use biped_core::Side;
 use planner_high::astar::{MOVES, astar, move_allowed};
-use planner_high::{Cell, InflatedGrid, OccupancyGrid, PlanError, Planner, PlannerSettings};
+use planner_high::{
+    Cell, FootstepPlanner, InflatedGrid, OccupancyGrid, PlanError, PlanStart, Planner,
+    PlannerSettings,
+};
 use proptest::prelude::*;
 
 /// Plain Dijkstra over the same move set (no heuristic), an independent route to the optimal cost.
@@ -188,6 +192,26 @@ fn path_errors_are_distinct() {
         p2.plan_path([1.5, 1.5], [4.5, 1.5]),
         Err(PlanError::Unreachable { .. })
     ));
+    // Start = goal is a clear error, not footholds near the origin (it used to fail with "foothold 1 at
+    // (0.000, -0.100) is not in free space").
+    let start = PlanStart::Standstill {
+        p_world: [3.0, 1.0],
+        first_stance: Side::Left,
+    };
+    match p.plan(&start, [3.0, 1.0]) {
+        Err(e @ PlanError::StartIsGoal { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("(3.000, 1.000)") && msg.contains("nothing to plan"),
+                "{msg}"
+            );
+        }
+        other => panic!("expected StartIsGoal, got {other:?}"),
+    }
+    assert!(
+        p.plan(&start, [3.3, 1.0]).is_ok(),
+        "a short walk still plans"
+    );
 }
 
 #[test]

@@ -294,9 +294,24 @@ fn bad_image_each_error() {
     std::fs::write(d.join("m.pgm"), b"P5\n4 4\n255\n\x00\x00").unwrap();
     let e = OccupancyGrid::load_yaml(&d.join("m.yaml")).expect_err("truncated");
     assert!(
-        matches!(e, MapError::ImageFormat { .. }) && e.to_string().contains("data bytes"),
+        matches!(e, MapError::ImageFormat { .. }) && e.to_string().contains("bytes of data"),
         "{e}"
     );
+    // A header that claims a huge image is refused before anything is allocated (it used to abort the
+    // process on the allocation), and so is one larger than the data that follows.
+    for header in [
+        "P5\n100000 100000\n255\n",
+        "P5\n3000000000 3000000000\n255\n",
+        "P2\n9000 9000\n255\n1 2 3\n",
+    ] {
+        std::fs::write(d.join("m.pgm"), header).unwrap();
+        let e = OccupancyGrid::load_yaml(&d.join("m.yaml")).expect_err("huge header");
+        let msg = e.to_string();
+        assert!(
+            matches!(e, MapError::ImageFormat { .. }) && msg.contains("pixels"),
+            "{header:?}: {msg}"
+        );
+    }
     std::fs::write(d.join("m.pgm"), "P2\n2 1\n255\n1\n").unwrap();
     assert!(
         matches!(

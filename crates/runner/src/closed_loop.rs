@@ -116,8 +116,11 @@ impl<P: Plant> ClosedLoop<P> {
         let (plan, route) = make_plan(s, scenario_path)?;
         let model = RobotModel::from_urdf_path(&robot).map_err(|e| setup::error("wbos-low", e))?;
         setup::check_joint_order(&plant, &model)?;
+        let spec = biped_sim::RobotSpec::from_urdf_path(&robot)
+            .map_err(|e| setup::error("biped-sim", e))?;
+        setup::check_push_links(&spec, s, scenario_path)?;
         let ws = setup::wbos_settings(s);
-        let sole_depth = setup::sole_depth(&robot, &ws.left_foot_link)?;
+        let sole_depth = setup::sole_depth(&spec, &ws.left_foot_link)?;
         let wbos = WbosController::new(&model, ws).map_err(|e| setup::error("wbos-low", e))?;
         let w = &s.walking;
         let shape = GaitShape {

@@ -101,6 +101,23 @@ fn bad_input_is_an_error_that_names_the_problem() {
         !dir.join("out").join("summary.json").exists(),
         "no outputs for bad input"
     );
+    // A push on a link the robot does not have is bad input when the run is set up, not a fall when it fires.
+    let (path, s) = scenario(
+        &dir,
+        "nose",
+        &format!(
+            "{ROBOT}duration_s = 2.0\n[[push]]\nt_s = 1.0\nlink = \"nose\"\nforce_n = [0.0, 10.0, 0.0]\nduration_s = 0.1\n"
+        ),
+    );
+    let err =
+        runner::run_scenario(&path, &s, &dir.join("out2"), &mut |_| {}).expect_err("unknown link");
+    let msg = err.to_string();
+    assert!(
+        matches!(err, runner::RunError::Scenario(_))
+            && msg.contains("push[0].link")
+            && msg.contains("nose"),
+        "{msg}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -41,8 +41,7 @@ pub(super) fn wbos_settings(s: &Scenario) -> WbosSettings {
 /// Height of the feet's contact points (the foot link origins, on the ankle axes) above their soles `[m]`: the
 /// depth of the lowest (axis-aligned) collision box below the link origin of the foot `foot_link`, from the
 /// URDF.
-pub(super) fn sole_depth(urdf: &Path, foot_link: &str) -> Result<f64, RunError> {
-    let spec = RobotSpec::from_urdf_path(urdf).map_err(|e| error("biped-sim", e))?;
+pub(super) fn sole_depth(spec: &RobotSpec, foot_link: &str) -> Result<f64, RunError> {
     let foot = spec
         .links
         .iter()
@@ -68,6 +67,30 @@ pub(super) fn sole_depth(urdf: &Path, foot_link: &str) -> Result<f64, RunError> 
                 format!("the foot link `{foot_link}` has no collision box"),
             )
         })
+}
+
+/// Every push names a link of the robot (else the push would only fail when it fires, mid-run).
+pub(super) fn check_push_links(
+    spec: &RobotSpec,
+    s: &Scenario,
+    scenario_path: &Path,
+) -> Result<(), RunError> {
+    for (k, p) in s.pushes.iter().enumerate() {
+        if spec.link_index(&p.link).is_none() {
+            let links: Vec<&str> = spec.links.iter().map(|l| l.name.as_str()).collect();
+            return Err(crate::error::ScenarioError::Invalid {
+                path: scenario_path.to_path_buf(),
+                field: format!("push[{k}].link"),
+                reason: format!(
+                    "the robot has no link `{}`; its links: {}",
+                    p.link,
+                    links.join(", ")
+                ),
+            }
+            .into());
+        }
+    }
+    Ok(())
 }
 
 /// An upper bound of the steps of a run (each lasts at least `min_swing_fraction` of half a step time), so
