@@ -101,6 +101,12 @@ fn finite_difference_acceleration(
 }
 
 fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
+    let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+    residual_with(&model, c, dt, iterations)
+}
+
+/// The residual of rapier's step against the model `model` (the plant is always built from the URDF).
+fn residual_with(model: &RobotModel, c: &Case, dt: f64, iterations: usize) -> Residual {
     let init = InitialState {
         iso_world_torso: Isometry3::from_parts(
             Translation3::new(0.0, 0.0, 2.0),
@@ -124,12 +130,9 @@ fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
     let (_, v1) = sensed_to_qv(s1).expect("sizes");
     let a_sim = finite_difference_acceleration(&s0, s1, &v0, &v1, dt);
 
-    let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
-    let mut data = DynamicsData::new(&model);
-    let a_mat: DMatrix<f64> = wbos_low::crba(&model, &mut data, &q0)
-        .expect("crba")
-        .clone();
-    let bg: DVector<f64> = wbos_low::bias_forces(&model, &mut data, &q0, &v0)
+    let mut data = DynamicsData::new(model);
+    let a_mat: DMatrix<f64> = wbos_low::crba(model, &mut data, &q0).expect("crba").clone();
+    let bg: DVector<f64> = wbos_low::bias_forces(model, &mut data, &q0, &v0)
         .expect("bias")
         .clone();
     let mut s_tau = DVector::zeros(model.nv());
@@ -214,4 +217,48 @@ fn residual_shrinks_with_the_time_step() {
             coarse.force_rel
         );
     }
+}
+
+/// Negative control: the residual test detects a wrong model. With the left thigh's mass 2 % too heavy in the
+/// controller's model (3.57 kg instead of 3.5 kg, inertia unchanged), the 10 µs residual — where the
+/// integrator's O(dt) terms are gone — exceeds its bound 1e-3 in most cases, while the true model stays below
+/// it on the same cases. Measured (deterministic runner, 8 cases): true model 1.3e-5 … 1.4e-4, the wrong one
+/// 1.0e-3 … 2.1e-2 (7 of 8 above 1e-3). The 1 ms bound 3e-2 alone would not see this error: it is an
+/// integrator bound, which is why the 10 µs test exists.
+#[test]
+fn a_two_percent_mass_error_is_detected() {
+    let text = std::fs::read_to_string(urdf()).expect("urdf");
+    let needle = "<link name=\"left_thigh\">\n    <inertial>\n      <origin xyz=\"0 0 -0.2\" rpy=\"0 0 0\"/>\n      <mass value=\"3.5\"/>";
+    assert!(
+        text.contains(needle),
+        "the URDF's left thigh changed; update the negative control"
+    );
+    let wrong = RobotModel::from_urdf_str(&text.replace(needle, &needle.replace("3.5", "3.57")))
+        .expect("perturbed model loads");
+    let right = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let mut detected = 0;
+    for _ in 0..8 {
+        let c = case().new_tree(&mut runner).expect("case").current();
+        let good = residual_with(&right, &c, 1e-5, 1);
+        let bad = residual_with(&wrong, &c, 1e-5, 1);
+        assert!(good.force_rel < 1e-3, "true model: {}", good.force_rel);
+        if bad.force_rel > 1e-3 {
+            detected += 1;
+        }
+        eprintln!(
+            "residual at 10 µs: true model {:.2e}, 2 % heavier thigh {:.2e}",
+            good.force_rel, bad.force_rel
+        );
+        assert!(
+            bad.force_rel > 2.0 * good.force_rel,
+            "the wrong model's residual {} is not above the true model's {}",
+            bad.force_rel,
+            good.force_rel
+        );
+    }
+    assert!(
+        detected >= 6,
+        "a 2 % mass error detected in {detected} of 8 cases"
+    );
 }

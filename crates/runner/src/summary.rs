@@ -168,8 +168,14 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
+/// Half-sizes of the recovery ball: |Δ(y − y_CoP)| `[m]` and |Δẏ| `[m/s]` at touchdown. 0.03 m/s is a fifth of
+/// the velocity change of the paper's 4.2 N·s push on the 29.3 kg robot (0.143 m/s), so a state that kept the
+/// push's velocity cannot count as recovered, and 7× the step-to-step spread of the touchdown state while
+/// stepping undisturbed (standard deviation ≤ 0.004 m/s and ≤ 0.002 m in `push_recovery` before its push).
+pub const RECOVERY_BALL: (f64, f64) = (0.01, 0.03);
+
 /// The time after the end of `push_end` `[s]` at which the lateral state at touchdown came back near its
-/// pre-push value for two consecutive steps of the same walk: |Δ(y − y_CoP)| ≤ 0.03 m and |Δẏ| ≤ 0.15 m/s
+/// pre-push value for two consecutive steps of the same walk: inside [`RECOVERY_BALL`]
 /// against the mean of the touchdowns of the same stance side in the 2 s before the push. `None` if it
 /// never did (or there were no touchdowns before the push to compare with).
 pub fn recovery_time(
@@ -209,7 +215,7 @@ pub fn recovery_time(
     let (rl, rr) = (reference(Side::Left)?, reference(Side::Right)?);
     let near = |x: &(f64, Side, f64, f64)| {
         let r = if x.1 == Side::Left { rl } else { rr };
-        (x.2 - r.0).abs() <= 0.03 && (x.3 - r.1).abs() <= 0.15
+        (x.2 - r.0).abs() <= RECOVERY_BALL.0 && (x.3 - r.1).abs() <= RECOVERY_BALL.1
     };
     let post: Vec<_> = tagged.iter().filter(|x| x.0 > push_end).collect();
     post.windows(2)
