@@ -300,6 +300,10 @@ pub struct Expect {
     /// Largest lateral drift of the CoM from the start line `[m]`.
     #[serde(default)]
     pub max_lateral_drift_m: Option<f64>,
+    /// Largest drift of the torso's heading from the planned step heading over the run `[rad]` (the paper's
+    /// robot has no hip yaw, so it crabs through turns; this bounds how far).
+    #[serde(default)]
+    pub max_heading_drift_rad: Option<f64>,
     /// Least number of steps (touchdowns).
     #[serde(default)]
     pub min_steps: Option<u32>,
@@ -470,6 +474,7 @@ impl Scenario {
             ("expect.min_distance_m", e.min_distance_m),
             ("expect.min_speed_mps", e.min_speed_mps),
             ("expect.max_lateral_drift_m", e.max_lateral_drift_m),
+            ("expect.max_heading_drift_rad", e.max_heading_drift_rad),
             ("expect.max_swing_time_std_s", e.max_swing_time_std_s),
             ("expect.goal_tolerance_m", e.goal_tolerance_m),
             ("expect.recover_within_s", e.recover_within_s),

@@ -421,6 +421,14 @@ pub fn check_expectations(s: &Scenario, m: &Summary) -> Vec<ExpectationResult> {
             json!(lim),
         );
     }
+    if let Some(lim) = e.max_heading_drift_rad {
+        push(
+            "max_heading_drift_rad",
+            complete && m.heading_drift_max_abs_rad <= lim,
+            json!(m.heading_drift_max_abs_rad),
+            json!(lim),
+        );
+    }
     if let Some(lim) = e.min_steps {
         push(
             "min_steps",
@@ -767,5 +775,42 @@ mod tests {
             m.heading_drift_final_rad
         );
         assert!(m.heading_drift_max_abs_rad <= std::f64::consts::PI - 3.0 + 1e-9);
+    }
+
+    /// `max_heading_drift_rad` bounds the largest |torso yaw − planned heading| over the run, from both sides:
+    /// a torso turned 0.3 rad away from a heading of 0.1 rad (drift 0.3 at most) passes 0.35 and fails 0.25.
+    #[test]
+    fn heading_drift_expectation_bounds_the_largest_drift() {
+        let mut rows = straight_rows(0.3, 4.0);
+        for (k, r) in rows.iter_mut().enumerate() {
+            r.heading_plan = 0.1;
+            r.rpy_torso[2] = 0.1 + 0.3 * (k as f64 / 4000.0);
+        }
+        for (limit, ok) in [(0.35, true), (0.25, false)] {
+            let s = scenario(&format!("[expect]\nmax_heading_drift_rad = {limit}\n"));
+            let m = summarize(RunFacts {
+                scenario: &s,
+                controller: "constant",
+                fall_reason: None,
+                rows: &rows,
+                steps: &[],
+                wall_time_s: 0.1,
+                controller_faults: 0,
+                sim_time_s: 4.0,
+                replans: &[],
+                inflation_radius_m: None,
+            });
+            assert!(
+                (m.heading_drift_max_abs_rad - 0.3).abs() < 1e-9,
+                "{}",
+                m.heading_drift_max_abs_rad
+            );
+            let e = m
+                .expectations
+                .iter()
+                .find(|e| e.name == "max_heading_drift_rad")
+                .expect("evaluated");
+            assert_eq!(e.ok, ok, "limit {limit}: {e:?}");
+        }
     }
 }
