@@ -1,11 +1,4 @@
-//! # biped-core — the vocabulary of the workspace
-//!
-//! What the levels (planner-high, com-mid, wbos-low, biped-sim) must agree on without depending on each
-//! other: which foot ([`Side`]), which feet carry the robot ([`Support`]), gravity ([`GRAVITY`]), the heading
-//! frame of a step ([`Heading`]), the feet's contact events ([`ContactEvents`]) and the one shape of a settings error ([`OutOfRange`]). Every level depends
-//! on this crate the way it depends on nalgebra; no level converts foot types by hand.
-//!
-//! Frames: world x forward, y left, z up (ROS REP-103). SI units, radians.
+#![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
 mod contact;

@@ -1,13 +1,4 @@
-//! # biped-sim — the plant
-//!
-//! The paper's point-foot biped as one torque-driven rapier3d-f64 multibody built from
-//! `robots/biped.urdf`, on a ground plane with box obstacles the controller is not told about, and
-//! with pushes. [`Plant`] is the narrow interface a controller loop sees; [`RapierBiped`] implements
-//! it. The model of the plant and its choices are described in `docs/biped-sim.md`.
-//!
-//! Joint order everywhere: the moving joints in depth-first pre-order of the URDF tree from the
-//! root, children in the order their joints appear in the URDF. Torques are given for the actuated
-//! joints (URDF effort > 0) only, in that same order.
+#![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
 mod error;

@@ -1,12 +1,4 @@
-//! # com-mid — the middle level of the hierarchy (paper, Section 4)
-//!
-//! CoM-height control of a variable-height point mass (Eq. 7–17) so that the lateral CoM motion returns to
-//! its nominal orbit: the orbital-energy manifold s (Eq. 18–21), the oscillation controller (Eq. 23–32,
-//! Algorithm 1), the smoothing controller (Eq. 33–37, Algorithm 2) and their hybrid (Eq. 38–39), all behind
-//! the [`HeightController`] trait, plus a constant-height (LIPM) baseline. [`simulate`] runs the multi-step
-//! lateral model that defines a "cycle"; [`n_region`] maps the N-regions of Fig. 10 in parallel.
-//!
-//! The crate depends on no other level: a user can take it alone (see `examples/`). See `docs/com-mid.md`.
+#![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
 mod any;

@@ -1,13 +1,4 @@
-//! # planner-high — the high level of the hierarchy (paper, Section 3)
-//!
-//! Turns a known indoor occupancy map (ROS `map_server` YAML + image, [`OccupancyGrid`]), a start and a goal
-//! into a [`WalkPlan`]: an A* path on the inflated grid, straight segments joined by arcs (Fig. 4b), footholds
-//! (CoPs) alternating left and right and their midpoints (Eq. 5), optimised turning footholds (Eq. 6, a convex
-//! QP), and the CoM reference of the LIPM jerk MPC (Eq. 1–4; [`LipmMpc`] closed form, [`ConstrainedMpc`]
-//! with CoP boxes and jerk bounds by a dual active-set method, [`ClarabelMpc`] its clarabel reference; all
-//! three are a [`JerkMpc`] whose `solve` returns `Result<`[`MpcSolveInfo`]`, `[`MpcError`]`>`).
-//! The [`Planner`] owns the inflated map and the MPC gains; each plan is a new immutable value.
-//! The formulation of each step is written out in `docs/planner.md`.
+#![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 // Numeric loops index several parallel arrays at once; iterator chains would hide the equations.
 #![allow(clippy::needless_range_loop)]

@@ -497,6 +497,22 @@ mod tests {
         Scenario::from_toml_str(&text, Path::new("t.toml")).expect("test scenario parses")
     }
 
+    /// The summary of a run without steps, falls or replans that ended with the last row.
+    fn summarize_walk(s: &Scenario, rows: &[TickRow]) -> Summary {
+        summarize(RunFacts {
+            scenario: s,
+            controller: "constant",
+            fall_reason: None,
+            rows,
+            steps: &[],
+            wall_time_s: 0.1,
+            controller_faults: 0,
+            sim_time_s: rows.last().map_or(0.0, |r| r.t),
+            replans: &[],
+            inflation_radius_m: None,
+        })
+    }
+
     /// A CoM moving straight at `speed` after 1 s of standing, one row per ms, until `t_end`.
     fn straight_rows(speed: f64, t_end: f64) -> Vec<TickRow> {
         (0..=(t_end * 1000.0).round() as usize)
@@ -520,18 +536,7 @@ mod tests {
             "[expect]\nno_fall = true\nmin_distance_m = 0.8\nmin_speed_mps = 0.3\nmax_lateral_drift_m = 0.05\n",
         );
         let rows = straight_rows(0.3, 4.0);
-        let m = summarize(RunFacts {
-            scenario: &s,
-            controller: "constant",
-            fall_reason: None,
-            rows: &rows,
-            steps: &[],
-            wall_time_s: 0.1,
-            controller_faults: 0,
-            sim_time_s: rows.last().map_or(0.0, |r| r.t),
-            replans: &[],
-            inflation_radius_m: None,
-        });
+        let m = summarize_walk(&s, &rows);
         // 3 s at 0.3 m/s; rounding of the sample times only.
         assert!(
             (m.distance_m - 0.9).abs() < 1e-9,
@@ -788,18 +793,7 @@ mod tests {
         }
         for (limit, ok) in [(0.35, true), (0.25, false)] {
             let s = scenario(&format!("[expect]\nmax_heading_drift_rad = {limit}\n"));
-            let m = summarize(RunFacts {
-                scenario: &s,
-                controller: "constant",
-                fall_reason: None,
-                rows: &rows,
-                steps: &[],
-                wall_time_s: 0.1,
-                controller_faults: 0,
-                sim_time_s: 4.0,
-                replans: &[],
-                inflation_radius_m: None,
-            });
+            let m = summarize_walk(&s, &rows);
             assert!(
                 (m.heading_drift_max_abs_rad - 0.3).abs() < 1e-9,
                 "{}",

@@ -1,21 +1,4 @@
-//! # wbos-low — the low level of the hierarchy (paper, Section 5)
-//!
-//! Floating-base rigid-body dynamics of a robot loaded from URDF ([`RobotModel`], [`DynamicsData`]), and the
-//! whole-body operational-space (WBOS) controller of Eq. 40–44 with the foot-placement rule of Eq. 45.
-//!
-//! ## Generalized coordinates (the one convention of the workspace)
-//!
-//! - `q = [p_world_base (3) [m], quaternion world ← base as (x, y, z, w) (4), joint positions (n)]`,
-//!   `nq = 7 + n`.
-//! - `v = [v_base_lin (3) [m/s], ω_base (3) [rad/s], joint velocities (n)]`, `nv = 6 + n`, where `v_base_lin` is
-//!   the velocity of the base origin and `ω_base` the angular velocity of the base, **both expressed in the
-//!   base frame** (Pinocchio's "local" convention). `a = v̇`: the time derivatives of those components
-//!   (so the world acceleration of the base origin is `R (a_lin + ω × v_lin)`).
-//! - Joints are the moving (revolute, continuous, prismatic) joints in depth-first pre-order from the root,
-//!   children in the order their joints appear in the URDF; fixed joints are merged.
-//! - [`integrate`] is `q ⊕ v·dt` on SE(3); [`q_from_world`] and [`v_from_world`] build `q` and `v` from the
-//!   world-frame base pose and twist that a simulator reports.
-//! - Jacobians are world-aligned: `[ṗ_world_point; ω_world_link] = J v` (see [`dynamics`]).
+#![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 // Index loops are the clearest form of the small matrix kernels and recursions here.
 #![allow(clippy::needless_range_loop)]
