@@ -83,8 +83,20 @@ pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, R
         Translation3::new(x, y, 0.8),
         UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
     );
-    RapierBiped::from_urdf_path(&robot, SimSettings::default(), &world(s), &initial)
-        .map_err(|e| setup::error("biped-sim", e))
+    let mut spec =
+        biped_sim::RobotSpec::from_urdf_path(&robot).map_err(|e| setup::error("biped-sim", e))?;
+    s.model_error.apply(&mut spec).map_err(|link| {
+        RunError::Scenario(crate::error::ScenarioError::Invalid {
+            path: scenario_path.to_path_buf(),
+            field: format!("model_error.link_mass_scale.{link}"),
+            reason: format!("the robot has no link `{link}`"),
+        })
+    })?;
+    let settings = SimSettings {
+        ground_friction: s.ground.friction,
+        ..SimSettings::default()
+    };
+    RapierBiped::new(spec, settings, &world(s), &initial).map_err(|e| setup::error("biped-sim", e))
 }
 
 /// The scenario's world: flat ground at z = 0 and its boxes.

@@ -96,6 +96,12 @@ pub struct Scenario {
     /// The CoM-height controller of com-mid and its settings.
     #[serde(default)]
     pub height_controller: HeightControllerSpec,
+    /// How the simulated robot differs from the controller's URDF ([`crate::plant_error::ModelError`]).
+    #[serde(default)]
+    pub model_error: crate::plant_error::ModelError,
+    /// The ground ([`crate::plant_error::Ground`]).
+    #[serde(default)]
+    pub ground: crate::plant_error::Ground,
     /// The actuators: latency, torque bandwidth ([`crate::stages::ActuationSettings`]).
     #[serde(default)]
     pub actuation: crate::stages::ActuationSettings,
@@ -560,6 +566,12 @@ impl Scenario {
         self.actuation
             .validate()
             .map_err(|r| invalid(format!("actuation.{}", r.name), r.to_string()))?;
+        self.model_error
+            .validate()
+            .map_err(|(field, reason)| invalid(format!("model_error.{field}"), reason))?;
+        biped_core::Range::closed(0.0, 5.0)
+            .check("friction", self.ground.friction)
+            .map_err(|r| invalid("ground.friction".into(), r.to_string()))?;
         self.planner_settings().validate().map_err(|e| match e {
             planner_high::SettingsError::OutOfRange(r) => {
                 invalid(planner_field(&r).to_owned(), r.to_string())
