@@ -15,6 +15,21 @@ pub fn repo_path(relative: &str) -> std::path::PathBuf {
     repo_root().join(relative)
 }
 
+/// Runs `scenarios/<name>.toml` with `extra` TOML appended (extra tables such as `[actuation]`) in the closed
+/// loop, to its end or a fall, and returns the loop with its rows, steps and summary.
+pub fn run_scenario_with(name: &str, extra: &str) -> runner::closed_loop::ClosedLoop {
+    let path = repo_path(&format!("scenarios/{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("scenario file: {e}"))
+        + "\n"
+        + extra;
+    let s =
+        runner::Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let mut sim =
+        runner::closed_loop::ClosedLoop::new(&s, &path).unwrap_or_else(|e| panic!("setup: {e}"));
+    sim.run(&mut |_| {});
+    sim
+}
+
 /// Runs `scenarios/<name>.toml` through [`runner::run_scenario`] — the code path of
 /// `cargo xtask run-scenario <name>` — and panics, printing the summary table, unless the scenario states
 /// expectations and every one of them holds and the report and log were written. Returns the summary.

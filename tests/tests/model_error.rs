@@ -6,37 +6,10 @@
 //! perturbation reaches the plant (its mass is 1.1 times the model's), and on a ground of friction 0.15 the
 //! heading drifts more than twice as far as on the default ground (the negative control that `[ground]` acts).
 
-use std::path::Path;
-
-use runner::closed_loop::ClosedLoop;
-
-fn walk_forward_with(extra: &str) -> (runner::Scenario, ClosedLoop) {
-    let path = runner::workspace_root().join("scenarios/walk_forward.toml");
-    let text = std::fs::read_to_string(&path).expect("scenario file") + "\n" + extra;
-    let s = runner::Scenario::from_toml_str(&text, Path::new(&path)).expect("scenario parses");
-    let mut sim = ClosedLoop::new(&s, &path).expect("setup");
-    sim.run(&mut |_| {});
-    (s, sim)
-}
-
-fn expectations(s: &runner::Scenario, sim: &ClosedLoop) -> runner::Summary {
-    runner::summary::summarize(runner::RunFacts {
-        scenario: s,
-        controller: sim.controller_name(),
-        fall_reason: sim.stop.as_ref().map(ToString::to_string).as_deref(),
-        rows: &sim.rows,
-        steps: &sim.steps,
-        wall_time_s: sim.wall_time_s,
-        controller_faults: sim.controller_faults,
-        sim_time_s: sim.sim_time(),
-        replans: &sim.replans,
-        inflation_radius_m: None,
-    })
-}
-
 #[test]
 fn heavier_links_offset_centres_of_mass_and_half_friction_still_walk() {
-    let (s, sim) = walk_forward_with(
+    let sim = e2e_tests::run_scenario_with(
+        "walk_forward",
         "[model_error]\nmass_scale = 1.1\ncom_offset_m = [0.01, 0.01, 0.0]\n[ground]\nfriction = 0.5\n",
     );
     let model_mass =
@@ -48,7 +21,7 @@ fn heavier_links_offset_centres_of_mass_and_half_friction_still_walk() {
         (plant_mass - 1.1 * model_mass).abs() < 1e-9,
         "plant {plant_mass} kg, model {model_mass} kg"
     );
-    let m = expectations(&s, &sim);
+    let m = sim.summary();
     for e in m
         .expectations
         .iter()
@@ -57,10 +30,10 @@ fn heavier_links_offset_centres_of_mass_and_half_friction_still_walk() {
         assert!(e.ok, "{e:?}");
     }
 
-    let (s, sim) = walk_forward_with("");
-    let nominal = expectations(&s, &sim).heading_drift_max_abs_rad;
-    let (s, sim) = walk_forward_with("[ground]\nfriction = 0.15\n");
-    let slippery = expectations(&s, &sim).heading_drift_max_abs_rad;
+    let sim = e2e_tests::run_scenario_with("walk_forward", "");
+    let nominal = sim.summary().heading_drift_max_abs_rad;
+    let sim = e2e_tests::run_scenario_with("walk_forward", "[ground]\nfriction = 0.15\n");
+    let slippery = sim.summary().heading_drift_max_abs_rad;
     assert!(
         slippery > 2.0 * nominal,
         "heading drift at friction 0.15: {slippery} rad, on the default ground {nominal} rad"

@@ -196,6 +196,27 @@ impl<P: Plant> ClosedLoop<P> {
         &self.plant
     }
 
+    /// The summary of the run so far (what `summary.json` holds): outcome, metrics and expectations.
+    pub fn summary(&self) -> crate::Summary {
+        let reason = self.stop.as_ref().map(ToString::to_string);
+        crate::summary::summarize(crate::RunFacts {
+            scenario: &self.scenario,
+            controller: self.controller_name(),
+            fall_reason: reason.as_deref(),
+            rows: &self.rows,
+            steps: &self.steps,
+            wall_time_s: self.wall_time_s,
+            controller_faults: self.controller_faults,
+            sim_time_s: self.sim_time(),
+            replans: &self.replans,
+            inflation_radius_m: self
+                .route
+                .as_ref()
+                .filter(|r| r.has_map)
+                .map(|r| r.inflated().radius()),
+        })
+    }
+
     /// One control tick and one plant step. Returns false when the run must stop.
     fn tick(&mut self) -> bool {
         let t_ctrl = Instant::now();

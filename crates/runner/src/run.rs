@@ -8,7 +8,7 @@ use crate::error::RunError;
 use crate::map_plot::MapRaster;
 use crate::outputs::{self, OutputFiles, OutputInputs};
 use crate::scenario::Scenario;
-use crate::summary::{RunFacts, Summary, summarize};
+use crate::summary::Summary;
 
 /// The result of a run: its summary and the files written.
 #[derive(Debug, Clone)]
@@ -31,23 +31,7 @@ pub fn run_scenario(
 ) -> Result<RunReport, RunError> {
     let mut sim = ClosedLoop::new(scenario, scenario_path)?;
     sim.run(progress);
-    let reason = sim.stop.as_ref().map(ToString::to_string);
-    let summary = summarize(RunFacts {
-        scenario,
-        controller: sim.controller_name(),
-        fall_reason: reason.as_deref(),
-        rows: &sim.rows,
-        steps: &sim.steps,
-        wall_time_s: sim.wall_time_s,
-        controller_faults: sim.controller_faults,
-        sim_time_s: sim.sim_time(),
-        replans: &sim.replans,
-        inflation_radius_m: sim
-            .route
-            .as_ref()
-            .filter(|r| r.has_map)
-            .map(|r| r.inflated().radius()),
-    });
+    let summary = sim.summary();
     let push_times: Vec<f64> = scenario.pushes.iter().map(|p| p.t_s).collect();
     // The com_path plot shows the first plan's footholds as far as the walk got.
     let first = sim.plans.first();

@@ -497,12 +497,13 @@ mod tests {
         Scenario::from_toml_str(&text, Path::new("t.toml")).expect("test scenario parses")
     }
 
-    /// The summary of a run without steps, falls or replans that ended with the last row.
-    fn summarize_walk(s: &Scenario, rows: &[TickRow]) -> Summary {
+    /// The summary of a run without steps or replans that ended with the last row (by a fall if
+    /// `fall_reason` says so).
+    fn summarize_walk(s: &Scenario, rows: &[TickRow], fall_reason: Option<&str>) -> Summary {
         summarize(RunFacts {
             scenario: s,
             controller: "constant",
-            fall_reason: None,
+            fall_reason,
             rows,
             steps: &[],
             wall_time_s: 0.1,
@@ -536,7 +537,7 @@ mod tests {
             "[expect]\nno_fall = true\nmin_distance_m = 0.8\nmin_speed_mps = 0.3\nmax_lateral_drift_m = 0.05\n",
         );
         let rows = straight_rows(0.3, 4.0);
-        let m = summarize_walk(&s, &rows);
+        let m = summarize_walk(&s, &rows, None);
         // 3 s at 0.3 m/s; rounding of the sample times only.
         assert!(
             (m.distance_m - 0.9).abs() < 1e-9,
@@ -565,18 +566,7 @@ mod tests {
     fn a_fall_fails_no_fall_and_the_distance_it_did_not_walk() {
         let s = scenario("[expect]\nno_fall = true\nmin_distance_m = 0.8\n");
         let rows = straight_rows(0.3, 2.0);
-        let m = summarize(RunFacts {
-            scenario: &s,
-            controller: "constant",
-            fall_reason: Some("torso too low"),
-            rows: &rows,
-            steps: &[],
-            wall_time_s: 0.1,
-            controller_faults: 0,
-            sim_time_s: rows.last().map_or(0.0, |r| r.t),
-            replans: &[],
-            inflation_radius_m: None,
-        });
+        let m = summarize_walk(&s, &rows, Some("torso too low"));
         assert!(m.fell);
         let by_name = |n: &str| m.expectations.iter().find(|e| e.name == n).map(|e| e.ok);
         assert_eq!(by_name("no_fall"), Some(false));
@@ -793,7 +783,7 @@ mod tests {
         }
         for (limit, ok) in [(0.35, true), (0.25, false)] {
             let s = scenario(&format!("[expect]\nmax_heading_drift_rad = {limit}\n"));
-            let m = summarize_walk(&s, &rows);
+            let m = summarize_walk(&s, &rows, None);
             assert!(
                 (m.heading_drift_max_abs_rad - 0.3).abs() < 1e-9,
                 "{}",
