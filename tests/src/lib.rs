@@ -18,12 +18,23 @@ pub fn repo_path(relative: &str) -> std::path::PathBuf {
 /// Runs `scenarios/<name>.toml` with `extra` TOML appended (extra tables such as `[actuation]`) in the closed
 /// loop, to its end or a fall, and returns the loop with its rows, steps and summary.
 pub fn run_scenario_with(name: &str, extra: &str) -> runner::closed_loop::ClosedLoop {
+    run_scenario_edited(name, extra, |_| {})
+}
+
+/// [`run_scenario_with`], with `edit` applied to the parsed scenario before the run (e.g. another height
+/// controller, a shorter duration).
+pub fn run_scenario_edited(
+    name: &str,
+    extra: &str,
+    edit: impl FnOnce(&mut runner::Scenario),
+) -> runner::closed_loop::ClosedLoop {
     let path = repo_path(&format!("scenarios/{name}.toml"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("scenario file: {e}"))
         + "\n"
         + extra;
-    let s =
+    let mut s =
         runner::Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    edit(&mut s);
     let mut sim =
         runner::closed_loop::ClosedLoop::new(&s, &path).unwrap_or_else(|e| panic!("setup: {e}"));
     sim.run(&mut |_| {});

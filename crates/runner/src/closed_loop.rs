@@ -140,8 +140,13 @@ impl<P: Plant> ClosedLoop<P> {
             half_width: 0.5 * w.step_width_m,
             z_nominal: w.com_height_m,
         };
-        let height = HeightStage::new(crate::height::build(s, scenario_path)?, shape, sole_depth)
-            .map_err(|e| setup::error("com-mid", e))?;
+        let height = HeightStage::new(
+            crate::height::build(s, scenario_path)?,
+            shape,
+            sole_depth,
+            s.height_controller.coupling,
+        )
+        .map_err(|e| setup::error("com-mid", e))?;
         let first_stance = plan.step(0).stance;
         let s0 = plant.sensed();
         let contact = [s0.feet[0].in_contact, s0.feet[1].in_contact];

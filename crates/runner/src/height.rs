@@ -22,6 +22,21 @@ fn set_z_nominal(v: &mut toml::Value, z: f64) {
     }
 }
 
+/// Lowers every `band` and `amplitude` key in a settings tree to at most `max` `[m]` (the coupling's
+/// `max_band_m`; an amplitude is at most its band, so it stays valid).
+fn cap_band(v: &mut toml::Value, max: f64) {
+    if let toml::Value::Table(t) = v {
+        for (k, x) in t.iter_mut() {
+            match (k.as_str(), &*x) {
+                ("band" | "amplitude", toml::Value::Float(b)) if *b > max => {
+                    *x = toml::Value::Float(max);
+                }
+                _ => cap_band(x, max),
+            }
+        }
+    }
+}
+
 /// Overlays `user` on `base`, rejecting keys `base` does not have; `at` is the TOML path for errors.
 fn overlay(
     base: &mut toml::Table,
@@ -78,7 +93,9 @@ pub fn build(s: &Scenario, path: &Path) -> Result<AnyController, RunError> {
         "height_controller.settings",
         path,
     )?;
-    let set: ControllerSet = toml::Value::Table(all)
+    let mut all = toml::Value::Table(all);
+    cap_band(&mut all, s.height_controller.coupling.max_band_m);
+    let set: ControllerSet = all
         .try_into()
         .map_err(|e: toml::de::Error| invalid(e.to_string()))?;
     kind.build(&set).map_err(|e| invalid(e.to_string()).into())

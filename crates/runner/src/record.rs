@@ -17,11 +17,14 @@ pub struct TickRow {
     pub p_world_com: [f64; 3],
     /// CoM velocity, world frame [m/s].
     pub v_world_com: [f64; 3],
-    /// Desired CoM height above the stance CoP (com-mid) `[m]`.
+    /// Commanded CoM height, world z `[m]`: com-mid's height above the (low-passed) stance CoP, blended at
+    /// stance switches.
     pub z_des: f64,
     /// λ of the height command, Eq. (13) [1/s²].
     pub lambda: f64,
-    /// Commanded CoM vertical acceleration z̈ of com-mid [m/s²] (0 in double support).
+    /// Commanded CoM vertical velocity ż `[m/s]` (the target the WBOS tracks, after the continuity blend).
+    pub zdot_des: f64,
+    /// Commanded CoM vertical acceleration z̈ [m/s²] (after the continuity blend; 0 while standing).
     pub zddot_des: f64,
     /// Manifold distance s, Eq. (18) `[m²]`.
     pub s: f64,
@@ -105,6 +108,7 @@ impl TickRow {
             v_world_com: [cd.x, cd.y, cd.z],
             z_des: height.target.pos,
             lambda: height.lambda,
+            zdot_des: height.target.vel,
             zddot_des: height.target.acc,
             s: height.s,
             v_lyap: height.v_lyap,
@@ -132,7 +136,7 @@ stance,contact_left,contact_right,fz_left,fz_right,\
 tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
 err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
 swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
-controller_us,plant_us,zddot_des,eta,height_limited";
+controller_us,plant_us,zddot_des,eta,height_limited,zdot_des";
 
 /// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
 pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
@@ -171,14 +175,15 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         }
         let _ = writeln!(
             out,
-            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{}",
+            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{},{:.6}",
             r.heading_plan,
             u8::from(r.replanned),
             r.controller_us,
             r.plant_us,
             r.zddot_des,
             r.eta,
-            u8::from(r.height_limited)
+            u8::from(r.height_limited),
+            r.zdot_des
         );
     }
     std::fs::write(path, out).map_err(|e| RunError::Output {

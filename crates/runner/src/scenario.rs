@@ -226,6 +226,9 @@ pub struct HeightControllerSpec {
     /// com-mid's defaults.
     #[serde(default)]
     pub settings: toml::Table,
+    /// How the controller is coupled to the closed loop (orbit, continuity blend, band limit).
+    #[serde(default)]
+    pub coupling: crate::stages::HeightCoupling,
 }
 
 /// When a run counts as a fall (it then stops with `fell = true`).
@@ -569,6 +572,10 @@ impl Scenario {
         self.model_error
             .validate()
             .map_err(|(field, reason)| invalid(format!("model_error.{field}"), reason))?;
+        self.height_controller
+            .coupling
+            .validate()
+            .map_err(|r| invalid(r.name.to_owned(), r.to_string()))?;
         biped_core::Range::closed(0.0, 5.0)
             .check("friction", self.ground.friction)
             .map_err(|r| invalid("ground.friction".into(), r.to_string()))?;

@@ -62,7 +62,8 @@ impl<P: Plant> ClosedLoop<P> {
     }
 
     fn start_step(&mut self, stance: Side, kin: &Kinematics) {
-        self.height.start_step(stance);
+        let heading = self.plan.heading(self.gait.step_index());
+        self.height.start_step(stance, kin, heading);
         self.targets.start_step(stance, kin);
     }
 

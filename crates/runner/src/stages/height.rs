@@ -5,7 +5,32 @@ use biped_core::{GRAVITY, Heading, Side};
 use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, SettingsError};
 use wbos_low::{GaitPhase, ScalarTarget};
 
-use super::{GaitShape, Kinematics};
+use super::{GaitShape, HeightBlend, HeightCoupling, Kinematics, OrbitSource};
+
+/// Below this half width `[m]` between the feet the measured orbit is not used (feet crossed or together).
+const MIN_ORBIT_HALF_WIDTH: f64 = 0.03;
+
+/// Largest deviation of com-mid's target from its own one-tick Taylor prediction that is not a jump: a
+/// continuous command with |z̈| ≤ 2g and |z⃛| ≤ 1000 m/s³ (tests/tests/height_continuity.rs) deviates by at
+/// most 10 µm and 0.5 mm/s in a 1 ms tick; the jumps to catch (a restart, a sign flip of Algorithm 1, the band
+/// clamp zeroing ż) are millimetres and tenths of m/s.
+const JUMP_POS_M: f64 = 1e-4;
+/// See [`JUMP_POS_M`] `[m/s]`.
+const JUMP_VEL_M_S: f64 = 5e-3;
+
+/// Whether `b` is not the continuation of `a` after `dt` `[s]`.
+fn is_jump(a: &ScalarTarget, b: &ScalarTarget, dt: f64) -> bool {
+    (b.pos - a.pos - a.vel * dt).abs() > JUMP_POS_M
+        || (b.vel - a.vel - a.acc * dt).abs() > JUMP_VEL_M_S
+}
+
+/// State of the ground low-pass: height `[m]`, rate `[m/s]`, time of the last update `[s]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GroundFilter {
+    z: f64,
+    zdot: f64,
+    t: f64,
+}
 
 /// What the height stage gives the WBOS and the log.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -37,11 +62,21 @@ pub struct HeightStage {
     step_time: f64,
     half_width: f64,
     sole_depth: f64,
+    coupling: HeightCoupling,
+    /// The correction of the last stance switch, and whether the next tick must start a new one.
+    blend: HeightBlend,
+    blend_pending: bool,
+    /// The last commanded target, world z.
+    last: ScalarTarget,
+    /// The ground height the command is relative to, low-passed (none before the first tick).
+    ground: Option<GroundFilter>,
+    /// com-mid's raw target of the last tick and its time `[s]` (none before the first tick).
+    last_raw: Option<(ScalarTarget, f64)>,
 }
 
 impl HeightStage {
-    /// The stage for `gait` (the periodic orbit of its steps); the feet's contact points are `sole_depth` `[m]`
-    /// above their soles.
+    /// The stage for `gait` (the periodic orbit of its steps) with `coupling`; the feet's contact points are
+    /// `sole_depth` `[m]` above their soles.
     ///
     /// # Errors
     /// com-mid's settings error for an orbit that cannot be built.
@@ -49,6 +84,7 @@ impl HeightStage {
         controller: AnyController,
         gait: GaitShape,
         sole_depth: f64,
+        coupling: HeightCoupling,
     ) -> Result<Self, SettingsError> {
         let orbit = NominalOrbit::periodic(
             GRAVITY,
@@ -64,6 +100,12 @@ impl HeightStage {
             step_time: gait.step_time,
             half_width: gait.half_width,
             sole_depth,
+            coupling,
+            blend: HeightBlend::none(),
+            blend_pending: false,
+            last: ScalarTarget::hold(gait.z_nominal),
+            ground: None,
+            last_raw: None,
         })
     }
 
@@ -74,20 +116,54 @@ impl HeightStage {
 
     /// A step starts on `stance`: the nominal orbit of the periodic gait on that foot, and the controller's
     /// per-step state.
-    pub fn start_step(&mut self, stance: Side) {
-        if let Ok(o) = NominalOrbit::periodic(
-            GRAVITY,
-            self.z_nominal,
-            self.step_time,
-            self.half_width,
-            stance,
-        ) {
+    pub fn start_step(&mut self, stance: Side, kin: &Kinematics, heading: f64) {
+        let half_width = self.orbit_half_width(stance, kin, heading);
+        if let Ok(o) =
+            NominalOrbit::periodic(GRAVITY, self.z_nominal, self.step_time, half_width, stance)
+        {
             self.orbit = o;
         }
         self.controller.start_step(&self.orbit);
+        self.blend_pending = self.coupling.blend_time_s > 0.0;
     }
 
-    /// The height command at time `t` `[s]` in `phase`, for a step of heading `heading` `[rad]`.
+    /// The ground under the CoP, `raw` `[m]` at `t` `[s]`, through a critically damped second-order low-pass
+    /// of natural frequency 1/τ (τ the coupling's time constant): g̈ = (raw − g)/τ² − 2ġ/τ, so g and ġ stay
+    /// continuous when `raw` jumps at a stance switch. Returns (g, ġ, g̈) `[m, m/s, m/s²]`.
+    fn ground(&mut self, raw: f64, t: f64) -> (f64, f64, f64) {
+        let tau = self.coupling.ground_time_constant_s;
+        let Some(mut g) = self.ground.filter(|_| tau > 0.0) else {
+            self.ground = Some(GroundFilter {
+                z: raw,
+                zdot: 0.0,
+                t,
+            });
+            return (raw, 0.0, 0.0);
+        };
+        let dt = (t - g.t).max(0.0);
+        let acc = (raw - g.z) / (tau * tau) - 2.0 * g.zdot / tau;
+        g.zdot += acc * dt;
+        g.z += g.zdot * dt;
+        g.t = t;
+        self.ground = Some(g);
+        (g.z, g.zdot, (raw - g.z) / (tau * tau) - 2.0 * g.zdot / tau)
+    }
+
+    /// Half the lateral distance between the feet at the stance switch, heading frame `[m]`: the periodic orbit
+    /// of the footholds the placement actually chose (the planned half width when the feet are closer than
+    /// [`MIN_ORBIT_HALF_WIDTH`]).
+    fn orbit_half_width(&self, stance: Side, kin: &Kinematics, heading: f64) -> f64 {
+        let (a, b) = (kin.foot(stance), kin.foot(stance.other()));
+        let d = 0.5 * Heading::new(heading).left(a.x - b.x, a.y - b.y).abs();
+        if self.coupling.orbit == OrbitSource::Planned || d < MIN_ORBIT_HALF_WIDTH {
+            self.half_width
+        } else {
+            d
+        }
+    }
+
+    /// The height command at time `t` `[s]` in `phase`, for a step of heading `heading` `[rad]`: com-mid's
+    /// command, blended at a stance switch so that z and ż stay continuous ([`HeightBlend`]).
     pub fn update(
         &mut self,
         phase: &GaitPhase,
@@ -95,12 +171,33 @@ impl HeightStage {
         kin: &Kinematics,
         t: f64,
     ) -> HeightOut {
+        let mut out = self.command(phase, heading, kin, t);
+        let jumped = self
+            .last_raw
+            .is_some_and(|(r, t_prev)| is_jump(&r, &out.target, t - t_prev));
+        self.last_raw = Some((out.target, t));
+        if (self.blend_pending || jumped) && self.coupling.blend_time_s > 0.0 {
+            let tau = self.coupling.blend_time_s;
+            self.blend = HeightBlend::new(self.last, out.target, t, tau);
+            self.blend_pending = false;
+        }
+        out.target = self.blend.apply(out.target, t);
+        self.last = out.target;
+        out
+    }
+
+    /// com-mid's command (no blend).
+    fn command(&mut self, phase: &GaitPhase, heading: f64, kin: &Kinematics, t: f64) -> HeightOut {
         let p = &kin.p_feet;
         match *phase {
             GaitPhase::Stand { .. } => {
-                let ground = 0.5 * (p[0].z + p[1].z) - self.sole_depth;
+                let (g, gd, gdd) = self.ground(0.5 * (p[0].z + p[1].z) - self.sole_depth, t);
                 HeightOut {
-                    target: ScalarTarget::hold(ground + self.z_nominal),
+                    target: ScalarTarget {
+                        pos: g + self.z_nominal,
+                        vel: gd,
+                        acc: gdd,
+                    },
                     p_world_cop: [0.5 * (p[0].x + p[1].x), 0.5 * (p[0].y + p[1].y)],
                     ..HeightOut::default()
                 }
@@ -112,7 +209,7 @@ impl HeightStage {
                 ..
             } => {
                 let ps = kin.foot(stance);
-                let cop_z = ps.z - self.sole_depth;
+                let (g, gd, gdd) = self.ground(ps.z - self.sole_depth, t);
                 let h = Heading::new(heading);
                 let (c, c_dot) = (&kin.com, &kin.com_vel);
                 let y_rel = h.left(c.x - ps.x, c.y - ps.y);
@@ -125,9 +222,9 @@ impl HeightStage {
                 let d = self.controller.diagnostics();
                 HeightOut {
                     target: ScalarTarget {
-                        pos: cop_z + cmd.z,
-                        vel: cmd.zdot,
-                        acc: cmd.zddot,
+                        pos: g + cmd.z,
+                        vel: gd + cmd.zdot,
+                        acc: gdd + cmd.zddot,
                     },
                     lambda: cmd.lambda,
                     s: d.s,
@@ -160,6 +257,10 @@ mod tests {
                 z_nominal: 0.78,
             },
             0.01,
+            HeightCoupling {
+                blend_time_s: 0.0,
+                ..HeightCoupling::default()
+            },
         )
         .expect("stage")
     }
@@ -191,8 +292,8 @@ mod tests {
             }
         };
         let (mut a, mut b) = (stage(), stage());
-        a.start_step(Side::Right);
-        b.start_step(Side::Right);
+        a.start_step(Side::Right, &kin(0.0, 0.0), 0.0);
+        b.start_step(Side::Right, &kin(1.1, 0.05), 1.1);
         for i in 0..50 {
             let t = 1.0 + f64::from(i) * 1e-3;
             let oa = a.update(&single(Side::Right), 0.0, &kin(0.0, 0.0), t);

@@ -14,6 +14,8 @@ mod actuate;
 mod estimate;
 mod fall;
 mod height;
+mod height_blend;
+mod height_coupling;
 mod kinematics;
 mod pushes;
 mod targets;
@@ -34,6 +36,8 @@ pub struct GaitShape {
 pub use estimate::{Estimate, GroundTruth};
 pub use fall::{FallLimits, Stop, fall_check};
 pub use height::{HeightOut, HeightStage};
+pub use height_blend::HeightBlend;
+pub use height_coupling::{HeightCoupling, OrbitSource};
 pub use kinematics::Kinematics;
 pub use pushes::PushSchedule;
 pub use targets::{TargetStage, TargetsOut};

@@ -31,6 +31,7 @@ pub fn sweep_base(s: &Scenario, controller: Option<ControllerKind>) -> Scenario 
         b.height_controller = HeightControllerSpec {
             kind,
             settings: toml::Table::new(),
+            coupling: b.height_controller.coupling,
         };
     }
     b
