@@ -100,6 +100,18 @@ pub enum AnyController {
     Hybrid(HybridController),
 }
 
+impl AnyController {
+    /// The kind of the controller held.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Self::Constant(_) => ControllerKind::Constant,
+            Self::Oscillation(_) => ControllerKind::Oscillation,
+            Self::Smoothing(_) => ControllerKind::Smoothing,
+            Self::Hybrid(_) => ControllerKind::Hybrid,
+        }
+    }
+}
+
 impl HeightController for AnyController {
     fn start_step(&mut self, orbit: &NominalOrbit) {
         match self {

@@ -22,6 +22,28 @@ fn set_z_nominal(v: &mut toml::Value, z: f64) {
     }
 }
 
+/// The smoothing law's gains of the closed loop: β = 20 1/s³ (com-mid: 100) and α₂ = 0.2 s⁴ (com-mid: 0.05),
+/// for the smoothing controller and the hybrid's smoothing half. com-mid's defaults are those of the paper's
+/// reduced model; in the 3D loop they let λ_b rise by up to 40 % in the second half of a stance, the CoM
+/// leaves faster than the placement predicts, the steps widen and the robot falls within 2–5 s
+/// (docs/robustness.md, the gain grid: every β ∈ {10, 20} with α₂ ∈ {0.2, 0.5} walked).
+const SMOOTHING_GAINS_3D: [(&str, f64); 2] = [("beta", 20.0), ("alpha2", 0.2)];
+
+/// Sets the closed loop's smoothing gains ([`SMOOTHING_GAINS_3D`]) in the smoothing tables of a settings tree
+/// (a table is a smoothing table if it has a `beta` key).
+fn set_smoothing_gains(v: &mut toml::Value) {
+    if let toml::Value::Table(t) = v {
+        if t.contains_key("beta") {
+            for (k, x) in SMOOTHING_GAINS_3D {
+                t.insert(k.to_owned(), toml::Value::Float(x));
+            }
+        }
+        for (_, x) in t.iter_mut() {
+            set_smoothing_gains(x);
+        }
+    }
+}
+
 /// Lowers every `band` and `amplitude` key in a settings tree to at most `max` `[m]` (the coupling's
 /// `max_band_m`; an amplitude is at most its band, so it stays valid).
 fn cap_band(v: &mut toml::Value, max: f64) {
@@ -81,6 +103,7 @@ pub fn build(s: &Scenario, path: &Path) -> Result<AnyController, RunError> {
     let set = ControllerSet::default();
     let mut all = toml::Value::try_from(set).map_err(|e| invalid(e.to_string()))?;
     set_z_nominal(&mut all, s.walking.com_height_m);
+    set_smoothing_gains(&mut all);
     let toml::Value::Table(mut all) = all else {
         return Err(invalid("com-mid settings are not a table".into()).into());
     };

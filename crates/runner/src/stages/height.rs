@@ -63,6 +63,7 @@ pub struct HeightStage {
     half_width: f64,
     sole_depth: f64,
     coupling: HeightCoupling,
+    orbit_source: OrbitSource,
     /// The correction of the last stance switch, and whether the next tick must start a new one.
     blend: HeightBlend,
     blend_pending: bool,
@@ -94,6 +95,7 @@ impl HeightStage {
             Side::Left,
         )?;
         Ok(Self {
+            orbit_source: coupling.orbit_for(controller.kind()),
             controller,
             orbit,
             z_nominal: gait.z_nominal,
@@ -155,7 +157,7 @@ impl HeightStage {
     fn orbit_half_width(&self, stance: Side, kin: &Kinematics, heading: f64) -> f64 {
         let (a, b) = (kin.foot(stance), kin.foot(stance.other()));
         let d = 0.5 * Heading::new(heading).left(a.x - b.x, a.y - b.y).abs();
-        if self.coupling.orbit == OrbitSource::Planned || d < MIN_ORBIT_HALF_WIDTH {
+        if self.orbit_source == OrbitSource::Planned || d < MIN_ORBIT_HALF_WIDTH {
             self.half_width
         } else {
             d

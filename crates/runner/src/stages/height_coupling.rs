@@ -2,28 +2,41 @@
 //! command is made continuous across stance switches, and how far its height band may reach.
 
 use biped_core::{OutOfRange, Range};
+use com_mid::ControllerKind;
 use serde::{Deserialize, Serialize};
 
 /// Which nominal orbit com-mid regulates each step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OrbitSource {
     /// The periodic orbit of the footholds the placement chose: half the lateral distance between the feet
-    /// at the stance switch (heading frame). Default: the orbit the closed loop actually walks, so the height
-    /// controller does not fight the placement's steady state.
-    #[default]
+    /// at the stance switch (heading frame): the orbit the closed loop actually walks (its distance from the
+    /// robot's state stepping in place is ≈ 4 mm against ≈ 17 mm for the planned one).
     Footholds,
     /// The periodic orbit of the plan's nominal step width (`[walking] step_width_m / 2`), com-mid's own
     /// assumption.
     Planned,
 }
 
+impl OrbitSource {
+    /// The default for a controller kind, chosen by the closed-loop runs of docs/robustness.md: `footholds`
+    /// for the oscillation (its switching law uses only signs), `planned` for the laws that integrate s
+    /// (smoothing, hybrid): with the footholds orbit, a widening step widens the orbit, λ_b follows it and the
+    /// steps widen further (walk_forward and push_recovery fell).
+    pub fn default_for(kind: ControllerKind) -> Self {
+        match kind {
+            ControllerKind::Oscillation => Self::Footholds,
+            _ => Self::Planned,
+        }
+    }
+}
+
 /// `[height_controller.coupling]`: the coupling of the middle level to the closed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeightCoupling {
-    /// The orbit com-mid regulates (default `footholds`).
-    pub orbit: OrbitSource,
+    /// The orbit com-mid regulates (default: [`OrbitSource::default_for`] the controller's kind).
+    pub orbit: Option<OrbitSource>,
     /// Duration τ `[s]` of the blend that makes the commanded height continuous (z, ż) across stance switches
     /// ([`super::HeightBlend`]), in [0, 1]; 0 turns it off (com-mid's per-step command as is). Default 0.15.
     pub blend_time_s: f64,
@@ -40,7 +53,7 @@ pub struct HeightCoupling {
 impl Default for HeightCoupling {
     fn default() -> Self {
         Self {
-            orbit: OrbitSource::default(),
+            orbit: None,
             blend_time_s: 0.15,
             max_band_m: 0.02,
             ground_time_constant_s: 0.1,
@@ -49,6 +62,11 @@ impl Default for HeightCoupling {
 }
 
 impl HeightCoupling {
+    /// The orbit com-mid regulates for a controller of `kind`.
+    pub fn orbit_for(&self, kind: ControllerKind) -> OrbitSource {
+        self.orbit.unwrap_or(OrbitSource::default_for(kind))
+    }
+
     /// Checks the ranges.
     ///
     /// # Errors
