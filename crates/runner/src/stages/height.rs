@@ -71,6 +71,12 @@ pub struct HeightStage {
     last: ScalarTarget,
     /// The ground height the command is relative to, low-passed (none before the first tick).
     ground: Option<GroundFilter>,
+    /// The height controller's authority over the current step ([`HeightCoupling::authority`]) and the
+    /// height above the ground `[m]` it hands over to (the commanded height when the step started, held); none
+    /// until the step's first tick.
+    authority: Option<(f64, f64)>,
+    /// The handover band of the controller's kind ([`HeightCoupling::handover_for`]).
+    handover: Option<[f64; 2]>,
     /// com-mid's raw target of the last tick and its time `[s]` (none before the first tick).
     last_raw: Option<(ScalarTarget, f64)>,
 }
@@ -96,6 +102,7 @@ impl HeightStage {
         )?;
         Ok(Self {
             orbit_source: coupling.orbit_for(controller.kind()),
+            handover: coupling.handover_for(controller.kind()),
             controller,
             orbit,
             z_nominal: gait.z_nominal,
@@ -108,6 +115,7 @@ impl HeightStage {
             last: ScalarTarget::hold(gait.z_nominal),
             ground: None,
             last_raw: None,
+            authority: None,
         })
     }
 
@@ -127,6 +135,7 @@ impl HeightStage {
         }
         self.controller.start_step(&self.orbit);
         self.blend_pending = self.coupling.blend_time_s > 0.0;
+        self.authority = None;
     }
 
     /// The ground under the CoP, `raw` `[m]` at `t` `[s]`, through a critically damped second-order low-pass
@@ -222,13 +231,25 @@ impl HeightStage {
                     t - t0 + t_offset,
                 );
                 let d = self.controller.diagnostics();
+                // The step's authority, fixed at its first tick; a step that leaves the handover band
+                // mid-step (a push) is handed over at once (the jump is blended like a stance switch).
+                let z_hold = self.last.pos - g;
+                let (w, z_ref) = match (self.authority, self.handover) {
+                    (_, None) => (1.0, z_hold),
+                    (Some((w, _)), Some([_, end])) if w > 0.0 && d.distance >= end => (0.0, z_hold),
+                    (Some(a), _) => a,
+                    (None, Some(band)) => (HeightCoupling::authority(band, d.distance), z_hold),
+                };
+                self.authority = Some((w, z_ref));
+                let z = z_ref + w * (cmd.z - z_ref);
+                let (zdot, zddot) = (w * cmd.zdot, w * cmd.zddot);
                 HeightOut {
                     target: ScalarTarget {
-                        pos: g + cmd.z,
-                        vel: gd + cmd.zdot,
-                        acc: gdd + cmd.zddot,
+                        pos: g + z,
+                        vel: gd + zdot,
+                        acc: gdd + zddot,
                     },
-                    lambda: cmd.lambda,
+                    lambda: (zddot + GRAVITY) / z,
                     s: d.s,
                     v_lyap: d.v,
                     eta: d.eta,

@@ -5,6 +5,9 @@ use biped_core::{OutOfRange, Range};
 use com_mid::ControllerKind;
 use serde::{Deserialize, Serialize};
 
+/// The hybrid's default handover band `[m]` ([`HeightCoupling::handover_m`]).
+pub const HYBRID_HANDOVER_M: [f64; 2] = [0.022, 0.035];
+
 /// Which nominal orbit com-mid regulates each step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -48,6 +51,16 @@ pub struct HeightCoupling {
     /// height), in [0, 1]; 0: the stance sole's height as is. Default 0.1: a landing foot settles by ≈ 8 mm in
     /// the first 0.1–0.15 s of its stance, which the raw reference would pass on to the CoM.
     pub ground_time_constant_s: f64,
+    /// The handover band `[start, end]` `[m]` of distances from the nominal orbit
+    /// ([`com_mid::distance_to_nominal`], at a step's first tick): up to `start` the height controller has
+    /// full authority over the step, from `end` the step is walked at constant height (the height the step
+    /// started at, held: the foot placement alone recovers), linear in between; a step whose distance passes
+    /// `end` mid-step (a push) is handed over at once. 0 ≤ start ≤ end ≤ 1. Default: [0.022, 0.035] for the
+    /// hybrid (the robot's steady distance stepping in place is 15–20 mm, as the 3D gait's orbit is not
+    /// com-mid's; a 4.2 N·s push takes it to ≈ 70 mm), none for the other kinds. After a large push the
+    /// hybrid is pure oscillation, designed for millimetre errors on fixed footholds, and works against the
+    /// placement (docs/robustness.md); this is the hybrid's η blending toward the placement's orbit.
+    pub handover_m: Option<[f64; 2]>,
 }
 
 impl Default for HeightCoupling {
@@ -57,11 +70,32 @@ impl Default for HeightCoupling {
             blend_time_s: 0.15,
             max_band_m: 0.02,
             ground_time_constant_s: 0.1,
+            handover_m: None,
         }
     }
 }
 
 impl HeightCoupling {
+    /// The handover band of a controller of `kind` (see [`Self::handover_m`]).
+    pub fn handover_for(&self, kind: ControllerKind) -> Option<[f64; 2]> {
+        self.handover_m.or(match kind {
+            ControllerKind::Hybrid => Some(HYBRID_HANDOVER_M),
+            _ => None,
+        })
+    }
+
+    /// The authority of the height controller over a step that starts at distance `d` `[m]` from the nominal
+    /// orbit, for the handover band `[a, b]`: 1 up to a, 0 from b, linear in between.
+    pub fn authority([a, b]: [f64; 2], d: f64) -> f64 {
+        if d <= a {
+            1.0
+        } else if d >= b {
+            0.0
+        } else {
+            (b - d) / (b - a)
+        }
+    }
+
     /// The orbit com-mid regulates for a controller of `kind`.
     pub fn orbit_for(&self, kind: ControllerKind) -> OrbitSource {
         self.orbit.unwrap_or(OrbitSource::default_for(kind))
@@ -80,6 +114,10 @@ impl HeightCoupling {
             "height_controller.coupling.ground_time_constant_s",
             self.ground_time_constant_s,
         )?;
+        if let Some([a, b]) = self.handover_m {
+            Range::closed(0.0, 1.0).check("height_controller.coupling.handover_m[0]", a)?;
+            Range::closed(a, 1.0).check("height_controller.coupling.handover_m[1]", b)?;
+        }
         Ok(())
     }
 }
@@ -104,5 +142,26 @@ mod tests {
             };
             assert_eq!(c.validate().map_err(|e| e.name), Err(name), "{c:?}");
         }
+    }
+
+    #[test]
+    fn authority_is_full_near_the_orbit_and_none_far_from_it() {
+        let c = HeightCoupling::default();
+        let band = c
+            .handover_for(ControllerKind::Hybrid)
+            .expect("the hybrid hands over");
+        let w = |d| HeightCoupling::authority(band, d);
+        assert_eq!((w(0.0), w(0.022)), (1.0, 1.0));
+        assert!((w(0.0285) - 0.5).abs() < 1e-12);
+        assert_eq!((w(0.035), w(0.5)), (0.0, 0.0));
+        assert_eq!(c.handover_for(ControllerKind::Oscillation), None);
+        let bad = HeightCoupling {
+            handover_m: Some([0.03, 0.02]),
+            ..c
+        };
+        assert_eq!(
+            bad.validate().map_err(|e| e.name),
+            Err("height_controller.coupling.handover_m[1]")
+        );
     }
 }
