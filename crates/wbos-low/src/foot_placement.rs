@@ -36,6 +36,19 @@
 //! is dead-beat. `ξ_k` is the capture point predicted to the end of the step, as above. The result is clamped
 //! to `Ω` like the plain rule. The index `k` counts steps, not time: a robot that lags the plan's clock still
 //! aims at the foothold of its own step.
+//!
+//! ## Limited return to the plan ([`FootPlacementSettings::max_return_shift`])
+//! Write the landing rule as `p_{k+1} = p*_{k+1} + Δξ_k + (g − 1) Δξ_k`: the first two terms are the plain
+//! capture-point rule (they stop the CoM's velocity error), the last, `(1 − r)/(E − 1) Δξ_k`, pushes the CoM
+//! back toward the plan. After a large push `Δξ_k` is tens of centimetres and that term lands the foot well
+//! inside the CoM's path, which throws the CoM back with a velocity the next step — on the other foot, behind
+//! the no-crossing line — cannot stop (measured: `docs/robustness.md`, push envelope). The lever bounds the
+//! norm of the return term by `c` = `max_return_shift`:
+//!
+//! `p_{k+1} = p*_{k+1} + Δξ_k + sat_c((g − 1) Δξ_k)`,  `sat_c(v) = v min(1, c/‖v‖)`,
+//!
+//! so that `Δξ_{k+1} = Δξ_k − (E − 1) sat_c((g − 1) Δξ_k)`: unchanged (`r Δξ_k`) while `‖(g − 1)Δξ_k‖ ≤ c`,
+//! and beyond it the error shrinks by the fixed length `(E − 1) c` per step instead of a fraction of itself.
 
 use biped_core::{Range, Side};
 
@@ -67,6 +80,11 @@ pub struct FootPlacementSettings {
     /// docs). Range [0, 1]; default 0.3 (1 = the plain capture-point rule, which holds the velocity but lets
     /// the position drift; 0 = dead-beat).
     pub position_decay: f64,
+    /// [`place_foot_on_plan`]: the largest return term `‖(g − 1) Δξ‖` (module docs, "Limited return to the
+    /// plan") `[m]`. Range [0, ∞] (∞: the unlimited rule; 0: the plain capture-point rule on the plan's
+    /// footholds); default 0.03 m, which leaves the undisturbed gait (millimetres of error) and pushes up to
+    /// ≈ 0.1 m of capture-point error unchanged and returns ≈ 7 cm per step beyond.
+    pub max_return_shift: f64,
 }
 
 impl Default for FootPlacementSettings {
@@ -79,6 +97,7 @@ impl Default for FootPlacementSettings {
             max_step_length: 0.4,
             max_width: 0.65,
             position_decay: 0.3,
+            max_return_shift: 0.03,
         }
     }
 }
@@ -96,6 +115,7 @@ impl FootPlacementSettings {
         Range::open_closed(0.0, f64::INFINITY).check("max_step_length", self.max_step_length)?;
         Range::closed(self.min_width, f64::INFINITY).check("max_width", self.max_width)?;
         Range::closed(0.0, 1.0).check("position_decay", self.position_decay)?;
+        Range::closed(0.0, f64::INFINITY).check("max_return_shift", self.max_return_shift)?;
         Ok(())
     }
 }
@@ -206,9 +226,10 @@ pub fn place_foot(s: &FootPlacementSettings, inp: &FootPlacementInput) -> FootPl
     finish(s, inp, raw, omega, rho0, predicted)
 }
 
-/// Plan tracking (module docs): `p = p*_{k+1} + g (ξ_end − ξ*_k)` with `g = (E − r)/(E − 1)`, `E = e^{ωT}`,
-/// `r` = [`FootPlacementSettings::position_decay`], clamped to `Ω`. `inp.step_length` and `inp.half_width` are
-/// not used (the plan's footholds carry them).
+/// Plan tracking (module docs): `p = p*_{k+1} + Δξ + sat_c((g − 1) Δξ)` with `Δξ = ξ_end − ξ*_k`,
+/// `g = (E − r)/(E − 1)`, `E = e^{ωT}`, `r` = [`FootPlacementSettings::position_decay`], `c` =
+/// [`FootPlacementSettings::max_return_shift`], clamped to `Ω`. `inp.step_length` and `inp.half_width` are not
+/// used (the plan's footholds carry them).
 pub fn place_foot_on_plan(
     s: &FootPlacementSettings,
     inp: &FootPlacementInput,
@@ -216,9 +237,20 @@ pub fn place_foot_on_plan(
 ) -> FootPlacement {
     let (omega, rho0, predicted) = predict(s, inp);
     let e = (omega * inp.step_time.max(1e-3)).exp();
-    let gain = (e - s.position_decay) / (e - 1.0);
-    let raw = plan.p_world_foothold + (predicted - plan.xi_end_nominal) * gain;
+    let err = predicted - plan.xi_end_nominal;
+    let raw = plan.p_world_foothold + err + return_term(s, err, e);
     finish(s, inp, raw, omega, rho0, predicted)
+}
+
+/// The return term `sat_c((g − 1) Δξ)` of the tracking rule, `g − 1 = (1 − r)/(E − 1)` (module docs).
+fn return_term(s: &FootPlacementSettings, err: Vector2<f64>, e: f64) -> Vector2<f64> {
+    let v = err * ((1.0 - s.position_decay) / (e - 1.0));
+    let n = v.norm();
+    if n > s.max_return_shift {
+        v * (s.max_return_shift / n)
+    } else {
+        v
+    }
 }
 
 /// Which clamps of `Ω` acted.
@@ -359,6 +391,7 @@ mod tests {
         for r in [0.0, 0.5, 1.0] {
             let s = FootPlacementSettings {
                 position_decay: r,
+                max_return_shift: f64::INFINITY,
                 ..FootPlacementSettings::default()
             };
             let g = (e - r) / (e - 1.0);
