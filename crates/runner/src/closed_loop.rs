@@ -154,6 +154,7 @@ impl<P: Plant> ClosedLoop<P> {
             sole_depth,
             first_stance,
             w.foothold_integral_gain,
+            s.gait.timing,
         );
         let actuator = Actuator::new(&s.actuation, plant.dt(), Actuator::efforts(&plant));
         let n = (s.duration_s / plant.dt()).ceil() as usize + 1;

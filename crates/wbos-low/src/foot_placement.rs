@@ -152,6 +152,9 @@ pub struct FootPlacementInput {
 pub struct FootPlacement {
     /// Target of the swing foot's contact point (world; z = `landing_z`) `[m]`.
     pub target: Vector3<f64>,
+    /// The rule's foothold before the clamps to `Ω` (world, horizontal) `[m]`; its distance from `target` is
+    /// the shortfall [`crate::step_timing`] minimises.
+    pub unclamped: Vector2<f64>,
     /// Instantaneous capture point `ρ₀ = ξ + ξ̇/ω` `[m]`.
     pub capture_point: Vector2<f64>,
     /// Capture point predicted to the end of the step `ξ_end` `[m]`.
@@ -206,6 +209,7 @@ fn finish(
     let (t, c) = clamp_to_omega(s, inp, raw, x_h, y_h, inp.swing_side.sign());
     FootPlacement {
         target: Vector3::new(t.x, t.y, inp.landing_z),
+        unclamped: raw,
         capture_point: rho0,
         predicted,
         lambda: 1.0 / omega,

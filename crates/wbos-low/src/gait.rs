@@ -15,6 +15,7 @@
 use biped_core::{ContactEvents, Range, Side, Support};
 
 use crate::error::SettingsError;
+use crate::step_timing::StepTimingSettings;
 
 /// Settings of the walking state machine (the scenario table `[gait]`). The step time and the first stance
 /// foot come from the plan ([`GaitStateMachine::new`]).
@@ -26,6 +27,8 @@ pub struct GaitSettings {
     /// Fraction of the step's nominal duration before which a contact of the swing foot is not taken as
     /// touchdown (lift-off scuffs), in [0, 1]. Default 0.4.
     pub min_swing_fraction: f64,
+    /// Step-timing adaptation of the touchdown (the table `[gait.timing]`, [`crate::step_timing`]).
+    pub timing: StepTimingSettings,
 }
 
 impl Default for GaitSettings {
@@ -33,6 +36,7 @@ impl Default for GaitSettings {
         Self {
             stand_time: 0.5,
             min_swing_fraction: 0.4,
+            timing: StepTimingSettings::default(),
         }
     }
 }
@@ -45,6 +49,7 @@ impl GaitSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         Range::closed(0.0, 10.0).check("stand_time", self.stand_time)?;
         Range::closed(0.0, 1.0).check("min_swing_fraction", self.min_swing_fraction)?;
+        self.timing.validate()?;
         Ok(())
     }
 }

@@ -15,6 +15,7 @@ pub mod linalg;
 pub mod model;
 pub mod projection;
 pub mod spatial;
+pub mod step_timing;
 pub mod swing;
 pub mod tasks;
 
@@ -36,6 +37,7 @@ pub use foot_placement::{
 pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
+pub use step_timing::{StepClock, StepTiming, StepTimingSettings, adapt_step_timing};
 pub use swing::{SwingSettings, swing_target};
 pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
 

@@ -10,6 +10,7 @@ fn settings() -> GaitSettings {
     GaitSettings {
         stand_time: 0.5,
         min_swing_fraction: 0.4,
+        ..GaitSettings::default()
     }
 }
 

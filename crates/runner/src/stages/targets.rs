@@ -7,8 +7,8 @@ use biped_core::{GRAVITY, Heading, Side};
 use nalgebra::{Vector2, Vector3};
 use planner_high::WalkPlan;
 use wbos_low::{
-    FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget, SwingSettings,
-    TaskTargets, place_foot_on_plan, swing_target,
+    FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget, StepClock,
+    StepTimingSettings, SwingSettings, TaskTargets, adapt_step_timing, swing_target,
 };
 
 use super::{GaitShape, HeightOut, Kinematics};
@@ -47,12 +47,63 @@ pub struct TargetStage {
     /// fell in closed loop).
     foot_bias: Vector2<f64>,
     foothold_integral_gain: f64,
+    timing: StepTimingSettings,
+    clock: SwingClock,
+}
+
+/// The swing's phase clock under step-timing adaptation: the phase `φ` of the swing reference (landing height
+/// at `φ_land = 1 / swing_stretch`) advances at a rate chosen so that it reaches `φ_land` at the adapted
+/// touchdown time; a new touchdown time changes the rate from the current phase on, never the phase itself
+/// (the swing target stays continuous).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SwingClock {
+    /// Start of the step this clock belongs to `[s]`.
+    t0: f64,
+    /// The adapted touchdown time from lift-off `τ` `[s]`.
+    duration: f64,
+    /// Time in the step and phase at the last change of rate `[s]`, `[-]`.
+    t_change: f64,
+    phase_change: f64,
+    /// Phase per second `[1/s]`.
+    rate: f64,
+}
+
+impl SwingClock {
+    fn new(t0: f64, duration: f64, stretch: f64) -> Self {
+        Self {
+            t0,
+            duration,
+            t_change: 0.0,
+            phase_change: 0.0,
+            rate: 1.0 / (duration * stretch).max(1e-6),
+        }
+    }
+
+    fn phase(&self, t_in: f64) -> f64 {
+        self.phase_change + (t_in - self.t_change) * self.rate
+    }
+
+    /// The touchdown moves to `duration` at time `t_in` in the step: the phase goes on from where it is and
+    /// reaches `phase_land` at `duration` (unchanged once the foot is past its landing phase).
+    fn retime(&mut self, t_in: f64, duration: f64, phase_land: f64) {
+        if (duration - self.duration).abs() <= 1e-12 {
+            return;
+        }
+        let now = self.phase(t_in);
+        self.duration = duration;
+        if now < phase_land {
+            self.t_change = t_in;
+            self.phase_change = now;
+            self.rate = (phase_land - now) / (duration - t_in).max(1e-3);
+        }
+    }
 }
 
 impl TargetStage {
     /// The stage for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n `[m]` above the
     /// ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles; the touchdown
-    /// errors are integrated with gain `foothold_integral_gain` (0: off).
+    /// errors are integrated with gain `foothold_integral_gain` (0: off); the touchdown time adapts by
+    /// `timing` ([`wbos_low::step_timing`]).
     pub fn new(
         placement: FootPlacementSettings,
         swing: SwingSettings,
@@ -60,6 +111,7 @@ impl TargetStage {
         sole_depth: f64,
         first_stance: Side,
         foothold_integral_gain: f64,
+        timing: StepTimingSettings,
     ) -> Self {
         Self {
             placement,
@@ -74,7 +126,14 @@ impl TargetStage {
             land: Vector3::zeros(),
             foot_bias: Vector2::zeros(),
             foothold_integral_gain,
+            timing,
+            clock: SwingClock::new(f64::NAN, gait.step_time, 1.0),
         }
+    }
+
+    /// The touchdown time of the current swing from lift-off (step-timing adaptation) `[s]`.
+    pub fn touchdown_time(&self) -> f64 {
+        self.clock.duration
     }
 
     /// A step starts on `stance`: the swing starts where the other foot is.
@@ -147,14 +206,19 @@ impl TargetStage {
                 let ps = kin.foot(stance);
                 let cop_z = ps.z - self.sole_depth;
                 let t_in = t - t0;
-                if t_in < FREEZE_FRACTION * duration {
+                if self.clock.t0 != t0 {
+                    self.clock = SwingClock::new(t0, duration, self.swing_stretch);
+                }
+                if t_in < FREEZE_FRACTION * self.clock.duration {
                     // The learned offset of the touchdowns, heading frame → world.
                     let bias = self.foot_bias;
                     let h = Heading::new(heading);
                     let (fwd, left) = (Vector2::new(h.cos, h.sin), Vector2::new(-h.sin, h.cos));
                     let f = step.p_world_foothold;
                     let xi = step.xi_end;
-                    let p = place_foot_on_plan(
+                    let swing_now = kin.foot(stance.other());
+                    let timing = adapt_step_timing(
+                        &self.timing,
                         &self.placement,
                         &FootPlacementInput {
                             p_stance: Vector3::new(ps.x, ps.y, cop_z),
@@ -175,15 +239,26 @@ impl TargetStage {
                                 + left * bias.y,
                             xi_end_nominal: Vector2::new(xi[0], xi[1]),
                         },
+                        &StepClock {
+                            t_in,
+                            nominal: duration,
+                            current: self.clock.duration,
+                            p_world_swing: swing_now.xy(),
+                        },
                     );
+                    self.clock
+                        .retime(t_in, timing.duration, 1.0 / self.swing_stretch);
+                    let p = timing.placement;
                     self.land = Vector3::new(p.target.x, p.target.y, cop_z);
                 }
+                // The swing reference at the clock's phase: time φ/rate of a reference lasting 1/rate.
+                let ref_duration = 1.0 / self.clock.rate;
                 let sw = swing_target(
                     &self.swing,
                     &self.swing_start,
                     &Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth),
-                    t_in,
-                    duration * self.swing_stretch,
+                    self.clock.phase(t_in) * ref_duration,
+                    ref_duration,
                 );
                 tasks.swing_foot = sw;
                 TargetsOut {
@@ -234,6 +309,7 @@ mod tests {
             0.01,
             Side::Left,
             0.05,
+            StepTimingSettings::default(),
         )
     }
 
