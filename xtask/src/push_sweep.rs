@@ -244,7 +244,13 @@ fn table(r: &PushSweepReport) -> String {
     phases.dedup();
     let _ = writeln!(
         t,
-        "largest survived impulse [N·s] by bisection [conservative: every impulse tried up to it survived]; + = capped"
+        "largest survived impulse [N·s] by bisection [conservative: every impulse tried up to it survived]; + = capped;"
+    );
+    let b = &r.capture_bound;
+    let _ = writeln!(
+        t,
+        "(fraction of the point-foot capture bound m ω l_h / cosh(ω Δt), l_h = {:.3} m, earliest touchdown {:.3} s)",
+        b.reach_horizontal_m, b.earliest_touchdown_s
     );
     let _ = write!(t, "  direction");
     for p in &phases {
@@ -266,18 +272,64 @@ fn table(r: &PushSweepReport) -> String {
                     let cap = if x.first_fall_ns.is_none() { "+" } else { " " };
                     let _ = write!(
                         t,
-                        "  {:>6.2} [{:>5.2}]{cap}",
-                        x.max_impulse_ns, x.robust_impulse_ns
+                        "  {:>6.2} [{:>5.2}]{cap}({:>3.0}%)",
+                        x.max_impulse_ns,
+                        x.robust_impulse_ns,
+                        100.0 * x.fraction_of_bound
                     );
                 }
                 None => {
-                    let _ = write!(t, "  {:>15}", "-");
+                    let _ = write!(t, "  {:>21}", "-");
                 }
             }
         }
         let _ = writeln!(t);
     }
+    if let Some(s) = summary(r) {
+        let _ = writeln!(
+            t,
+            "worst cell {:.2} N·s ({:.0}° phase {:.2}, {:.0}% of its bound), conservative worst {:.2} N·s, median {:.2} N·s",
+            s.worst.max_impulse_ns,
+            s.worst.direction_deg,
+            s.worst.phase,
+            100.0 * s.worst.fraction_of_bound,
+            s.robust_worst_ns,
+            s.median_ns
+        );
+    }
     t
+}
+
+/// The worst cell, the smallest conservative value and the median of the largest survived impulses.
+struct Summary<'a> {
+    worst: &'a runner::sweep::PushResult,
+    robust_worst_ns: f64,
+    median_ns: f64,
+}
+
+fn summary(r: &PushSweepReport) -> Option<Summary<'_>> {
+    let worst = r
+        .results
+        .iter()
+        .min_by(|a, b| a.max_impulse_ns.total_cmp(&b.max_impulse_ns))?;
+    let robust_worst_ns = r
+        .results
+        .iter()
+        .map(|x| x.robust_impulse_ns)
+        .fold(f64::INFINITY, f64::min);
+    let mut v: Vec<f64> = r.results.iter().map(|x| x.max_impulse_ns).collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median_ns = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    Some(Summary {
+        worst,
+        robust_worst_ns,
+        median_ns,
+    })
 }
 
 fn run_obstacle(

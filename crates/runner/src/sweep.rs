@@ -7,6 +7,7 @@
 //! to the push. Cells of a sweep run in parallel (rayon); the search inside a cell is a bisection.
 
 mod bisect;
+mod capture_bound;
 mod error;
 mod metrics;
 mod obstacle;
@@ -14,6 +15,7 @@ mod push;
 mod settings;
 
 pub use bisect::{Bisection, bisect_largest};
+pub use capture_bound::CaptureBound;
 pub use error::SweepError;
 pub use metrics::{HeightMetrics, height_metrics};
 pub use obstacle::{

@@ -436,6 +436,83 @@ mod tests {
         }
     }
 
+    /// The return limit in the step-to-step LIPM (exact exponentials): a robot displaced 0.3 m forward (stance foot
+    /// and capture point, the neutral mode) returns by exactly (E − 1) c per step while the return term is
+    /// saturated, and each foothold lies exactly c beyond the plain capture-point rule's; once the error is
+    /// small the rule is the unlimited one (error × r). Negative control: without the limit (c = ∞) the first
+    /// step already leaves only r of the error, and its foothold lies (g − 1)|δ| > c beyond the plain rule's.
+    /// Tolerance: rounding of the exponentials over 10 steps.
+    #[test]
+    fn the_return_limit_shrinks_a_large_error_by_a_fixed_length_per_step() {
+        let plan = straight_plan(40);
+        let w = omega();
+        let e = (w * T).exp();
+        let xi_nom: Vec<_> = (0..11).map(|k| periodic_xi_end(&plan, k)).collect();
+        // Along the walk: the lateral no-crossing line stays out of the way of a forward error.
+        let delta = Vector2::new(0.3, 0.0);
+        let r = 0.3;
+        let run = |c: f64| {
+            let s = FootPlacementSettings {
+                position_decay: r,
+                max_return_shift: c,
+                ..FootPlacementSettings::default()
+            };
+            let xi_start_nom = plan[0] + (xi_nom[0] - plan[0]) / e;
+            let (mut xi, mut p) = (xi_start_nom + delta, plan[0] + delta);
+            let mut out = Vec::new();
+            for k in 0..10 {
+                let swing = if (k + 1) % 2 == 0 {
+                    Side::Left
+                } else {
+                    Side::Right
+                };
+                let step = PlanTarget {
+                    p_world_foothold: plan[k + 1],
+                    xi_end_nominal: xi_nom[k],
+                };
+                let f = place_foot_on_plan(&s, &input_at(p, xi, swing), &step);
+                assert!(!f.clamped_reach && !f.clamped_crossing && !f.clamped_step, "{f:?}");
+                let xi_end = p + (xi - p) * e;
+                let err = xi_end - xi_nom[k];
+                // Beyond the plain rule's foothold p* + Δξ by the return term.
+                let extra = f.target.xy() - (plan[k + 1] + err);
+                out.push((err, extra));
+                p = f.target.xy();
+                xi = xi_end;
+            }
+            out
+        };
+        let c = 0.03;
+        let limited = run(c);
+        let (g1, fixed) = ((1.0 - r) / (e - 1.0), (e - 1.0) * c);
+        let mut saturated = 0;
+        for k in 0..9 {
+            let (err, extra) = limited[k];
+            let next = limited[k + 1].0;
+            if g1 * err.norm() > c {
+                saturated += 1;
+                assert!((extra.norm() - c).abs() < 1e-12, "step {k}: return {extra}");
+                assert!(
+                    (err.norm() - next.norm() - fixed).abs() < 1e-12,
+                    "step {k}: error {} → {}, expected a decrease by {fixed}",
+                    err.norm(),
+                    next.norm()
+                );
+            } else {
+                assert!((next - err * r).norm() < 1e-12, "step {k}: {err} → {next}");
+            }
+        }
+        // 0.3 m at (E − 1) c ≈ 6.7 cm per step: saturated for the first 3 steps, linear after.
+        assert!((3..=4).contains(&saturated), "{saturated} saturated steps");
+        let free = run(f64::INFINITY);
+        assert!((free[1].0 - delta * r).norm() < 1e-12, "{}", free[1].0);
+        assert!(
+            free[0].1.norm() > 2.0 * c,
+            "unlimited return {} vs limit {c}",
+            free[0].1.norm()
+        );
+    }
+
     /// With r = 1 the tracking rule is the plain capture-point rule on a periodic plan: two routes to the same
     /// landing point, for any CoM state (the difference is the nominal offsets, equal to 1e-12 far from the end).
     #[test]
@@ -531,6 +608,13 @@ mod tests {
                     ..FootPlacementSettings::default()
                 },
                 "position_decay",
+            ),
+            (
+                FootPlacementSettings {
+                    max_return_shift: -0.01,
+                    ..FootPlacementSettings::default()
+                },
+                "max_return_shift",
             ),
         ];
         for (s, name) in bad {

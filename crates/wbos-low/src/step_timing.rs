@@ -250,13 +250,14 @@ mod tests {
         }
     }
 
-    /// A push toward the stance side (−y, 0.4 m/s) early in the swing: the capture point crosses the stance
-    /// foot, the first step is held at `min_width` whatever its timing, and its shortfall grows with τ. The
+    /// A push toward the stance side (−y, 0.8 m/s) early in the swing: the capture point crosses the stance
+    /// foot by 13 cm, the first step is held at `min_width` whatever its timing, and its shortfall grows with τ
+    /// faster than the timing cost (a weaker push, whose capture point creeps across, keeps a later time). The
     /// rule lands it at the earliest time, `a T` (a = 0.45, exact: the first candidate), saving shortfall;
     /// with the lever off (the negative control) the nominal time is kept and the shortfall is larger.
     #[test]
     fn a_push_toward_the_stance_side_lands_the_first_step_early() {
-        let (inp, plan, clock) = setup(-0.4, 0.05);
+        let (inp, plan, clock) = setup(-0.8, 0.05);
         let placement = FootPlacementSettings::default();
         let on = StepTimingSettings::default();
         let t = adapt_step_timing(&on, &placement, &inp, &plan, &clock);
@@ -282,7 +283,7 @@ mod tests {
         assert_eq!(n.shortfall, t.shortfall_nominal);
     }
 
-    /// The swing-speed limit: a wide step cannot be taken earlier than the foot can travel. With a 1 m/s limit
+    /// The swing-speed limit: a wide step cannot be taken earlier than the foot can travel. With a 1.5 m/s limit
     /// the chosen time leaves at least distance / v_max for the travel (to 1e-9: the constraint is checked on
     /// the candidates exactly); with 2.5 m/s it is earlier.
     #[test]
@@ -292,7 +293,7 @@ mod tests {
         let placement = FootPlacementSettings::default();
         let fast = StepTimingSettings::default();
         let slow = StepTimingSettings {
-            max_swing_speed: 1.0,
+            max_swing_speed: 1.5,
             ..fast
         };
         let tf = adapt_step_timing(&fast, &placement, &inp, &plan, &clock);

@@ -393,6 +393,51 @@ mod tests {
         );
     }
 
+    /// Retiming the swing keeps its phase continuous and makes it reach the landing phase at the new touchdown
+    /// time (1e-12: rounding); without a retime the phase at that time is short of it (the negative control).
+    #[test]
+    fn the_swing_clock_retimes_continuously_to_the_new_touchdown() {
+        let stretch = SwingSettings::default().reference_duration(1.0);
+        let land = 1.0 / stretch;
+        let fixed = SwingClock::new(1.0, T, stretch);
+        let mut c = fixed;
+        assert!((c.phase(T) - land).abs() < 1e-12, "nominal: {}", c.phase(T));
+        let before = c.phase(0.05);
+        c.retime(0.05, 0.15, land);
+        assert!((c.phase(0.05) - before).abs() < 1e-15, "continuous");
+        assert!((c.phase(0.15) - land).abs() < 1e-12, "{} vs {land}", c.phase(0.15));
+        assert!(fixed.phase(0.15) < land - 0.3, "{}", fixed.phase(0.15));
+        assert_eq!(c.duration, 0.15);
+    }
+
+    /// Early in a swing of the right foot (left stance), a push toward the stance side (+y, 0.5 m/s) brings the
+    /// touchdown forward; undisturbed, or with the lever off (the negative control), the nominal time stays.
+    #[test]
+    fn a_push_toward_the_stance_side_brings_the_touchdown_forward() {
+        let p = plan();
+        let phase = GaitPhase::Single {
+            stance: Side::Left,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 0,
+        };
+        let run = |enabled: bool, vy: f64| {
+            let mut s = stage();
+            s.timing.enabled = enabled;
+            let mut k = kin();
+            k.com = Vector3::new(0.0, 0.05, 0.79);
+            k.com_vel = Vector3::new(0.0, vy, 0.0);
+            s.start_step(Side::Left, &k);
+            s.update(&phase, &p, &HeightOut::default(), &k, &k.com, 1.05);
+            s.touchdown_time()
+        };
+        let early = run(true, 0.5);
+        assert!(early < 0.7 * T, "touchdown at {early} s of {T}");
+        assert_eq!(run(false, 0.5), T);
+        assert_eq!(run(true, 0.0), T);
+    }
+
     /// The touchdown-error integral works in the heading frame and is bounded by 0.1 m.
     #[test]
     fn the_foot_bias_integrates_in_the_heading_frame_and_saturates() {

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::bisect::bisect_largest;
+use super::capture_bound::CaptureBound;
 use super::error::SweepError;
 use super::metrics::{HeightMetrics, height_metrics};
 use super::settings::PushSweepSettings;
@@ -86,6 +87,11 @@ pub struct PushResult {
     pub push_t_s: f64,
     /// Trials (closed-loop runs) of this cell.
     pub trials: usize,
+    /// The point-foot capture bound of this cell [N·s] ([`CaptureBound::impulse_ns`] at the push's time in the
+    /// pushed swing).
+    pub capture_bound_ns: f64,
+    /// `max_impulse_ns / capture_bound_ns`.
+    pub fraction_of_bound: f64,
 }
 
 /// `push_sweep.json`.
@@ -109,6 +115,8 @@ pub struct PushSweepReport {
     pub swing_foot: String,
     /// The pilot run.
     pub pilot: PilotFacts,
+    /// The parameters of the point-foot capture bound of each cell.
+    pub capture_bound: CaptureBound,
     /// Closed-loop runs of the sweep, pilot excluded.
     pub trials: usize,
     /// Wall time of the sweep, pilot included `[s]`.
@@ -132,6 +140,7 @@ pub struct PushSweep {
     settings: PushSweepSettings,
     pilot: PilotFacts,
     pilot_wall_s: f64,
+    bound: CaptureBound,
 }
 
 impl PushSweep {
@@ -188,13 +197,32 @@ impl PushSweep {
             swing_time_mean_s: swings.iter().sum::<f64>() / swings.len().max(1) as f64,
             height: height_metrics(&sim.rows, settings.push_after_s),
         };
+        let t_min = base.gait.min_swing_fraction * base.walking.step_time_s;
+        let bound = CaptureBound::new(
+            mass_kg,
+            base.walking.com_height_m,
+            base.placement.reach,
+            settings.hip_height_m,
+            t_min,
+        )
+        .ok_or(SweepError::Invalid {
+            field: "hip_height_m",
+            value: settings.hip_height_m,
+            reason: "must lie below the placement's reach",
+        })?;
         Ok(Self {
+            bound,
             base,
             path: scenario_path.to_path_buf(),
             settings,
             pilot: facts,
             pilot_wall_s: start.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The point-foot capture bound of the cells.
+    pub fn capture_bound(&self) -> &CaptureBound {
+        &self.bound
     }
 
     /// What the pilot established.
@@ -267,6 +295,10 @@ impl PushSweep {
         }
         tried.sort_by(|a, b| a.0.total_cmp(&b.0));
         let robust_impulse_ns = tried.iter().take_while(|t| t.1).last().map_or(0.0, |t| t.0);
+        let push_t_s = self.push_time(phase);
+        let capture_bound_ns = self
+            .bound
+            .impulse_ns(push_t_s - self.pilot.pushed_swing_start_s);
         Ok(PushResult {
             direction_deg,
             phase,
@@ -274,8 +306,10 @@ impl PushSweep {
             first_fall_ns: b.min_failed,
             robust_impulse_ns,
             non_monotone: tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
-            push_t_s: self.push_time(phase),
+            push_t_s,
             trials: tried.len(),
+            capture_bound_ns,
+            fraction_of_bound: b.max_survived / capture_bound_ns,
         })
     }
 
@@ -317,6 +351,7 @@ impl PushSweep {
             tolerance_ns: s.tolerance_ns,
             swing_foot: "left".to_owned(),
             pilot: self.pilot.clone(),
+            capture_bound: self.bound,
             trials: results.iter().map(|r| r.trials).sum(),
             wall_time_s: self.pilot_wall_s + start.elapsed().as_secs_f64(),
             results,

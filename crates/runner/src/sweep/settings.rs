@@ -27,6 +27,10 @@ pub struct PushSweepSettings {
     /// Point of application in the torso frame `[m]`: the torso's CoM (docs/robot.md), so that the line of
     /// action of every horizontal push passes through it (no yaw moment), as a push normal to a face would.
     pub p_torso_point_m: [f64; 3],
+    /// Height of the torso origin (the hip line) above the sole in the nominal stance `h` `[m]`, in (0, 5]:
+    /// the point-foot capture bound's horizontal reach `√(l² − h²)` (`sweep::capture_bound`). Default 0.7615 m
+    /// (docs/robot.md: 0.80 cos 0.35 + 0.01).
+    pub hip_height_m: f64,
 }
 
 impl Default for PushSweepSettings {
@@ -41,6 +45,7 @@ impl Default for PushSweepSettings {
             max_impulse_ns: 40.0,
             tolerance_ns: 0.25,
             p_torso_point_m: [0.0, 0.0, 0.25],
+            hip_height_m: 0.7615,
         }
     }
 }
@@ -128,6 +133,13 @@ impl PushSweepSettings {
                 "must be within 1 m of the torso frame",
             )?;
         }
+        let v = self.hip_height_m;
+        check(
+            "hip_height_m",
+            v,
+            v > 0.0 && v <= 5.0,
+            "must be in (0, 5] m",
+        )?;
         Ok(())
     }
 
