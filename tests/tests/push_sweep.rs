@@ -112,3 +112,50 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
         assert_eq!(trials, if j > 0.0 { 8 } else { 5 }, "{r}");
     }
 }
+
+/// The push-envelope levers in the closed loop, at the sweep's weakest cell before them (docs/robustness.md):
+/// 270° (toward the stance foot) at phase 1/6 of the pushed swing, 12 N·s, with the sweep's default timing
+/// (the pushed swing after 2 s). With the default levers the robot survives 3 s after the push. Negative
+/// controls, each with one lever off: without step-timing adaptation the first step (held beside the stance
+/// foot by the no-crossing rule) lasts its nominal 0.31 s, the wide second step comes too late and the robot
+/// falls (measured: tilt 0.8 s after the push); without the return limit (`max_return_shift` = ∞), a 12 N·s
+/// backward push (180°, same phase) ends in a fall: the unlimited return term adds ≈ 0.3 × the capture-point
+/// error to a step the timing has already made early, the robot lands 0.23 s after lift-off 0.4 m behind and
+/// 14 cm inside its stance foot, loses both contacts and tilts (measured 0.4 s after the push). Each falls well
+/// within the 3 s the sweep waits, and the levers leave 6–13 N·s of margin in these cells (sweep: 18.8 and
+/// 25.0 N·s), so the test does not sit on a knife's edge of the bisection.
+#[test]
+fn push_envelope_levers_catch_12_ns_where_each_lever_alone_is_missing() {
+    let path = e2e_tests::repo_path("scenarios/stepping_in_place.toml");
+    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let settings = PushSweepSettings {
+        pilot_s: 3.0,
+        ..PushSweepSettings::default()
+    };
+    let phase = 1.0 / 6.0;
+    let trial = |scn: &runner::Scenario, dir: f64| {
+        let sweep = PushSweep::new(scn, &path, Some(ControllerKind::Constant), settings.clone())
+            .unwrap_or_else(|e| panic!("pilot: {e}"));
+        sweep
+            .trial(dir, phase, 12.0)
+            .unwrap_or_else(|e| panic!("trial: {e}"))
+    };
+    for dir in [270.0, 180.0] {
+        let o = trial(&scenario, dir);
+        assert!(o.survived, "{dir}°, 12 N·s with the levers: {o:?}");
+    }
+    let mut no_timing = scenario.clone();
+    no_timing.gait.timing.enabled = false;
+    let o = trial(&no_timing, 270.0);
+    assert!(
+        !o.survived,
+        "270°, 12 N·s without step-timing adaptation survived: {o:?}"
+    );
+    let mut no_return_limit = scenario.clone();
+    no_return_limit.placement.max_return_shift = f64::INFINITY;
+    let o = trial(&no_return_limit, 180.0);
+    assert!(
+        !o.survived,
+        "180°, 12 N·s without the return limit survived: {o:?}"
+    );
+}

@@ -471,7 +471,10 @@ mod tests {
                     xi_end_nominal: xi_nom[k],
                 };
                 let f = place_foot_on_plan(&s, &input_at(p, xi, swing), &step);
-                assert!(!f.clamped_reach && !f.clamped_crossing && !f.clamped_step, "{f:?}");
+                assert!(
+                    !f.clamped_reach && !f.clamped_crossing && !f.clamped_step,
+                    "{f:?}"
+                );
                 let xi_end = p + (xi - p) * e;
                 let err = xi_end - xi_nom[k];
                 // Beyond the plain rule's foothold p* + Δξ by the return term.

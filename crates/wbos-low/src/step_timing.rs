@@ -82,7 +82,8 @@ impl StepTimingSettings {
     /// [`SettingsError::OutOfRange`] naming the first field outside its range.
     pub fn validate(&self) -> Result<(), SettingsError> {
         Range::closed(0.1, 1.0).check("earliest_fraction", self.earliest_fraction)?;
-        Range::closed(self.earliest_fraction, 3.0).check("latest_fraction", self.latest_fraction)?;
+        Range::closed(self.earliest_fraction, 3.0)
+            .check("latest_fraction", self.latest_fraction)?;
         Range::closed(2.0, 100.0).check("candidates", self.candidates as f64)?;
         Range::closed(0.0, 1.0).check("min_remaining_s", self.min_remaining_s)?;
         Range::open_closed(0.0, 20.0).check("max_swing_speed", self.max_swing_speed)?;
@@ -187,9 +188,7 @@ pub fn adapt_step_timing(
             best = Some((cost, choice));
         }
     }
-    best.map(|(_, c)| c)
-        .or(latest)
-        .unwrap_or(nominal_choice)
+    best.map(|(_, c)| c).or(latest).unwrap_or(nominal_choice)
 }
 
 #[cfg(test)]
@@ -333,13 +332,7 @@ mod tests {
                 },
                 "latest_fraction",
             ),
-            (
-                StepTimingSettings {
-                    candidates: 1,
-                    ..d
-                },
-                "candidates",
-            ),
+            (StepTimingSettings { candidates: 1, ..d }, "candidates"),
             (
                 StepTimingSettings {
                     max_swing_speed: 0.0,

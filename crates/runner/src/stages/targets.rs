@@ -405,7 +405,11 @@ mod tests {
         let before = c.phase(0.05);
         c.retime(0.05, 0.15, land);
         assert!((c.phase(0.05) - before).abs() < 1e-15, "continuous");
-        assert!((c.phase(0.15) - land).abs() < 1e-12, "{} vs {land}", c.phase(0.15));
+        assert!(
+            (c.phase(0.15) - land).abs() < 1e-12,
+            "{} vs {land}",
+            c.phase(0.15)
+        );
         assert!(fixed.phase(0.15) < land - 0.3, "{}", fixed.phase(0.15));
         assert_eq!(c.duration, 0.15);
     }
