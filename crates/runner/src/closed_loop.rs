@@ -154,6 +154,7 @@ impl<P: Plant> ClosedLoop<P> {
             sole_depth,
             first_stance,
             w.foothold_integral_gain,
+            contact,
         );
         let actuator = Actuator::new(&s.actuation, plant.dt(), Actuator::efforts(&plant));
         let n = (s.duration_s / plant.dt()).ceil() as usize + 1;
@@ -184,6 +185,11 @@ impl<P: Plant> ClosedLoop<P> {
     /// Simulated time reached `[s]`.
     pub fn sim_time(&self) -> f64 {
         self.plant.time()
+    }
+
+    /// Step-overs of the swing foot so far (obstructions it stepped over instead of landing on them).
+    pub fn step_overs(&self) -> usize {
+        self.targets.step_overs()
     }
 
     /// Name of the height controller.
@@ -229,7 +235,12 @@ impl<P: Plant> ClosedLoop<P> {
             Ok(k) => k,
             Err(e) => return self.stop_with(format!("kinematics: {e:?}")),
         };
-        let event = self.gait.update(t, &self.last_events);
+        let feet = &self.plant.sensed().feet;
+        let f_feet = [feet[0].f_world, feet[1].f_world];
+        let events =
+            self.targets
+                .screen_contacts(&self.gait.phase(), &self.last_events, f_feet, &kin, t);
+        let event = self.gait.update(t, &events);
         let replanned = self.on_gait_event(event, &kin);
         let phase = self.gait.phase();
         let heading = self.plan.heading(self.gait.step_index());

@@ -15,7 +15,9 @@ pub mod linalg;
 pub mod model;
 pub mod projection;
 pub mod spatial;
+pub mod step_over;
 pub mod swing;
+pub mod swing_contact;
 pub mod tasks;
 
 pub use config::{
@@ -36,7 +38,11 @@ pub use foot_placement::{
 pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
+pub use step_over::{
+    StepOverKind, StepOverSettings, clear_of_edge, step_over_landing, step_over_target,
+};
 pub use swing::{SwingSettings, swing_target};
+pub use swing_contact::{ContactScreen, Screened, SwingFootContact};
 pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
 
 /// A whole-body controller: robot state `(q, v)`, contact state and task targets in; joint torques, a status

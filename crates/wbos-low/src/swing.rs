@@ -8,12 +8,16 @@
 //! the foot keeps descending at the final vertical speed until contact ends the swing. To make the foot reach
 //! the landing height at the nominal step time `T` on flat ground, give the reference the duration
 //! [`SwingSettings::reference_duration`] `T / φ_c`, where `φ_c` solves `h sin(πφ) = end_depth · φ`.
+//!
+//! A swing that runs into an unknown obstacle's face switches to the step-over reference of
+//! [`crate::step_over`] (settings [`SwingSettings::step_over`]; [`crate::swing_contact`] tells landings from
+//! obstructions).
 
 use biped_core::Range;
 use nalgebra::Vector3;
 
 use crate::error::SettingsError;
-
+use crate::step_over::StepOverSettings;
 use crate::tasks::PointTarget;
 
 /// Settings of the swing trajectory (the scenario table `[swing]`).
@@ -24,6 +28,8 @@ pub struct SwingSettings {
     pub apex_height: f64,
     /// Depth below the landing height aimed at when the phase reaches 1 `[m]`. Range [0, 0.2]; default 0.03.
     pub end_depth: f64,
+    /// The step-over reflex after an obstruction of the swing (the table `[swing.step_over]`).
+    pub step_over: StepOverSettings,
 }
 
 impl Default for SwingSettings {
@@ -31,6 +37,7 @@ impl Default for SwingSettings {
         Self {
             apex_height: 0.06,
             end_depth: 0.03,
+            step_over: StepOverSettings::default(),
         }
     }
 }
@@ -43,7 +50,7 @@ impl SwingSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         Range::closed(0.0, 0.5).check("apex_height", self.apex_height)?;
         Range::closed(0.0, 0.2).check("end_depth", self.end_depth)?;
-        Ok(())
+        self.step_over.validate()
     }
 
     /// Duration `[s]` to give [`swing_target`] so that, on flat ground (lift-off and landing at the same height),
@@ -70,7 +77,7 @@ impl SwingSettings {
 }
 
 /// Minimum-jerk blend `s(φ) = 10φ³ − 15φ⁴ + 6φ⁵` on [0, 1] and its first two derivatives in φ (1, 0, 0 past 1).
-fn min_jerk(phi: f64) -> (f64, f64, f64) {
+pub(crate) fn min_jerk(phi: f64) -> (f64, f64, f64) {
     if phi >= 1.0 {
         return (1.0, 0.0, 0.0);
     }

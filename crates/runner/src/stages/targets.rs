@@ -1,14 +1,18 @@
 //! Foot placement and swing targets (Eq. 45 tracking the plan, contact-driven swing), the CoM shift of the
-//! standing phase, and the torso targets: the task targets of the WBOS for one tick.
+//! standing phase, and the torso targets: the task targets of the WBOS for one tick. The stage also screens
+//! the swing foot's contacts before the walking state machine sees them ([`wbos_low::ContactScreen`]): a
+//! contact that is not a landing (the toe against an unknown step's face) starts the step-over reflex
+//! ([`wbos_low::step_over`]) instead of ending the swing.
 //!
 //! Points are those of the wbos-low tasks: the foot link origin on the ankle axis, `sole_depth` above the sole.
 
-use biped_core::{GRAVITY, Heading, Side};
+use biped_core::{ContactEvents, GRAVITY, Heading, Side};
 use nalgebra::{Vector2, Vector3};
 use planner_high::WalkPlan;
 use wbos_low::{
-    FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget, SwingSettings,
-    TaskTargets, place_foot_on_plan, swing_target,
+    ContactScreen, FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget,
+    StepOverKind, SwingFootContact, SwingSettings, TaskTargets, clear_of_edge, place_foot_on_plan,
+    step_over_landing, step_over_target, swing_target,
 };
 
 use super::{GaitShape, HeightOut, Kinematics};
@@ -26,6 +30,29 @@ pub struct TargetsOut {
     pub heading: f64,
     /// The swing-foot target, world frame `[m]` (zero while standing).
     pub p_world_swing_target: [f64; 3],
+}
+
+/// A step-over under way: where the swing foot was stopped and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StepOver {
+    /// The swing foot's task point when the obstruction was reported, world frame `[m]`.
+    p_world_obstructed: Vector3<f64>,
+    /// Time of the obstruction `[s]`.
+    t_start: f64,
+    /// Over the obstacle or short of it.
+    kind: StepOverKind,
+}
+
+/// An edge an obstruction found: where the swing foot was stopped, in which direction it swung, and for
+/// how many more swings landings keep clear of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Edge {
+    /// The stopped foot's task point, world frame `[m]`.
+    p_world_obstructed: Vector3<f64>,
+    /// Horizontal direction of the obstructed swing (unit, world frame).
+    dir: Vector2<f64>,
+    /// Swings left, the current one included.
+    swings_left: u32,
 }
 
 /// The placement and swing of the current step, and the integral of the touchdown errors.
@@ -47,12 +74,23 @@ pub struct TargetStage {
     /// fell in closed loop).
     foot_bias: Vector2<f64>,
     foothold_integral_gain: f64,
+    /// Landings vs obstructions of the swing foot.
+    screen: ContactScreen,
+    /// The step-over of this swing, if one is under way.
+    step_over: Option<StepOver>,
+    /// Step-overs started in this swing.
+    step_overs_in_swing: u32,
+    /// Step-overs started in the run.
+    step_overs_total: usize,
+    /// The last edge found, while landings keep clear of it.
+    edge: Option<Edge>,
 }
 
 impl TargetStage {
     /// The stage for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n `[m]` above the
     /// ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles; the touchdown
-    /// errors are integrated with gain `foothold_integral_gain` (0: off).
+    /// errors are integrated with gain `foothold_integral_gain` (0: off); `contact` is the feet's contact
+    /// state before the first plant step (per foot, [`Side::index`]), as the walking state machine starts.
     pub fn new(
         placement: FootPlacementSettings,
         swing: SwingSettings,
@@ -60,6 +98,7 @@ impl TargetStage {
         sole_depth: f64,
         first_stance: Side,
         foothold_integral_gain: f64,
+        contact: [bool; 2],
     ) -> Self {
         Self {
             placement,
@@ -74,6 +113,11 @@ impl TargetStage {
             land: Vector3::zeros(),
             foot_bias: Vector2::zeros(),
             foothold_integral_gain,
+            screen: ContactScreen::new(contact),
+            step_over: None,
+            step_overs_in_swing: 0,
+            step_overs_total: 0,
+            edge: None,
         }
     }
 
@@ -81,6 +125,119 @@ impl TargetStage {
     pub fn start_step(&mut self, stance: Side, kin: &Kinematics) {
         self.swing_start = kin.foot(stance.other());
         self.land = self.swing_start;
+        self.screen.start_swing(stance.other());
+        self.step_over = None;
+        self.step_overs_in_swing = 0;
+        if let Some(e) = &mut self.edge {
+            e.swings_left = e.swings_left.saturating_sub(1);
+        }
+        self.edge = self.edge.filter(|e| e.swings_left > 0);
+    }
+
+    /// Horizontal direction of the current swing (lift-off → landing; unit, world frame), or of `heading`
+    /// `[rad]` for a swing in place.
+    fn swing_dir(&self, heading: f64) -> Vector2<f64> {
+        let d = Vector2::new(
+            self.land.x - self.swing_start.x,
+            self.land.y - self.swing_start.y,
+        );
+        if d.norm() > 1e-3 {
+            d.normalize()
+        } else {
+            let h = Heading::new(heading);
+            Vector2::new(h.cos, h.sin)
+        }
+    }
+
+    /// Step-overs started so far in the run.
+    pub fn step_overs(&self) -> usize {
+        self.step_overs_total
+    }
+
+    /// The contact events of the last plant step as the walking state machine must see them at time `t`
+    /// `[s]` in `phase`: a contact of the swing foot that is not a landing (its sole away from the landing
+    /// height and its contact force `f_world_feet` (world frame `[N]`, per foot) far from vertical) is hidden,
+    /// and starts a step-over from where the foot is, while the reflex has step-overs left in this swing.
+    pub fn screen_contacts(
+        &mut self,
+        phase: &GaitPhase,
+        events: &ContactEvents,
+        f_world_feet: [Vector3<f64>; 2],
+        kin: &Kinematics,
+        t: f64,
+    ) -> ContactEvents {
+        let so = self.swing.step_over;
+        let swing = match *phase {
+            GaitPhase::Single { stance, .. } => Some(stance.other()),
+            GaitPhase::Stand { .. } => None,
+        };
+        let dir = self.swing_dir(0.0);
+        let foot = match swing {
+            Some(side) => SwingFootContact {
+                f_world: f_world_feet[side.index()],
+                height_above_landing: kin.foot(side).z - self.sole_depth - self.land.z,
+                dir,
+                step_over_available: so.enabled() && self.step_overs_in_swing < so.max_per_swing,
+            },
+            None => SwingFootContact {
+                f_world: Vector3::zeros(),
+                height_above_landing: 0.0,
+                dir,
+                step_over_available: false,
+            },
+        };
+        let r = self.screen.screen(&so, events, &foot);
+        if std::env::var_os("DBG_SCREEN").is_some()
+            && swing.is_some()
+            && (events.touchdown.iter().any(|&x| x) || r.obstruction)
+        {
+            let p = kin.foot(swing.unwrap());
+            eprintln!(
+                "DBG t={t:.3} swing={:?} raw_td={:?} out_td={:?} obst={} foot=({:.3},{:.3},{:.3}) f=({:.1},{:.1},{:.1}) h={:.3} land=({:.3},{:.3})",
+                swing,
+                events.touchdown,
+                r.events.touchdown,
+                r.obstruction,
+                p.x,
+                p.y,
+                p.z,
+                foot.f_world.x,
+                foot.f_world.y,
+                foot.f_world.z,
+                foot.height_above_landing,
+                self.land.x,
+                self.land.z
+            );
+        }
+        let restart = self
+            .step_over
+            .is_none_or(|o| so.may_restart(o.kind, t - o.t_start));
+        if let (
+            true,
+            true,
+            GaitPhase::Single {
+                stance,
+                t0,
+                duration,
+                ..
+            },
+        ) = (r.obstruction, restart, *phase)
+        {
+            let p = kin.foot(stance.other());
+            self.step_over = Some(StepOver {
+                p_world_obstructed: p,
+                t_start: t,
+                kind: so.choose(t - t0, duration),
+            });
+            self.edge = Some(Edge {
+                p_world_obstructed: p,
+                dir,
+                swings_left: so.edge_memory_swings + 1,
+            });
+            self.step_overs_in_swing += 1;
+            self.step_overs_total += 1;
+        }
+        r.events
     }
 
     /// Where the placement aimed at the end of the last swing, world frame `[m]`.
@@ -147,6 +304,8 @@ impl TargetStage {
                 let ps = kin.foot(stance);
                 let cop_z = ps.z - self.sole_depth;
                 let t_in = t - t0;
+                // A step-over does not move the placement's horizon: predicting to its later touchdown
+                // aimed 10–15 cm further ahead and out, and the robot stalled on the step up.
                 if t_in < FREEZE_FRACTION * duration {
                     // The learned offset of the touchdowns, heading frame → world.
                     let bias = self.foot_bias;
@@ -178,13 +337,34 @@ impl TargetStage {
                     );
                     self.land = Vector3::new(p.target.x, p.target.y, cop_z);
                 }
-                let sw = swing_target(
-                    &self.swing,
-                    &self.swing_start,
-                    &Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth),
-                    t_in,
-                    duration * self.swing_stretch,
-                );
+                let mut target =
+                    Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth);
+                let so = &self.swing.step_over;
+                if let (Some(e), None) = (self.edge, self.step_over) {
+                    target = clear_of_edge(so, &e.p_world_obstructed, &target, &e.dir);
+                }
+                let sw = match self.step_over {
+                    Some(o) => {
+                        let dir = self.swing_dir(heading);
+                        let p_o = &o.p_world_obstructed;
+                        let land = step_over_landing(so, o.kind, p_o, &target, &dir);
+                        step_over_target(
+                            so,
+                            o.kind,
+                            self.swing.end_depth,
+                            p_o,
+                            &land,
+                            t - o.t_start,
+                        )
+                    }
+                    None => swing_target(
+                        &self.swing,
+                        &self.swing_start,
+                        &target,
+                        t_in,
+                        duration * self.swing_stretch,
+                    ),
+                };
                 tasks.swing_foot = sw;
                 TargetsOut {
                     tasks,
@@ -234,6 +414,7 @@ mod tests {
             0.01,
             Side::Left,
             0.05,
+            [true, true],
         )
     }
 
