@@ -1,69 +1,120 @@
-//! Runs `scenarios/unknown_obstacle.toml` (paper Fig. 11b: walking onto a 5 cm box the controller is not told
-//! about): its `[expect]` table through [`runner::run_scenario`] (the code path of `cargo xtask run-scenario
-//! unknown_obstacle`), and, from the step records of the same closed loop, that the first swing landing on
-//! the box ends early, on its contact event, with the new stance on the box's top.
+//! Runs `scenarios/unknown_obstacle.toml` (paper Fig. 11b, taller: an 8 cm box the controller is not told
+//! about, the default 6 cm swing apex): its `[expect]` table through [`runner::run_scenario`] (the code path
+//! of `cargo xtask run-scenario unknown_obstacle`); from the same closed loop's step records, that the
+//! first swing reaching the box is obstructed and steps over onto its top, clear of the edge; and, through
+//! the obstacle sweep of `cargo xtask push-sweep --obstacle`, the 8 cm box at 7 positions of its near edge
+//! over one step length, with the step-over reflex and without it (the swing before the reflex).
 
-use biped_core::Support;
 use runner::StepRecord;
 use runner::closed_loop::ClosedLoop;
+use runner::sweep::{ObstacleSweepSettings, obstacle_height_sweep};
 
 #[test]
 fn unknown_obstacle_meets_its_expectations() {
     e2e_tests::assert_scenario_meets_expectations("unknown_obstacle");
 }
 
-#[test]
-fn the_swing_landing_on_the_unknown_box_ends_early_on_contact() {
+fn scenario() -> (runner::Scenario, std::path::PathBuf) {
     let path = e2e_tests::repo_path("scenarios/unknown_obstacle.toml");
-    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let s = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    (s, path)
+}
+
+#[test]
+fn the_first_swing_reaching_the_box_steps_over_onto_its_top_clear_of_the_edge() {
+    let (scenario, path) = scenario();
     let b = scenario.obstacles[0].clone();
     assert_eq!(b.yaw_rad, 0.0, "the test assumes an axis-aligned box");
-    let on_box = |s: &StepRecord| {
-        let [x, y] = s.p_world_touchdown;
-        (x - b.position_m[0]).abs() <= 0.5 * b.size_m[0]
-            && (y - b.position_m[1]).abs() <= 0.5 * b.size_m[1]
-    };
+    let (edge, h) = (b.position_m[0] - 0.5 * b.size_m[0], b.size_m[2]);
+    assert!(h >= 0.08, "the issue's box: at least 8 cm, got {h}");
     let mut sim = ClosedLoop::new(&scenario, &path).unwrap_or_else(|e| panic!("setup: {e}"));
     sim.run(&mut |_| {});
     assert!(sim.stop.is_none(), "fell: {:?}", sim.stop);
+    // The apex is 6 cm and the box 8 cm: every foot reaching the box must have been stopped by its face and
+    // stepped over (at least one step-over per foot), and not many more (a reflex firing on flat ground or
+    // on the top would show as more; the sweep's runs of this box took 2–4).
+    let overs = sim.step_overs();
+    assert!((2..=6).contains(&overs), "step-overs: {overs}");
+    let on_box = |s: &StepRecord| {
+        let [x, y] = s.p_world_touchdown;
+        x >= edge && x <= edge + b.size_m[0] && y.abs() <= 0.5 * b.size_m[1]
+    };
     let k = sim
         .steps
         .iter()
         .position(on_box)
         .unwrap_or_else(|| panic!("no touchdown on the box; steps: {:?}", sim.steps));
+    // Clear of the edge: the ankle (the touchdown point) at least 3 cm beyond it, half the 6 cm foot, so the
+    // heel is on the top (the reflex aims at 8 cm beyond the stopped foot, whose toe touched the face).
     let first = sim.steps[k];
-    // Flat-ground swings before the box, without the first two (the first is a half step).
-    let flat: Vec<f64> = sim.steps[2..k].iter().map(StepRecord::swing_time).collect();
     assert!(
-        flat.len() >= 4,
-        "enough flat steps before the box: {flat:?}"
+        first.p_world_touchdown[0] >= edge + 0.03,
+        "first touchdown on the box at x = {:.3} m, edge at {edge:.3} m",
+        first.p_world_touchdown[0]
     );
-    let mean = flat.iter().sum::<f64>() / flat.len() as f64;
-    let spread = flat.iter().fold(0.0f64, |m, t| m.max((t - mean).abs()));
-    // On flat ground the swings are steady to a few ms (stepping_in_place: σ ≈ 1 ms); a 5 cm higher contact
-    // cuts the descent of a 10 cm-apex swing short by about a fifth, so 10 % early is a margin of 3× the spread
-    // bound below on either side.
-    assert!(spread < 0.01, "flat swing times steady: {flat:?}");
+    // Every later touchdown is on the box: the robot ends on it and never steps back down.
+    let later: Vec<_> = sim.steps[k..].iter().filter(|s| !on_box(s)).collect();
     assert!(
-        first.swing_time() < 0.9 * mean,
-        "swing landing on the box lasted {:.3} s, flat swings {mean:.3} s: expected < 90 %",
-        first.swing_time()
+        later.len() <= 1,
+        "after the first touchdown on the box at most the trailing foot's one step short of the face: {later:?}"
     );
-    // It ended on the contact event: from the tick after touchdown the landed foot is the stance foot, and the
-    // CoM-height target (constant controller: stance CoP height + z_n) sits on the box's top. 1 cm covers the
-    // contact penetration and the foot's tilt at touchdown.
-    let stance = Support::single(first.swing);
-    let i = sim.rows.partition_point(|r| r.t <= first.t_end + 0.01);
-    let row = sim.rows[i];
-    assert_eq!(
-        row.support, stance,
-        "stance after touchdown at {}: {row:?}",
-        first.t_end
-    );
-    let z_cop = row.z_des - scenario.walking.com_height_m;
+    let last = sim.steps.last().expect("steps");
+    assert!(on_box(last), "last touchdown {last:?}");
+    // The stance CoP height (constant controller: z_des − z_n) 10 ms after the last touchdown sits on the
+    // box's top; 1 cm covers the contact penetration and the passive foot's tilt.
+    let i = sim.rows.partition_point(|r| r.t <= last.t_end + 0.01);
+    let z_cop = sim.rows[i].z_des - scenario.walking.com_height_m;
     assert!(
-        (z_cop - b.size_m[2]).abs() < 0.01,
-        "stance CoP height {z_cop:.4} m after touchdown, box top {:.3} m",
-        b.size_m[2]
+        (z_cop - h).abs() < 0.01,
+        "stance CoP height {z_cop:.4} m, top {h:.3} m"
     );
+}
+
+/// The 8 cm box at 7 near-edge positions over one step length (0, 1.7, …, 10.3 cm beyond the scenario's
+/// edge), 7 runs in parallel per swing. The reflex steps onto it at 5 of the 7 (measured; it falls at the
+/// shifts 1.7 and 10.3 cm, the edge met late in a swing): the bound is the measured count, so a change that
+/// loses a position fails here, and one that gains one should raise it. Without the reflex (the swing of
+/// before, `lift = 0`) the toe catching the face ends the swing on it, and the robot falls at every
+/// position: the negative control.
+#[test]
+fn the_8cm_box_at_seven_edge_positions_with_and_without_the_step_over() {
+    let (scenario, path) = scenario();
+    let settings = ObstacleSweepSettings {
+        step_m: 0.08,
+        max_height_m: 0.08,
+        positions: 7,
+        span_m: None,
+    };
+    let report = obstacle_height_sweep(&scenario, &path, None, &settings)
+        .unwrap_or_else(|e| panic!("sweep: {e}"));
+    assert_eq!(report.positions.len(), 7);
+    let passed: Vec<f64> = report
+        .positions
+        .iter()
+        .filter(|p| p.outcomes[0].passed)
+        .map(|p| p.shift_m)
+        .collect();
+    for p in &report.positions {
+        let o = &p.outcomes[0];
+        // passed = no fall and both feet's last touchdowns on the top: check the parts agree.
+        assert_eq!(o.passed, o.fall_reason.is_none() && o.ends_on_box, "{o:?}");
+    }
+    assert!(
+        passed.len() >= 5,
+        "8 cm box stepped onto at the shifts {passed:?} only: {:#?}",
+        report.positions
+    );
+
+    let mut old = scenario.clone();
+    old.swing.step_over.lift = 0.0;
+    let before = obstacle_height_sweep(&old, &path, None, &settings)
+        .unwrap_or_else(|e| panic!("sweep: {e}"));
+    for p in &before.positions {
+        let o = &p.outcomes[0];
+        assert!(
+            !o.passed && o.fall_reason.is_some() && o.step_overs == 0,
+            "without the reflex at shift {:.3} m: {o:?}",
+            p.shift_m
+        );
+    }
 }

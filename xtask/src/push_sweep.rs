@@ -1,7 +1,9 @@
 //! `cargo xtask push-sweep`: the largest push the closed loop survives per push direction and swing phase
 //! (bisection on the impulse, cells in parallel), through [`runner::sweep::PushSweep`]; writes
-//! `push_sweep.json` and `push_sweep_polar.png`. With `--obstacle`, the obstacle-height sweep instead
-//! ([`runner::sweep::obstacle_height_sweep`]): the tallest unknown box stepped onto; writes `obstacle_sweep.json`.
+//! `push_sweep.json` and `push_sweep_polar.png`. With `--obstacle`, the obstacle sweep instead
+//! ([`runner::sweep::obstacle_height_sweep`]): the tallest unknown box stepped onto, per position of its
+//! near edge (`--obstacle-positions N` over one step length), and the worst position; writes
+//! `obstacle_sweep.json`.
 //!
 //! Exit code 0 when the sweep ran, 1 when the pilot run falls without any push (a result, printed), 2 for bad
 //! input (one-line error on stderr).
@@ -63,6 +65,12 @@ pub struct Args {
     /// Obstacle sweep: tallest height tried [m].
     #[arg(long)]
     max_height: Option<f64>,
+    /// Obstacle sweep: near-edge positions, evenly over --position-span (default 1: the scenario's).
+    #[arg(long)]
+    obstacle_positions: Option<usize>,
+    /// Obstacle sweep: span of the positions [m] (default: the scenario's step length).
+    #[arg(long)]
+    position_span: Option<f64>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -291,6 +299,8 @@ fn run_obstacle(
     let settings = ObstacleSweepSettings {
         step_m: args.height_step.unwrap_or(d.step_m),
         max_height_m: args.max_height.unwrap_or(d.max_height_m),
+        positions: args.obstacle_positions.unwrap_or(d.positions),
+        span_m: args.position_span.or(d.span_m),
     };
     let out = args.out.clone().unwrap_or_else(|| {
         runner::workspace_root()
@@ -308,38 +318,71 @@ fn run_obstacle(
     if let Err(e) = report.write_json(&json) {
         return crate::bad_input(e);
     }
-    println!(
-        "obstacle sweep: {} on {}; {} heights in {:.1} s wall",
-        report.controller,
-        report.scenario,
-        report.outcomes.len(),
-        report.wall_time_s
-    );
-    for o in &report.outcomes {
-        println!(
-            "  {:.3} m  {}  touchdowns on the box {:>2}, first swing on it {} (flat {:.3} s){}",
-            o.height_m,
-            if o.passed { "passed" } else { "FAILED" },
-            o.touchdowns_on_box,
-            o.swing_times_on_box_s
-                .first()
-                .map_or("-".to_owned(), |s| format!("{s:.3} s")),
-            o.swing_time_before_s,
-            o.fall_reason
-                .as_deref()
-                .map(|r| format!(": {r}"))
-                .unwrap_or_default()
-        );
-    }
-    println!(
-        "tallest box stepped onto (this and every lower height passed): {:.3} m; first failure: {}",
-        report.max_height_m,
-        report
-            .first_failure_m
-            .map_or("none".to_owned(), |h| format!("{h:.3} m"))
-    );
+    print!("{}", obstacle_table(&report));
     println!("output: {}", json.display());
     ExitCode::SUCCESS
+}
+
+/// The obstacle sweep as text: one line per position (its heights as `+` passed, `x` failed), the tallest
+/// box per position, and the worst position.
+fn obstacle_table(r: &runner::sweep::ObstacleSweepReport) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "obstacle sweep: {} on {}; {} positions, {} runs in {:.1} s wall",
+        r.controller,
+        r.scenario,
+        r.positions.len(),
+        r.runs,
+        r.wall_time_s
+    );
+    let heights: Vec<f64> = r
+        .positions
+        .first()
+        .map(|p| p.outcomes.iter().map(|o| o.height_m).collect())
+        .unwrap_or_default();
+    let _ = write!(t, "  shift   near edge  heights [cm]:");
+    for h in &heights {
+        let _ = write!(t, " {:>2.0}", h * 100.0);
+    }
+    let _ = writeln!(t, "   tallest  first failure  step-overs at 8 cm");
+    for p in &r.positions {
+        let _ = write!(
+            t,
+            "  {:>5.3} m  {:>6.3} m                ",
+            p.shift_m, p.near_edge_m
+        );
+        for o in &p.outcomes {
+            let _ = write!(t, "  {}", if o.passed { '+' } else { 'x' });
+        }
+        let at8 = p
+            .outcomes
+            .iter()
+            .find(|o| (o.height_m - 0.08).abs() < 1e-9)
+            .map_or("-".to_owned(), |o| o.step_overs.to_string());
+        let _ = writeln!(
+            t,
+            "   {:>5.3} m  {:>13}  {at8}",
+            p.max_height_m,
+            p.first_failure_m
+                .map_or("none".to_owned(), |h| format!("{h:.3} m"))
+        );
+        for o in p.outcomes.iter().filter(|o| !o.passed).take(1) {
+            let _ = writeln!(
+                t,
+                "      {:.3} m failed: {}",
+                o.height_m,
+                o.fall_reason.as_deref().unwrap_or("did not end on the box")
+            );
+        }
+    }
+    let _ = writeln!(
+        t,
+        "tallest box stepped onto at every position (with every lower height): {:.3} m; worst position: shift {:.3} m",
+        r.max_height_m, r.worst_shift_m
+    );
+    t
 }
 
 #[cfg(test)]
@@ -368,6 +411,8 @@ mod tests {
             &["--max-impulse=-3"],
             &["--scenario", "no_such_scenario_xyz"],
             &["--obstacle", "--max-height", "2.0"],
+            &["--obstacle", "--obstacle-positions", "0"],
+            &["--obstacle", "--position-span", "5"],
             &["--obstacle", "--scenario", "stepping_in_place"],
             &["--height-band", "0.5"],
         ] {

@@ -17,7 +17,8 @@ pub use bisect::{Bisection, bisect_largest};
 pub use error::SweepError;
 pub use metrics::{HeightMetrics, height_metrics};
 pub use obstacle::{
-    ObstacleOutcome, ObstacleSweepReport, ObstacleSweepSettings, obstacle_height_sweep,
+    ObstacleOutcome, ObstacleSweepReport, ObstacleSweepSettings, PositionOutcome,
+    obstacle_height_sweep,
 };
 pub use push::{PilotFacts, PushResult, PushSweep, PushSweepReport, TrialOutcome, sweep_base};
 pub use settings::PushSweepSettings;

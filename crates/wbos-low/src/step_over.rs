@@ -46,7 +46,9 @@ pub const DESCENT_RAMP: f64 = 0.03;
 #[serde(default, deny_unknown_fields)]
 pub struct StepOverSettings {
     /// Re-lift of the foot above the height where it was obstructed `[m]`. Range [0, 0.5]; 0 turns the reflex
-    /// off (every contact of the swing foot is a landing, the behaviour before the reflex). Default 0.08.
+    /// off (every contact of the swing foot is a landing, the behaviour before the reflex). Default 0.07 (the
+    /// toe hits an unknown face 1–5 cm up; 0.08 and 0.1 stepped onto fewer boxes of the obstacle sweep: the
+    /// longer descent lands later).
     pub lift: f64,
     /// Longest duration `T_o` of the step-over reference (rise, transfer, descent) `[s]`. Range [0.05, 2].
     /// Default 0.25.
@@ -54,8 +56,8 @@ pub struct StepOverSettings {
     /// Shortest duration of the step-over reference `[s]`. Range [0.05, 2] (at most `duration` in effect).
     /// Default 0.12.
     pub min_duration: f64,
-    /// Speed of the descent onto the unknown top `[m/s]`. Range [0.05, 5]. Default 0.5 (the nominal swing
-    /// lands at about 0.6 m/s).
+    /// Speed of the descent onto the unknown top `[m/s]`. Range [0.05, 5]. Default 1.0 (the nominal swing
+    /// lands at about 0.6 m/s; 0.5 and 0.8 landed later and stepped onto fewer boxes of the obstacle sweep).
     pub descent_speed: f64,
     /// Latest end of a step-over after the step's nominal end `[s]`; an obstruction later in the step lands
     /// short. Range [0, 2]; a large value always steps over. Default 0.06 (a fifth of the step time: the
@@ -65,10 +67,11 @@ pub struct StepOverSettings {
     pub short_duration: f64,
     /// Horizontal back-off away from the landing point during the rise `[m]`. Range [0, 0.1]. Default 0.02.
     pub backoff: f64,
-    /// A swing-foot contact away from the landing height is an obstruction when its force is tilted more than
-    /// this from the vertical `[rad]`. Range (0, π/2). Default 0.6 (34°): a landing's force is within about 16°
-    /// of the vertical (the foot comes down ~4× faster than it moves forward), a vertical face's at least 45°
-    /// from it (normal horizontal, friction at most μ = 1 times the normal).
+    /// A swing-foot contact is an obstruction when its force's component against the swing is tilted more
+    /// than this from the vertical `[rad]`. Range (0, π/2). Default 1.1 (63°, tan ≈ 2): a landing's force lies
+    /// inside the friction cone (45° for the ground's μ = 1) even when the foot lands still moving (on a low
+    /// step early in the swing); a toe against a vertical face pushed back at 3–10× the vertical force in the
+    /// closed loop (72–84°).
     pub obstruction_angle: f64,
     /// Contacts within this height of the landing height are landings whatever their force `[m]`. Range
     /// [0, 0.2]. Default 0.015 (contact penetration and the passive foot's tilt are below 1 cm).
@@ -89,14 +92,14 @@ pub struct StepOverSettings {
 impl Default for StepOverSettings {
     fn default() -> Self {
         Self {
-            lift: 0.08,
+            lift: 0.07,
             duration: 0.25,
             min_duration: 0.12,
-            descent_speed: 0.5,
+            descent_speed: 1.0,
             max_delay: 0.06,
             short_duration: 0.1,
             backoff: 0.02,
-            obstruction_angle: 0.6,
+            obstruction_angle: 1.1,
             landing_band: 0.015,
             max_per_swing: 3,
             foothold_margin: 0.08,

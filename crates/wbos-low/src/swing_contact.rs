@@ -3,12 +3,11 @@
 //!
 //! A contact of the swing foot after it has been airborne in this swing is a **landing** when the contact
 //! force's component against the swing's direction is at most `tan(`[`StepOverSettings::obstruction_angle`]`)`
-//! times its vertical component (sideways friction of a foot landing with some lateral speed does not count);
-//! with the sole within [`StepOverSettings::landing_band`] of the landing height, up to [`BAND_STEEPNESS`]
-//! times (a foot landing on flat ground with friction μ ≤ 2 cannot be pushed back more steeply, while a toe
-//! against a face a centimetre below the top of a step is). A contact that was an obstruction stays one
-//! until its force passes the first test without the band (a toe slid onto the top's corner is not a
-//! foothold), or until the foot leaves it. Otherwise it is an
+//! times its vertical component (sideways friction of a foot landing with some lateral speed does not count:
+//! the foot may still be moving when it lands on a low step early in the swing), or when its sole is within
+//! [`StepOverSettings::landing_band`] of the landing height and the force is not pushing it back more than
+//! [`BAND_STEEPNESS`] times its vertical component. A contact that was an obstruction stays one until its
+//! force passes the first test, or until the foot leaves it. Otherwise it is an
 //! **obstruction** (the toe against a face, a force pushing the foot back): the screen hides it from the state
 //! machine and reports it, so that the swing can step over ([`crate::step_over`]). Contacts before the foot
 //! first leaves the ground (lift-off scuffs), contacts of the stance foot, and every contact when the reflex
@@ -120,7 +119,8 @@ impl ContactScreen {
 }
 
 /// Within the landing band, a contact is an obstruction only when the force against the swing exceeds this
-/// multiple of its vertical component.
+/// multiple of its vertical component (beyond the default obstruction angle's tan 63° ≈ 2: the band only
+/// matters for a smaller angle).
 pub const BAND_STEEPNESS: f64 = 2.0;
 
 /// Whether a contact of the airborne swing foot is a landing (see the module docs); `obstructed`: it was
@@ -175,14 +175,14 @@ mod tests {
         c
     }
 
-    /// A face hit 4 cm above the landing height with a horizontal force (backward, friction up along the face
-    /// at μ = 1: 45°) is hidden from the state machine and reported once; a later landing on the top (vertical
-    /// force, 8 cm up) is shown.
+    /// A face hit 4 cm above the landing height, the foot pushed back at 3.75× the vertical force (the closed
+    /// loop measured 3–10×), is hidden from the state machine and reported once; a later landing on the top
+    /// (vertical force, 8 cm up) is shown.
     #[test]
     fn a_face_contact_is_an_obstruction_and_the_landing_on_top_is_shown() {
         let s = StepOverSettings::default();
         let mut c = airborne();
-        let face = foot([-80.0, 0.0, 80.0], 0.04);
+        let face = foot([-300.0, 0.0, 80.0], 0.04);
         let r = c.screen(&s, &TD_RIGHT, &face);
         assert!(r.obstruction && r.events == ContactEvents::NONE, "{r:?}");
         let r = c.screen(&s, &ContactEvents::NONE, &face);
@@ -196,17 +196,27 @@ mod tests {
     }
 
     /// A foot pressed on a face that slides onto the top without losing contact is shown once its force
-    /// turns vertical, and not before: a toe on the top's corner just above the landing band's lower edge,
-    /// pushed back at 1.5 times its vertical force, is still the obstruction.
+    /// turns vertical, and not before: with a 34° obstruction angle, a toe on the top's corner inside the
+    /// landing band pushed back at its vertical force (a landing for a new contact there) is still the
+    /// obstruction.
     #[test]
     fn an_obstruction_that_turns_into_support_is_shown_without_a_new_plant_event() {
-        let s = StepOverSettings::default();
+        let s = StepOverSettings {
+            obstruction_angle: 0.6,
+            ..StepOverSettings::default()
+        };
+        let corner_force = foot([-100.0, 0.0, 100.0], -0.01);
+        let mut fresh = airborne();
+        assert!(
+            !fresh.screen(&s, &TD_RIGHT, &corner_force).obstruction,
+            "new: a landing"
+        );
         let mut c = airborne();
         assert!(
             c.screen(&s, &TD_RIGHT, &foot([-50.0, 0.0, 10.0], -0.012))
                 .obstruction
         );
-        let corner = c.screen(&s, &ContactEvents::NONE, &foot([-150.0, 0.0, 100.0], -0.01));
+        let corner = c.screen(&s, &ContactEvents::NONE, &corner_force);
         assert!(
             !corner.obstruction && corner.events == ContactEvents::NONE,
             "{corner:?}"
@@ -226,6 +236,12 @@ mod tests {
         let mut c = airborne();
         let r = c.screen(&s, &TD_RIGHT, &foot([-100.0, 0.0, 100.0], 0.01));
         assert_eq!(r.events, TD_RIGHT, "within the landing band, μ = 1");
+        let mut c = airborne();
+        let r = c.screen(&s, &TD_RIGHT, &foot([-100.0, 0.0, 100.0], 0.03));
+        assert_eq!(
+            r.events, TD_RIGHT,
+            "on a 3 cm step's top, still sliding forward at μ = 1"
+        );
         let mut c = airborne();
         let r = c.screen(&s, &TD_RIGHT, &foot([-865.0, 655.0, 90.0], -0.013));
         assert!(r.obstruction, "a face 1.3 cm below the top: {r:?}");

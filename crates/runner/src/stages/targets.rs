@@ -187,28 +187,6 @@ impl TargetStage {
             },
         };
         let r = self.screen.screen(&so, events, &foot);
-        if std::env::var_os("DBG_SCREEN").is_some()
-            && swing.is_some()
-            && (events.touchdown.iter().any(|&x| x) || r.obstruction)
-        {
-            let p = kin.foot(swing.unwrap());
-            eprintln!(
-                "DBG t={t:.3} swing={:?} raw_td={:?} out_td={:?} obst={} foot=({:.3},{:.3},{:.3}) f=({:.1},{:.1},{:.1}) h={:.3} land=({:.3},{:.3})",
-                swing,
-                events.touchdown,
-                r.events.touchdown,
-                r.obstruction,
-                p.x,
-                p.y,
-                p.z,
-                foot.f_world.x,
-                foot.f_world.y,
-                foot.f_world.z,
-                foot.height_above_landing,
-                self.land.x,
-                self.land.z
-            );
-        }
         let restart = self
             .step_over
             .is_none_or(|o| so.may_restart(o.kind, t - o.t_start));

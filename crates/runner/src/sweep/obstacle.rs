@@ -1,8 +1,11 @@
-//! The obstacle-height sweep: the tallest unknown box the robot steps onto without falling. Every obstacle of
-//! the base scenario is given the same height h, for h on a list (step, 2·step, …, max), each in parallel.
-//! A height counts as stepped onto when the run does not fall and at least one touchdown lies on a box's top
-//! (inside its footprint); the result is the tallest height such that it and every lower one on the list
-//! passed (the list is kept, so a non-monotone outcome is visible).
+//! The obstacle sweep: the tallest unknown box the robot steps onto without falling, at several positions of
+//! its near edge. Every obstacle of the base scenario is given the same height h, for h on a list (step,
+//! 2·step, …, max), and moved forward along the start heading by `k · span / n` (k = 0 … n − 1; the span
+//! defaults to the scenario's step length, so the positions cover every phase of the gait relative to the
+//! edge); all (position, height) runs go in parallel. A run passes when it does not fall and the last
+//! touchdown of each foot lies on a box's top (inside its footprint): the robot ends on the box. Per position
+//! the result is the tallest height such that it and every lower one on the list passed (the list is kept,
+//! so a non-monotone outcome is visible); the worst position is the one with the lowest such height.
 
 use std::path::Path;
 use std::time::Instant;
@@ -17,6 +20,7 @@ use crate::error::RunError;
 use com_mid::ControllerKind;
 
 use crate::scenario::{BoxObstacle, Scenario};
+use biped_core::Side;
 
 /// Settings of the obstacle-height sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +29,10 @@ pub struct ObstacleSweepSettings {
     pub step_m: f64,
     /// Tallest height tried `[m]`, in [step_m, 0.5].
     pub max_height_m: f64,
+    /// Near-edge positions tried, in [1, 50]; 1: the scenario's geometry only.
+    pub positions: usize,
+    /// Span of the positions along the start heading `[m]`, in (0, 2]; `None`: the scenario's step length.
+    pub span_m: Option<f64>,
 }
 
 impl Default for ObstacleSweepSettings {
@@ -32,6 +40,8 @@ impl Default for ObstacleSweepSettings {
         Self {
             step_m: 0.01,
             max_height_m: 0.16,
+            positions: 1,
+            span_m: None,
         }
     }
 }
@@ -59,7 +69,24 @@ impl ObstacleSweepSettings {
                 "must be in [step_m, 0.5] m",
             );
         }
+        if !(1..=50).contains(&self.positions) {
+            return bad("positions", self.positions as f64, "must be in [1, 50]");
+        }
+        if let Some(span) = self.span_m
+            && !(span.is_finite() && span > 0.0 && span <= 2.0)
+        {
+            return bad("span_m", span, "must be in (0, 2] m");
+        }
         Ok(())
+    }
+
+    /// The shifts of the boxes along the start heading `[m]` for a scenario of step length `step_length`
+    /// `[m]`: `k · span / n`, k = 0 … n − 1.
+    pub fn shifts(&self, step_length: f64) -> Vec<f64> {
+        let span = self.span_m.unwrap_or(step_length);
+        (0..self.positions)
+            .map(|k| k as f64 * span / self.positions as f64)
+            .collect()
     }
 
     /// The heights tried `[m]`.
@@ -74,8 +101,12 @@ impl ObstacleSweepSettings {
 pub struct ObstacleOutcome {
     /// Box height `[m]`.
     pub height_m: f64,
-    /// No fall and a touchdown on a box's top.
+    /// No fall, and the last touchdown of each foot on a box's top.
     pub passed: bool,
+    /// The last touchdown of each foot lies on a box's top.
+    pub ends_on_box: bool,
+    /// Step-overs of the swing foot (obstructions it did not land on).
+    pub step_overs: usize,
     /// The fall check that fired, if one did.
     pub fall_reason: Option<String>,
     /// Touchdowns inside a box's footprint.
@@ -86,6 +117,22 @@ pub struct ObstacleOutcome {
     pub swing_time_before_s: f64,
 }
 
+/// The outcomes at one near-edge position.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PositionOutcome {
+    /// Shift of the boxes along the start heading from the scenario's geometry `[m]`.
+    pub shift_m: f64,
+    /// Distance of the first box's near edge from the start along the start heading `[m]` (its centre's
+    /// distance less half its length).
+    pub near_edge_m: f64,
+    /// Tallest height that passed with every lower height of the list `[m]`; 0 if the lowest failed.
+    pub max_height_m: f64,
+    /// Lowest height that failed `[m]`; `null` if none did.
+    pub first_failure_m: Option<f64>,
+    /// Every height tried, lowest first.
+    pub outcomes: Vec<ObstacleOutcome>,
+}
+
 /// `obstacle_sweep.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleSweepReport {
@@ -93,12 +140,14 @@ pub struct ObstacleSweepReport {
     pub controller: String,
     /// Base scenario.
     pub scenario: String,
-    /// Tallest height that passed with every lower height of the list `[m]`; 0 if the lowest failed.
+    /// Tallest height stepped onto at every position (that of the worst position) `[m]`.
     pub max_height_m: f64,
-    /// Lowest height that failed `[m]`; `null` if none did.
-    pub first_failure_m: Option<f64>,
-    /// Every height tried, lowest first.
-    pub outcomes: Vec<ObstacleOutcome>,
+    /// Shift of the worst position (the first of the lowest `max_height_m`) `[m]`.
+    pub worst_shift_m: f64,
+    /// Every position, in the order of the shifts.
+    pub positions: Vec<PositionOutcome>,
+    /// Closed-loop runs.
+    pub runs: usize,
     /// Wall time `[s]`.
     pub wall_time_s: f64,
 }
@@ -118,11 +167,19 @@ fn on_top(b: &BoxObstacle, p: [f64; 2]) -> bool {
     lx.abs() <= 0.5 * b.size_m[0] && ly.abs() <= 0.5 * b.size_m[1]
 }
 
-fn one_height(base: &Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, SweepError> {
+/// The base scenario with its boxes `h` `[m]` high and moved by `shift` `[m]` along `dir` (unit, world).
+fn with_boxes(base: &Scenario, h: f64, shift: f64, dir: [f64; 2]) -> Scenario {
     let mut scn = base.clone();
     for o in &mut scn.obstacles {
         o.size_m[2] = h;
+        o.position_m[0] += shift * dir[0];
+        o.position_m[1] += shift * dir[1];
     }
+    scn
+}
+
+/// One closed-loop run of `scn` (boxes `h` `[m]` high) and what it shows of the boxes.
+fn one_run(scn: Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, SweepError> {
     let mut sim = ClosedLoop::new(&scn, path)?;
     sim.run(&mut |_| {});
     let on: Vec<_> = sim
@@ -140,9 +197,16 @@ fn one_height(base: &Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, S
             .collect(),
         None => Vec::new(),
     };
+    let on_box = |p: [f64; 2]| scn.obstacles.iter().any(|b| on_top(b, p));
+    let last = |side: Side| sim.steps.iter().rev().find(|s| s.swing == side);
+    let ends_on_box = Side::BOTH
+        .into_iter()
+        .all(|side| last(side).is_some_and(|s| on_box(s.p_world_touchdown)));
     Ok(ObstacleOutcome {
         height_m: h,
-        passed: sim.stop.is_none() && !on.is_empty(),
+        passed: sim.stop.is_none() && ends_on_box,
+        ends_on_box,
+        step_overs: sim.step_overs(),
         fall_reason: sim.stop.as_ref().map(ToString::to_string),
         touchdowns_on_box: on.len(),
         swing_times_on_box_s: on.iter().map(|s| s.swing_time()).collect(),
@@ -150,8 +214,20 @@ fn one_height(base: &Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, S
     })
 }
 
+/// Per position, the tallest height of `outcomes` (lowest first) that passed with every lower one, and the
+/// lowest that failed.
+fn tallest(outcomes: &[ObstacleOutcome]) -> (f64, Option<f64>) {
+    let first_fail = outcomes.iter().position(|o| !o.passed);
+    let max = match first_fail {
+        Some(0) => 0.0,
+        Some(k) => outcomes[k - 1].height_m,
+        None => outcomes.last().map_or(0.0, |o| o.height_m),
+    };
+    (max, first_fail.map(|k| outcomes[k].height_m))
+}
+
 /// Runs the sweep on `scenario` (read from `scenario_path`; its pushes and expectations removed, the height
-/// controller replaced by `controller` if given), every height in parallel.
+/// controller replaced by `controller` if given), every (position, height) run in parallel.
 pub fn obstacle_height_sweep(
     scenario: &Scenario,
     scenario_path: &Path,
@@ -167,23 +243,44 @@ pub fn obstacle_height_sweep(
         });
     }
     let controller_name = base.height_controller.kind.name().to_owned();
-    let outcomes = settings
-        .heights()
+    let yaw = base.route.start_pose()[2];
+    let dir = [yaw.cos(), yaw.sin()];
+    let shifts = settings.shifts(base.walking.step_length_m);
+    let heights = settings.heights();
+    let grid: Vec<(usize, f64)> = (0..shifts.len())
+        .flat_map(|i| heights.iter().map(move |&h| (i, h)))
+        .collect();
+    let runs = grid
         .par_iter()
-        .map(|&h| one_height(&base, scenario_path, h))
+        .map(|&(i, h)| one_run(with_boxes(&base, h, shifts[i], dir), scenario_path, h))
         .collect::<Result<Vec<_>, _>>()?;
-    let first_fail = outcomes.iter().position(|o| !o.passed);
-    let max_height_m = match first_fail {
-        Some(0) => 0.0,
-        Some(k) => outcomes[k - 1].height_m,
-        None => outcomes.last().map_or(0.0, |o| o.height_m),
-    };
+    let b0 = &base.obstacles[0];
+    let positions: Vec<PositionOutcome> = shifts
+        .iter()
+        .zip(runs.chunks(heights.len()))
+        .map(|(&shift, outcomes)| {
+            let (max_height_m, first_failure_m) = tallest(outcomes);
+            let centre = b0.position_m[0] * dir[0] + b0.position_m[1] * dir[1];
+            PositionOutcome {
+                shift_m: shift,
+                near_edge_m: centre + shift - 0.5 * b0.size_m[0],
+                max_height_m,
+                first_failure_m,
+                outcomes: outcomes.to_vec(),
+            }
+        })
+        .collect();
+    let worst = positions
+        .iter()
+        .min_by(|a, b| a.max_height_m.total_cmp(&b.max_height_m))
+        .map_or((0.0, 0.0), |p| (p.max_height_m, p.shift_m));
     Ok(ObstacleSweepReport {
         controller: controller_name,
         scenario: base.name.clone(),
-        max_height_m,
-        first_failure_m: first_fail.map(|k| outcomes[k].height_m),
-        outcomes,
+        max_height_m: worst.0,
+        worst_shift_m: worst.1,
+        positions,
+        runs: grid.len(),
         wall_time_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -214,6 +311,70 @@ mod tests {
                 ..
             })
         ));
+        for (field, bad) in [
+            (
+                "positions",
+                ObstacleSweepSettings {
+                    positions: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "span_m",
+                ObstacleSweepSettings {
+                    span_m: Some(f64::NAN),
+                    ..Default::default()
+                },
+            ),
+        ] {
+            match bad.validate() {
+                Err(SweepError::Invalid { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+    }
+
+    /// n positions split the span (default: the step length) into n equal parts, the first at the scenario's
+    /// geometry; 1e-12 covers the rounding of k · span / n.
+    #[test]
+    fn positions_cover_one_step_length() {
+        let s = ObstacleSweepSettings {
+            positions: 8,
+            ..Default::default()
+        };
+        let x = s.shifts(0.12);
+        assert_eq!(x.len(), 8);
+        assert_eq!(x[0], 0.0);
+        assert!(
+            (x[7] - 0.105).abs() < 1e-12 && (x[1] - 0.015).abs() < 1e-12,
+            "{x:?}"
+        );
+        let spanned = ObstacleSweepSettings {
+            span_m: Some(0.3),
+            ..s
+        };
+        assert!((spanned.shifts(0.12)[4] - 0.15).abs() < 1e-12);
+    }
+
+    /// The per-position result is the tallest height below the first failure, even when a taller one passed.
+    #[test]
+    fn the_tallest_height_stops_at_the_first_failure() {
+        let o = |h: f64, passed: bool| ObstacleOutcome {
+            height_m: h,
+            passed,
+            ends_on_box: passed,
+            step_overs: 0,
+            fall_reason: None,
+            touchdowns_on_box: 0,
+            swing_times_on_box_s: Vec::new(),
+            swing_time_before_s: 0.0,
+        };
+        assert_eq!(
+            tallest(&[o(0.01, true), o(0.02, false), o(0.03, true)]),
+            (0.01, Some(0.02))
+        );
+        assert_eq!(tallest(&[o(0.01, false)]), (0.0, Some(0.01)));
+        assert_eq!(tallest(&[o(0.01, true), o(0.02, true)]), (0.02, None));
     }
 
     #[test]
