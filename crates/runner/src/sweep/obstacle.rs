@@ -294,6 +294,7 @@ mod tests {
         let s = ObstacleSweepSettings {
             step_m: 0.02,
             max_height_m: 0.1,
+            ..Default::default()
         };
         let h = s.heights();
         assert_eq!(h.len(), 5, "{h:?}");
