@@ -235,11 +235,19 @@ impl<P: Plant> ClosedLoop<P> {
             Ok(k) => k,
             Err(e) => return self.stop_with(format!("kinematics: {e:?}")),
         };
+        // The swing foot's contacts that are not landings (a toe against an unknown step's face) are hidden
+        // from the walking state machine and start a step-over instead.
         let feet = &self.plant.sensed().feet;
         let f_feet = [feet[0].f_world, feet[1].f_world];
-        let events =
-            self.targets
-                .screen_contacts(&self.gait.phase(), &self.last_events, f_feet, &kin, t);
+        let step_heading = self.plan.heading(self.gait.step_index());
+        let events = self.targets.screen_contacts(
+            &self.gait.phase(),
+            step_heading,
+            &self.last_events,
+            f_feet,
+            &kin,
+            t,
+        );
         let event = self.gait.update(t, &events);
         let replanned = self.on_gait_event(event, &kin);
         let phase = self.gait.phase();

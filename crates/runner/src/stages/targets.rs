@@ -155,12 +155,14 @@ impl TargetStage {
     }
 
     /// The contact events of the last plant step as the walking state machine must see them at time `t`
-    /// `[s]` in `phase`: a contact of the swing foot that is not a landing (its sole away from the landing
-    /// height and its contact force `f_world_feet` (world frame `[N]`, per foot) far from vertical) is hidden,
-    /// and starts a step-over from where the foot is, while the reflex has step-overs left in this swing.
+    /// `[s]` in `phase` of a step of heading `heading` `[rad]`: a contact of the swing foot that is not a
+    /// landing (its contact force `f_world_feet` (world frame `[N]`, per foot) pushing the foot back against
+    /// its swing, [`wbos_low::swing_contact`]) is hidden, and starts a step-over from where the foot is, while
+    /// the reflex has step-overs left in this swing.
     pub fn screen_contacts(
         &mut self,
         phase: &GaitPhase,
+        heading: f64,
         events: &ContactEvents,
         f_world_feet: [Vector3<f64>; 2],
         kin: &Kinematics,
@@ -171,7 +173,7 @@ impl TargetStage {
             GaitPhase::Single { stance, .. } => Some(stance.other()),
             GaitPhase::Stand { .. } => None,
         };
-        let dir = self.swing_dir(0.0);
+        let dir = self.swing_dir(heading);
         let foot = match swing {
             Some(side) => SwingFootContact {
                 f_world: f_world_feet[side.index()],
@@ -474,6 +476,75 @@ mod tests {
             s.landing_target()[1] < frozen[1] - 1e-3,
             "a push to the right moves the landing right"
         );
+    }
+
+    /// A swing-foot contact 4 cm above the landing height that pushes the foot back is not passed on to the
+    /// state machine; it starts a step-over from where the foot is, whose target rises by the lift. The
+    /// lift-off's events pass unchanged, and the next step swings nominally.
+    #[test]
+    fn an_obstruction_is_hidden_and_the_swing_steps_over() {
+        let mut s = stage();
+        let (p, mut k) = (plan(), kin());
+        s.start_step(Side::Left, &k);
+        let phase = GaitPhase::Single {
+            stance: Side::Left,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 0,
+        };
+        let at = |s: &mut TargetStage, k: &Kinematics, t: f64| {
+            s.update(&phase, &p, &HeightOut::default(), k, &k.com, t)
+        };
+        at(&mut s, &k, 1.0);
+        let none = [Vector3::zeros(); 2];
+        let lift_off = ContactEvents {
+            touchdown: [false, false],
+            liftoff: [false, true],
+        };
+        assert_eq!(
+            s.screen_contacts(&phase, 0.0, &lift_off, none, &k, 1.001),
+            lift_off
+        );
+        k.p_feet[1] = Vector3::new(0.05, -D, 0.05);
+        let touch = ContactEvents {
+            touchdown: [false, true],
+            liftoff: [false, false],
+        };
+        // Pushed back against the swing at 6× the vertical force.
+        let dir = s.swing_dir(0.0);
+        let face = [
+            Vector3::zeros(),
+            Vector3::new(-300.0 * dir.x, -300.0 * dir.y, 50.0),
+        ];
+        let t_o = 1.15;
+        let shown = s.screen_contacts(&phase, 0.0, &touch, face, &k, t_o);
+        assert_eq!(shown, ContactEvents::NONE, "hidden from the state machine");
+        assert_eq!(s.step_overs(), 1);
+        let so = SwingSettings::default().step_over;
+        let d = match so.choose(t_o - 1.0, T) {
+            StepOverKind::Over { duration } => duration,
+            other => panic!("{other:?}"),
+        };
+        let start = at(&mut s, &k, t_o).p_world_swing_target;
+        assert!(
+            (start[2] - 0.05).abs() < 1e-12,
+            "from the stopped foot: {start:?}"
+        );
+        // End of the rise (σ = 0.35): the lift above the stopped foot (1e-9: the rounding of the blend).
+        let risen = at(&mut s, &k, t_o + 0.35 * d).p_world_swing_target;
+        assert!((risen[2] - 0.05 - so.lift).abs() < 1e-9, "{risen:?}");
+        // A new swing forgets it: the nominal swing starts from the foot on the ground again.
+        s.start_step(Side::Right, &kin());
+        let next = GaitPhase::Single {
+            stance: Side::Right,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 1,
+        };
+        let o = s.update(&next, &p, &HeightOut::default(), &kin(), &kin().com, 1.0);
+        assert!((o.p_world_swing_target[2] - 0.01).abs() < 1e-12, "{o:?}");
     }
 
     /// The touchdown-error integral works in the heading frame and is bounded by 0.1 m.
