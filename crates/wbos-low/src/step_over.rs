@@ -1,13 +1,13 @@
 //! The step-over reflex of the swing foot: when the swing foot runs into something that is not a place to
-//! land (a contact away from the landing height whose force is far from vertical: the face of an unknown
-//! step), it backs off, re-lifts `lift` above the height where it was stopped, moves over to the landing
+//! land (a contact whose force pushes the foot back against its swing: the face of an unknown step), it
+//! backs off, re-lifts `lift` above the height where it was stopped, moves over to the landing
 //! point and descends onto it ([`StepOverKind::Over`]), within the time left until
 //! [`StepOverSettings::max_delay`] after the step's nominal end (landing late lets the CoM run on over the
 //! stance foot), but not faster than [`StepOverSettings::min_duration`] (a violent swing unloads the stance
 //! foot) nor slower than [`StepOverSettings::duration`]. When even the fastest one would end too late, it
 //! lands short instead, just in front of the face ([`StepOverKind::Short`]), and the next swing, which starts
-//! closer to the face and meets it early, steps over. Nothing about the obstacle is known beforehand; the swing learns it from its
-//! own contact ([`crate::swing_contact`] decides what is an obstruction). Where it was stopped tells the
+//! closer to the face and meets it early, steps over. Nothing about the obstacle is known beforehand; the
+//! swing learns it from its own contact ([`crate::swing_contact`] decides what is an obstruction). Where it was stopped tells the
 //! swing where the face is: the landing point is moved forward, along the swing's direction, to at least
 //! [`StepOverSettings::foothold_margin`] beyond the stopped foot, so that the foot lands on the top and not on
 //! its edge (the planner does not know the step, so its foothold may fall anywhere near the edge).
@@ -73,8 +73,9 @@ pub struct StepOverSettings {
     /// step early in the swing); a toe against a vertical face pushed back at 3–10× the vertical force in the
     /// closed loop (72–84°).
     pub obstruction_angle: f64,
-    /// Contacts within this height of the landing height are landings whatever their force `[m]`. Range
-    /// [0, 0.2]. Default 0.015 (contact penetration and the passive foot's tilt are below 1 cm).
+    /// Within this height of the landing height a contact is an obstruction only when pushed back more than
+    /// [`crate::swing_contact::BAND_STEEPNESS`] times its vertical force `[m]`. Range [0, 0.2]. Default 0.015
+    /// (contact penetration and the passive foot's tilt are below 1 cm).
     pub landing_band: f64,
     /// Most step-overs in one swing; a contact after them is a landing. Range [0, 10]. Default 3.
     pub max_per_swing: u32,
