@@ -19,7 +19,8 @@ pub use capture_bound::CaptureBound;
 pub use error::SweepError;
 pub use metrics::{HeightMetrics, height_metrics};
 pub use obstacle::{
-    ObstacleOutcome, ObstacleSweepReport, ObstacleSweepSettings, obstacle_height_sweep,
+    ObstacleOutcome, ObstacleSweepReport, ObstacleSweepSettings, PositionOutcome,
+    obstacle_height_sweep,
 };
 pub use push::{PilotFacts, PushResult, PushSweep, PushSweepReport, TrialOutcome, sweep_base};
 pub use settings::PushSweepSettings;

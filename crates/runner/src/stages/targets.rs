@@ -1,14 +1,18 @@
 //! Foot placement and swing targets (Eq. 45 tracking the plan, contact-driven swing), the CoM shift of the
-//! standing phase, and the torso targets: the task targets of the WBOS for one tick.
+//! standing phase, and the torso targets: the task targets of the WBOS for one tick. The stage also screens
+//! the swing foot's contacts before the walking state machine sees them ([`wbos_low::ContactScreen`]): a
+//! contact that is not a landing (the toe against an unknown step's face) starts the step-over reflex
+//! ([`wbos_low::step_over`]) instead of ending the swing.
 //!
 //! Points are those of the wbos-low tasks: the foot link origin on the ankle axis, `sole_depth` above the sole.
 
-use biped_core::{GRAVITY, Heading, Side};
+use biped_core::{ContactEvents, GRAVITY, Heading, Side};
 use nalgebra::{Vector2, Vector3};
 use planner_high::WalkPlan;
 use wbos_low::{
-    FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget, StepClock,
-    StepTimingSettings, SwingSettings, TaskTargets, adapt_step_timing, swing_target,
+    ContactScreen, FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget,
+    StepClock, StepOverKind, StepTimingSettings, SwingFootContact, SwingSettings, TaskTargets,
+    adapt_step_timing, clear_of_edge, step_over_landing, step_over_target, swing_target,
 };
 
 use super::{GaitShape, HeightOut, Kinematics};
@@ -26,6 +30,29 @@ pub struct TargetsOut {
     pub heading: f64,
     /// The swing-foot target, world frame `[m]` (zero while standing).
     pub p_world_swing_target: [f64; 3],
+}
+
+/// A step-over under way: where the swing foot was stopped and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StepOver {
+    /// The swing foot's task point when the obstruction was reported, world frame `[m]`.
+    p_world_obstructed: Vector3<f64>,
+    /// Time of the obstruction `[s]`.
+    t_start: f64,
+    /// Over the obstacle or short of it.
+    kind: StepOverKind,
+}
+
+/// An edge an obstruction found: where the swing foot was stopped, in which direction it swung, and for
+/// how many more swings landings keep clear of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Edge {
+    /// The stopped foot's task point, world frame `[m]`.
+    p_world_obstructed: Vector3<f64>,
+    /// Horizontal direction of the obstructed swing (unit, world frame).
+    dir: Vector2<f64>,
+    /// Swings left, the current one included.
+    swings_left: u32,
 }
 
 /// The placement and swing of the current step, and the integral of the touchdown errors.
@@ -49,6 +76,16 @@ pub struct TargetStage {
     foothold_integral_gain: f64,
     timing: StepTimingSettings,
     clock: SwingClock,
+    /// Landings vs obstructions of the swing foot.
+    screen: ContactScreen,
+    /// The step-over of this swing, if one is under way.
+    step_over: Option<StepOver>,
+    /// Step-overs started in this swing.
+    step_overs_in_swing: u32,
+    /// Step-overs started in the run.
+    step_overs_total: usize,
+    /// The last edge found, while landings keep clear of it.
+    edge: Option<Edge>,
 }
 
 /// The swing's phase clock under step-timing adaptation: the phase `φ` of the swing reference (landing height
@@ -103,7 +140,8 @@ impl TargetStage {
     /// The stage for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n `[m]` above the
     /// ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles; the touchdown
     /// errors are integrated with gain `foothold_integral_gain` (0: off); the touchdown time adapts by
-    /// `timing` ([`wbos_low::step_timing`]).
+    /// `timing` ([`wbos_low::step_timing`]); `contact` is the feet's contact state before the first plant
+    /// step (per foot, [`Side::index`]), as the walking state machine starts.
     pub fn new(
         placement: FootPlacementSettings,
         swing: SwingSettings,
@@ -112,6 +150,7 @@ impl TargetStage {
         first_stance: Side,
         foothold_integral_gain: f64,
         timing: StepTimingSettings,
+        contact: [bool; 2],
     ) -> Self {
         Self {
             placement,
@@ -128,6 +167,11 @@ impl TargetStage {
             foothold_integral_gain,
             timing,
             clock: SwingClock::new(f64::NAN, gait.step_time, 1.0),
+            screen: ContactScreen::new(contact),
+            step_over: None,
+            step_overs_in_swing: 0,
+            step_overs_total: 0,
+            edge: None,
         }
     }
 
@@ -140,6 +184,99 @@ impl TargetStage {
     pub fn start_step(&mut self, stance: Side, kin: &Kinematics) {
         self.swing_start = kin.foot(stance.other());
         self.land = self.swing_start;
+        self.screen.start_swing(stance.other());
+        self.step_over = None;
+        self.step_overs_in_swing = 0;
+        if let Some(e) = &mut self.edge {
+            e.swings_left = e.swings_left.saturating_sub(1);
+        }
+        self.edge = self.edge.filter(|e| e.swings_left > 0);
+    }
+
+    /// Horizontal direction of the current swing (lift-off → landing; unit, world frame), or of `heading`
+    /// `[rad]` for a swing in place.
+    fn swing_dir(&self, heading: f64) -> Vector2<f64> {
+        let d = Vector2::new(
+            self.land.x - self.swing_start.x,
+            self.land.y - self.swing_start.y,
+        );
+        if d.norm() > 1e-3 {
+            d.normalize()
+        } else {
+            let h = Heading::new(heading);
+            Vector2::new(h.cos, h.sin)
+        }
+    }
+
+    /// Step-overs started so far in the run.
+    pub fn step_overs(&self) -> usize {
+        self.step_overs_total
+    }
+
+    /// The contact events of the last plant step as the walking state machine must see them at time `t`
+    /// `[s]` in `phase` of a step of heading `heading` `[rad]`: a contact of the swing foot that is not a
+    /// landing (its contact force `f_world_feet` (world frame `[N]`, per foot) pushing the foot back against
+    /// its swing, [`wbos_low::swing_contact`]) is hidden, and starts a step-over from where the foot is, while
+    /// the reflex has step-overs left in this swing.
+    pub fn screen_contacts(
+        &mut self,
+        phase: &GaitPhase,
+        heading: f64,
+        events: &ContactEvents,
+        f_world_feet: [Vector3<f64>; 2],
+        kin: &Kinematics,
+        t: f64,
+    ) -> ContactEvents {
+        let so = self.swing.step_over;
+        let swing = match *phase {
+            GaitPhase::Single { stance, .. } => Some(stance.other()),
+            GaitPhase::Stand { .. } => None,
+        };
+        let dir = self.swing_dir(heading);
+        let foot = match swing {
+            Some(side) => SwingFootContact {
+                f_world: f_world_feet[side.index()],
+                height_above_landing: kin.foot(side).z - self.sole_depth - self.land.z,
+                dir,
+                step_over_available: so.enabled() && self.step_overs_in_swing < so.max_per_swing,
+            },
+            None => SwingFootContact {
+                f_world: Vector3::zeros(),
+                height_above_landing: 0.0,
+                dir,
+                step_over_available: false,
+            },
+        };
+        let r = self.screen.screen(&so, events, &foot);
+        let restart = self
+            .step_over
+            .is_none_or(|o| so.may_restart(o.kind, t - o.t_start));
+        if let (
+            true,
+            true,
+            GaitPhase::Single {
+                stance,
+                t0,
+                duration,
+                ..
+            },
+        ) = (r.obstruction, restart, *phase)
+        {
+            let p = kin.foot(stance.other());
+            self.step_over = Some(StepOver {
+                p_world_obstructed: p,
+                t_start: t,
+                kind: so.choose(t - t0, duration),
+            });
+            self.edge = Some(Edge {
+                p_world_obstructed: p,
+                dir,
+                swings_left: so.edge_memory_swings + 1,
+            });
+            self.step_overs_in_swing += 1;
+            self.step_overs_total += 1;
+        }
+        r.events
     }
 
     /// Where the placement aimed at the end of the last swing, world frame `[m]`.
@@ -251,15 +388,38 @@ impl TargetStage {
                     let p = timing.placement;
                     self.land = Vector3::new(p.target.x, p.target.y, cop_z);
                 }
-                // The swing reference at the clock's phase: time φ/rate of a reference lasting 1/rate.
-                let ref_duration = 1.0 / self.clock.rate;
-                let sw = swing_target(
-                    &self.swing,
-                    &self.swing_start,
-                    &Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth),
-                    self.clock.phase(t_in) * ref_duration,
-                    ref_duration,
-                );
+                let mut target =
+                    Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth);
+                let so = &self.swing.step_over;
+                if let (Some(e), None) = (self.edge, self.step_over) {
+                    target = clear_of_edge(so, &e.p_world_obstructed, &target, &e.dir);
+                }
+                let sw = match self.step_over {
+                    Some(o) => {
+                        let dir = self.swing_dir(heading);
+                        let p_o = &o.p_world_obstructed;
+                        let land = step_over_landing(so, o.kind, p_o, &target, &dir);
+                        step_over_target(
+                            so,
+                            o.kind,
+                            self.swing.end_depth,
+                            p_o,
+                            &land,
+                            t - o.t_start,
+                        )
+                    }
+                    // The swing reference at the clock's phase: time φ/rate of a reference lasting 1/rate.
+                    None => {
+                        let ref_duration = 1.0 / self.clock.rate;
+                        swing_target(
+                            &self.swing,
+                            &self.swing_start,
+                            &target,
+                            self.clock.phase(t_in) * ref_duration,
+                            ref_duration,
+                        )
+                    }
+                };
                 tasks.swing_foot = sw;
                 TargetsOut {
                     tasks,
@@ -310,6 +470,7 @@ mod tests {
             Side::Left,
             0.05,
             StepTimingSettings::default(),
+            [true, true],
         )
     }
 
@@ -440,6 +601,75 @@ mod tests {
         assert!(early < 0.7 * T, "touchdown at {early} s of {T}");
         assert_eq!(run(false, 0.5), T);
         assert_eq!(run(true, 0.0), T);
+    }
+
+    /// A swing-foot contact 4 cm above the landing height that pushes the foot back is not passed on to the
+    /// state machine; it starts a step-over from where the foot is, whose target rises by the lift. The
+    /// lift-off's events pass unchanged, and the next step swings nominally.
+    #[test]
+    fn an_obstruction_is_hidden_and_the_swing_steps_over() {
+        let mut s = stage();
+        let (p, mut k) = (plan(), kin());
+        s.start_step(Side::Left, &k);
+        let phase = GaitPhase::Single {
+            stance: Side::Left,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 0,
+        };
+        let at = |s: &mut TargetStage, k: &Kinematics, t: f64| {
+            s.update(&phase, &p, &HeightOut::default(), k, &k.com, t)
+        };
+        at(&mut s, &k, 1.0);
+        let none = [Vector3::zeros(); 2];
+        let lift_off = ContactEvents {
+            touchdown: [false, false],
+            liftoff: [false, true],
+        };
+        assert_eq!(
+            s.screen_contacts(&phase, 0.0, &lift_off, none, &k, 1.001),
+            lift_off
+        );
+        k.p_feet[1] = Vector3::new(0.05, -D, 0.05);
+        let touch = ContactEvents {
+            touchdown: [false, true],
+            liftoff: [false, false],
+        };
+        // Pushed back against the swing at 6× the vertical force.
+        let dir = s.swing_dir(0.0);
+        let face = [
+            Vector3::zeros(),
+            Vector3::new(-300.0 * dir.x, -300.0 * dir.y, 50.0),
+        ];
+        let t_o = 1.15;
+        let shown = s.screen_contacts(&phase, 0.0, &touch, face, &k, t_o);
+        assert_eq!(shown, ContactEvents::NONE, "hidden from the state machine");
+        assert_eq!(s.step_overs(), 1);
+        let so = SwingSettings::default().step_over;
+        let d = match so.choose(t_o - 1.0, T) {
+            StepOverKind::Over { duration } => duration,
+            other => panic!("{other:?}"),
+        };
+        let start = at(&mut s, &k, t_o).p_world_swing_target;
+        assert!(
+            (start[2] - 0.05).abs() < 1e-12,
+            "from the stopped foot: {start:?}"
+        );
+        // End of the rise (σ = 0.35): the lift above the stopped foot (1e-9: the rounding of the blend).
+        let risen = at(&mut s, &k, t_o + 0.35 * d).p_world_swing_target;
+        assert!((risen[2] - 0.05 - so.lift).abs() < 1e-9, "{risen:?}");
+        // A new swing forgets it: the nominal swing starts from the foot on the ground again.
+        s.start_step(Side::Right, &kin());
+        let next = GaitPhase::Single {
+            stance: Side::Right,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 1,
+        };
+        let o = s.update(&next, &p, &HeightOut::default(), &kin(), &kin().com, 1.0);
+        assert!((o.p_world_swing_target[2] - 0.01).abs() < 1e-12, "{o:?}");
     }
 
     /// The touchdown-error integral works in the heading frame and is bounded by 0.1 m.
