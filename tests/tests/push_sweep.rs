@@ -107,6 +107,17 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
             (0.0..=j).contains(&robust),
             "{d}°: robust {robust} within [0, {j}]"
         );
+        // The point-foot capture bound (docs/robustness.md): mid-swing (0.16 s) lies after the earliest
+        // touchdown (0.4 × 0.33 s = 0.132 s), so it is the flat m ω √(l² − h²); 1e-9 covers the rounding.
+        let bound = r["capture_bound_ns"].as_f64().expect("capture_bound_ns");
+        let flat = 29.3 * (9.81f64 / 0.78).sqrt() * (0.85f64 * 0.85 - 0.7615 * 0.7615).sqrt();
+        assert!((bound - flat).abs() < 1e-9, "{d}°: bound {bound} vs {flat}");
+        let fraction = r["fraction_of_bound"].as_f64().expect("fraction_of_bound");
+        assert!(
+            (fraction - j / bound).abs() < 1e-12,
+            "{d}°: fraction {fraction} vs {}",
+            j / bound
+        );
         let trials = r["trials"].as_u64().expect("trials");
         // 1 + log2(80 / 5) bisection trials, plus a check at ¼, ½, ¾ of the result when it is positive.
         assert_eq!(trials, if j > 0.0 { 8 } else { 5 }, "{r}");
@@ -133,15 +144,19 @@ fn push_envelope_levers_catch_12_ns_where_each_lever_alone_is_missing() {
         ..PushSweepSettings::default()
     };
     let phase = 1.0 / 6.0;
-    let trial = |scn: &runner::Scenario, dir: f64| {
-        let sweep = PushSweep::new(scn, &path, Some(ControllerKind::Constant), settings.clone())
-            .unwrap_or_else(|e| panic!("pilot: {e}"));
+    let sweep = |scn: &runner::Scenario| {
+        PushSweep::new(scn, &path, Some(ControllerKind::Constant), settings.clone())
+            .unwrap_or_else(|e| panic!("pilot: {e}"))
+    };
+    let push = |sweep: &PushSweep, dir: f64| {
         sweep
             .trial(dir, phase, 12.0)
             .unwrap_or_else(|e| panic!("trial: {e}"))
     };
+    let trial = |scn: &runner::Scenario, dir: f64| push(&sweep(scn), dir);
+    let with_levers = sweep(&scenario);
     for dir in [270.0, 180.0] {
-        let o = trial(&scenario, dir);
+        let o = push(&with_levers, dir);
         assert!(o.survived, "{dir}°, 12 N·s with the levers: {o:?}");
     }
     let mut no_timing = scenario.clone();
