@@ -60,9 +60,18 @@ fn the_first_swing_reaching_the_box_steps_over_onto_its_top_clear_of_the_edge() 
     );
     let last = sim.steps.last().expect("steps");
     assert!(on_box(last), "last touchdown {last:?}");
-    // The stance CoP height (constant controller: z_des − z_n) 10 ms after the last touchdown sits on the
-    // box's top; 1 cm covers the contact penetration and the passive foot's tilt.
-    let i = sim.rows.partition_point(|r| r.t <= last.t_end + 0.01);
+    // The stance CoP height (constant controller: z_des − z_n, the ground low-passed with τ = 0.1 s) 0.3 s
+    // (3τ: 5 % of the step up left, 4 mm of 8 cm) after the last touchdown that has 0.3 s of log after it sits
+    // on the box's top; 1 cm covers that, the contact penetration and the passive foot's tilt.
+    let t_end = sim.rows.last().map_or(0.0, |r| r.t);
+    let settled = sim
+        .steps
+        .iter()
+        .rev()
+        .find(|s| s.t_end + 0.3 < t_end)
+        .expect("a touchdown 0.3 s before the end");
+    assert!(on_box(settled), "touchdown {settled:?}");
+    let i = sim.rows.partition_point(|r| r.t <= settled.t_end + 0.3);
     let z_cop = sim.rows[i].z_des - scenario.walking.com_height_m;
     assert!(
         (z_cop - h).abs() < 0.01,
@@ -71,8 +80,9 @@ fn the_first_swing_reaching_the_box_steps_over_onto_its_top_clear_of_the_edge() 
 }
 
 /// The 8 cm box at 7 near-edge positions over one step length (0, 1.7, …, 10.3 cm beyond the scenario's
-/// edge), 7 runs in parallel per swing. The reflex steps onto it at 5 of the 7 (measured; it falls at the
-/// shifts 1.7 and 10.3 cm, the edge met late in a swing): the bound is the measured count, so a change that
+/// edge), 7 runs in parallel per swing. The reflex steps onto it at 6 of the 7 (measured with the scenario's
+/// edge at 1.24 m; it falls at the shift 5.1 cm, the edge at 1.29 m, met late in a swing; with the edge at
+/// 1.19 m it was 5 of 7, falling at 1.19 and 1.29 m): the bound is the measured count, so a change that
 /// loses a position fails here, and one that gains one should raise it. Without the reflex (the swing of
 /// before, `lift = 0`) the toe catching the face ends the swing on it, and the robot falls at every
 /// position: the negative control.
@@ -100,7 +110,7 @@ fn the_8cm_box_at_seven_edge_positions_with_and_without_the_step_over() {
         assert_eq!(o.passed, o.fall_reason.is_none() && o.ends_on_box, "{o:?}");
     }
     assert!(
-        passed.len() >= 5,
+        passed.len() >= 6,
         "8 cm box stepped onto at the shifts {passed:?} only: {:#?}",
         report.positions
     );

@@ -52,8 +52,9 @@ pub struct Args {
     /// Time after the push start that must pass without a fall [s].
     #[arg(long)]
     settle: Option<f64>,
-    /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude);
-    /// default com-mid's (0.04 m).
+    /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude),
+    /// in (0, 0.1]; it also raises the closed loop's band limit ([height_controller.coupling] max_band_m,
+    /// default 0.02 m) to it.
     #[arg(long)]
     height_band: Option<f64>,
     /// Sweep the height of the scenario's obstacles instead of pushes.
@@ -131,15 +132,22 @@ pub fn run(args: Args) -> ExitCode {
     let mut scenario = scenario;
     let kind = controller.unwrap_or(scenario.height_controller.kind);
     let controller = match args.height_band {
-        Some(band) if band.is_finite() && band > 0.0 && band < 0.2 => {
+        Some(band) if band.is_finite() && band > 0.0 && band <= 0.1 => {
             match band_settings(kind, band) {
-                Ok(spec) => scenario.height_controller = spec,
+                Ok(mut spec) => {
+                    // The base's coupling, with its band limit raised to the band asked for.
+                    spec.coupling = runner::stages::HeightCoupling {
+                        max_band_m: band,
+                        ..scenario.height_controller.coupling
+                    };
+                    scenario.height_controller = spec;
+                }
                 Err(e) => return crate::bad_input(e),
             }
             None
         }
         Some(band) => {
-            return crate::bad_input(format!("--height-band {band}: must be in (0, 0.2) m"));
+            return crate::bad_input(format!("--height-band {band}: must be in (0, 0.1] m"));
         }
         None => controller,
     };
@@ -215,7 +223,8 @@ fn band_settings(
         ControllerKind::Hybrid => format!("{{ oscillation = {osc}, smoothing = {smooth} }}"),
     };
     let text = format!(
-        "robot = \"robots/biped.urdf\"\nduration_s = 1.0\n[height_controller]\nkind = \"{}\"\nsettings = {settings}\n",
+        "robot = \"robots/biped.urdf\"\nduration_s = 1.0\n[height_controller]\nkind = \"{}\"\nsettings = {settings}\n\
+         [height_controller.coupling]\nmax_band_m = {band:?}\n",
         kind.name()
     );
     let path = std::path::Path::new("--height-band");

@@ -15,8 +15,8 @@ pub mod linalg;
 pub mod model;
 pub mod projection;
 pub mod spatial;
-pub mod step_timing;
 pub mod step_over;
+pub mod step_timing;
 pub mod swing;
 pub mod swing_contact;
 pub mod tasks;
@@ -39,10 +39,10 @@ pub use foot_placement::{
 pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
-pub use step_timing::{StepClock, StepTiming, StepTimingSettings, adapt_step_timing};
 pub use step_over::{
     StepOverKind, StepOverSettings, clear_of_edge, step_over_landing, step_over_target,
 };
+pub use step_timing::{StepClock, StepTiming, StepTimingSettings, adapt_step_timing};
 pub use swing::{SwingSettings, swing_target};
 pub use swing_contact::{ContactScreen, Screened, SwingFootContact};
 pub use tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};

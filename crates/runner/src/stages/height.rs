@@ -236,7 +236,9 @@ impl HeightStage {
                 let z_hold = self.last.pos - g;
                 let (w, z_ref) = match (self.authority, self.handover) {
                     (_, None) => (1.0, z_hold),
-                    (Some((w, _)), Some([start, _])) if w > 0.0 && d.distance >= start => (0.0, z_hold),
+                    (Some((w, _)), Some([start, _])) if w > 0.0 && d.distance >= start => {
+                        (0.0, z_hold)
+                    }
                     (Some(a), _) => a,
                     (None, Some(band)) => (HeightCoupling::authority(band, d.distance), z_hold),
                 };
