@@ -16,8 +16,8 @@ use crate::plan::{RoutePlanner, make_plan};
 use crate::record::{ReplanRecord, StepRecord, TickRow};
 use crate::scenario::Scenario;
 use crate::stages::{
-    Actuator, GaitShape, GroundTruth, HeightStage, Kinematics, PushSchedule, TargetStage,
-    fall_check,
+    Actuator, GaitShape, GroundTruth, HeightStage, Kinematics, PushSchedule, TargetSettings,
+    TargetStage, fall_check,
 };
 
 mod setup;
@@ -153,13 +153,15 @@ impl<P: Plant> ClosedLoop<P> {
         let gait = GaitStateMachine::new(s.gait, w.step_time_s, first_stance, contact)
             .map_err(|e| setup::error("wbos-low", e))?;
         let targets = TargetStage::new(
-            s.placement,
-            s.swing,
+            TargetSettings {
+                placement: s.placement,
+                swing: s.swing,
+                timing: s.gait.timing,
+                foothold_integral_gain: w.foothold_integral_gain,
+            },
             shape,
             sole_depth,
             first_stance,
-            w.foothold_integral_gain,
-            s.gait.timing,
             contact,
         );
         let actuator = Actuator::new(&s.actuation, plant.dt(), Actuator::efforts(&plant));

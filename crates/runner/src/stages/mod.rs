@@ -18,6 +18,7 @@ mod height_blend;
 mod height_coupling;
 mod kinematics;
 mod pushes;
+mod swing_clock;
 mod targets;
 
 pub use actuate::{ActuationSettings, Actuator};
@@ -40,4 +41,4 @@ pub use height_blend::HeightBlend;
 pub use height_coupling::{HeightCoupling, OrbitSource};
 pub use kinematics::Kinematics;
 pub use pushes::PushSchedule;
-pub use targets::{TargetStage, TargetsOut};
+pub use targets::{TargetSettings, TargetStage, TargetsOut};

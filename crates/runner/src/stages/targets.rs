@@ -15,6 +15,7 @@ use wbos_low::{
     adapt_step_timing, clear_of_edge, step_over_landing, step_over_target, swing_target,
 };
 
+use super::swing_clock::SwingClock;
 use super::{GaitShape, HeightOut, Kinematics};
 
 /// Fraction of the step's nominal duration after which the landing target is frozen (the last part of the
@@ -88,70 +89,38 @@ pub struct TargetStage {
     edge: Option<Edge>,
 }
 
-/// The swing's phase clock under step-timing adaptation: the phase `φ` of the swing reference (landing height
-/// at `φ_land = 1 / swing_stretch`) advances at a rate chosen so that it reaches `φ_land` at the adapted
-/// touchdown time; a new touchdown time changes the rate from the current phase on, never the phase itself
-/// (the swing target stays continuous).
+/// The settings of the target stage: the scenario's `[placement]`, `[swing]`, `[gait.timing]` and
+/// `[walking] foothold_integral_gain`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct SwingClock {
-    /// Start of the step this clock belongs to `[s]`.
-    t0: f64,
-    /// The adapted touchdown time from lift-off `τ` `[s]`.
-    duration: f64,
-    /// Time in the step and phase at the last change of rate `[s]`, `[-]`.
-    t_change: f64,
-    phase_change: f64,
-    /// Phase per second `[1/s]`.
-    rate: f64,
-}
-
-impl SwingClock {
-    fn new(t0: f64, duration: f64, stretch: f64) -> Self {
-        Self {
-            t0,
-            duration,
-            t_change: 0.0,
-            phase_change: 0.0,
-            rate: 1.0 / (duration * stretch).max(1e-6),
-        }
-    }
-
-    fn phase(&self, t_in: f64) -> f64 {
-        self.phase_change + (t_in - self.t_change) * self.rate
-    }
-
-    /// The touchdown moves to `duration` at time `t_in` in the step: the phase goes on from where it is and
-    /// reaches `phase_land` at `duration` (unchanged once the foot is past its landing phase).
-    fn retime(&mut self, t_in: f64, duration: f64, phase_land: f64) {
-        if (duration - self.duration).abs() <= 1e-12 {
-            return;
-        }
-        let now = self.phase(t_in);
-        self.duration = duration;
-        if now < phase_land {
-            self.t_change = t_in;
-            self.phase_change = now;
-            self.rate = (phase_land - now) / (duration - t_in).max(1e-3);
-        }
-    }
+pub struct TargetSettings {
+    /// Foot placement (Eq. 45 tracking the plan).
+    pub placement: FootPlacementSettings,
+    /// Swing trajectory and its step-over reflex.
+    pub swing: SwingSettings,
+    /// Step-timing adaptation ([`wbos_low::step_timing`]).
+    pub timing: StepTimingSettings,
+    /// Gain of the integral of the touchdown errors (0: off).
+    pub foothold_integral_gain: f64,
 }
 
 impl TargetStage {
-    /// The stage for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n `[m]` above the
-    /// ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles; the touchdown
-    /// errors are integrated with gain `foothold_integral_gain` (0: off); the touchdown time adapts by
-    /// `timing` ([`wbos_low::step_timing`]); `contact` is the feet's contact state before the first plant
-    /// step (per foot, [`Side::index`]), as the walking state machine starts.
+    /// The stage with `settings` for `gait` (step time T `[s]`, half width d `[m]` and nominal CoM height z_n
+    /// `[m]` above the ground), first stance `first_stance`, contact points `sole_depth` `[m]` above the soles;
+    /// `contact` is the feet's contact state before the first plant step (per foot, [`Side::index`]), as the
+    /// walking state machine starts.
     pub fn new(
-        placement: FootPlacementSettings,
-        swing: SwingSettings,
+        settings: TargetSettings,
         gait: GaitShape,
         sole_depth: f64,
         first_stance: Side,
-        foothold_integral_gain: f64,
-        timing: StepTimingSettings,
         contact: [bool; 2],
     ) -> Self {
+        let TargetSettings {
+            placement,
+            swing,
+            timing,
+            foothold_integral_gain,
+        } = settings;
         Self {
             placement,
             swing,
@@ -459,8 +428,12 @@ mod tests {
 
     fn stage() -> TargetStage {
         TargetStage::new(
-            FootPlacementSettings::default(),
-            SwingSettings::default(),
+            TargetSettings {
+                placement: FootPlacementSettings::default(),
+                swing: SwingSettings::default(),
+                timing: StepTimingSettings::default(),
+                foothold_integral_gain: 0.05,
+            },
             GaitShape {
                 step_time: T,
                 half_width: D,
@@ -468,8 +441,6 @@ mod tests {
             },
             0.01,
             Side::Left,
-            0.05,
-            StepTimingSettings::default(),
             [true, true],
         )
     }
@@ -552,27 +523,6 @@ mod tests {
             s.landing_target()[1] < frozen[1] - 1e-3,
             "a push to the right moves the landing right"
         );
-    }
-
-    /// Retiming the swing keeps its phase continuous and makes it reach the landing phase at the new touchdown
-    /// time (1e-12: rounding); without a retime the phase at that time is short of it (the negative control).
-    #[test]
-    fn the_swing_clock_retimes_continuously_to_the_new_touchdown() {
-        let stretch = SwingSettings::default().reference_duration(1.0);
-        let land = 1.0 / stretch;
-        let fixed = SwingClock::new(1.0, T, stretch);
-        let mut c = fixed;
-        assert!((c.phase(T) - land).abs() < 1e-12, "nominal: {}", c.phase(T));
-        let before = c.phase(0.05);
-        c.retime(0.05, 0.15, land);
-        assert!((c.phase(0.05) - before).abs() < 1e-15, "continuous");
-        assert!(
-            (c.phase(0.15) - land).abs() < 1e-12,
-            "{} vs {land}",
-            c.phase(0.15)
-        );
-        assert!(fixed.phase(0.15) < land - 0.3, "{}", fixed.phase(0.15));
-        assert_eq!(c.duration, 0.15);
     }
 
     /// Early in a swing of the right foot (left stance), a push toward the stance side (+y, 0.5 m/s) brings the
