@@ -7,7 +7,7 @@
 //! ([`wbos_low::GaitSettings`]), `[swing]` ([`wbos_low::SwingSettings`]), `[placement]`
 //! ([`wbos_low::FootPlacementSettings`]), `[gains]` ([`wbos_low::TaskGains`], each gain pair given whole:
 //! `swing_foot = { kp = 1500.0, kd = 80.0 }`), `[height_controller] settings` (com-mid's settings of the chosen
-//! kind). `[walking]` is the walk every level shares; planner-high's `PlannerSettings::validate` judges it. The
+//! kind; `[height_controller.coupling]` is the runner's [`crate::stages::HeightCoupling`]). `[walking]` is the walk every level shares; planner-high's `PlannerSettings::validate` judges it. The
 //! runner's own tables (`[route]`, `[replan]`, `[fall]`, `[[push]]`, `[[obstacle]]`, `[expect]`) state their
 //! ranges here.
 //!
