@@ -32,6 +32,8 @@ pub struct TickRow {
     pub v_lyap: f64,
     /// Weight η of the hybrid blend, Eq. (38) (0 for the other controllers and in double support).
     pub eta: f64,
+    /// The height controller's authority over the step (the hybrid's handover, [`crate::stages::HeightCoupling`]).
+    pub height_authority: f64,
     /// com-mid limited its command this tick (height band or λ bounds; `TickStatus` not nominal).
     pub height_limited: bool,
     /// Lateral CoM state relative to the stance CoP: y − y_CoP `[m]`.
@@ -114,6 +116,7 @@ impl TickRow {
             v_lyap: height.v_lyap,
             eta: height.eta,
             height_limited: height.limited,
+            height_authority: height.authority,
             y_rel: height.y_rel,
             p_world_cop: height.p_world_cop,
             p_world_swing_target: tgt.p_world_swing_target,
@@ -136,7 +139,7 @@ stance,contact_left,contact_right,fz_left,fz_right,\
 tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
 err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
 swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
-controller_us,plant_us,zddot_des,eta,height_limited,zdot_des";
+controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority";
 
 /// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
 pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
@@ -175,7 +178,7 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         }
         let _ = writeln!(
             out,
-            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{},{:.6}",
+            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{},{:.6},{:.3}",
             r.heading_plan,
             u8::from(r.replanned),
             r.controller_us,
@@ -183,7 +186,8 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
             r.zddot_des,
             r.eta,
             u8::from(r.height_limited),
-            r.zdot_des
+            r.zdot_des,
+            r.height_authority
         );
     }
     std::fs::write(path, out).map_err(|e| RunError::Output {

@@ -47,6 +47,9 @@ pub struct HeightOut {
     pub eta: f64,
     /// com-mid limited its command (height band or λ bounds).
     pub limited: bool,
+    /// The height controller's authority over the step, in [0, 1] (the hybrid's handover; 1 without one, 0
+    /// while standing).
+    pub authority: f64,
     /// Lateral CoM position relative to the stance CoP, heading frame: y − y_CoP `[m]`.
     pub y_rel: f64,
     /// The CoP: the stance foot, or the midpoint of the feet while standing, world frame `[m]`.
@@ -252,6 +255,7 @@ impl HeightStage {
                         acc: gdd + zddot,
                     },
                     lambda: (zddot + GRAVITY) / z,
+                    authority: w,
                     s: d.s,
                     v_lyap: d.v,
                     eta: d.eta,
