@@ -283,6 +283,7 @@ mod tests {
             v_lyap: 5e-7,
             eta: 0.25,
             limited: true,
+            authority: 0.5,
             y_rel: -0.04,
             p_world_cop: [0.9, 2.1],
         };
@@ -297,6 +298,7 @@ mod tests {
             ([1.0, 2.0, 0.8], [0.3, -0.1, 0.05])
         );
         assert_eq!((r.z_des, r.zddot_des, r.lambda), (0.79, -0.5, 12.0));
+        assert_eq!((r.zdot_des, r.height_authority), (0.01, 0.5));
         assert_eq!(
             (r.s, r.v_lyap, r.eta, r.height_limited),
             (1e-3, 5e-7, 0.25, true)
