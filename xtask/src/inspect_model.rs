@@ -1,10 +1,10 @@
-//! `cargo xtask inspect-model <urdf> [--q JSON] [--v JSON]`: the dynamics of a URDF at one configuration, as
-//! one JSON object on stdout.
+//! `cargo xtask inspect-model <urdf> [--strict] [--q JSON] [--v JSON]`: the dynamics of a URDF at one
+//! configuration, as one JSON object on stdout; the loader's warnings (permissive mode) on stderr.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use wbos_low::{DynamicsData, RobotModel};
+use wbos_low::{DynamicsData, LoadOptions, RobotModel};
 
 const LAYOUT: &str = "Generalized coordinates (wbos-low convention):
   q = [x, y, z of the base origin in the world [m],
@@ -24,6 +24,10 @@ bias = b + g at (q, v); matrices are arrays of rows; com_jacobian is 3 x nv in w
 pub struct Args {
     /// The URDF file.
     urdf: PathBuf,
+    /// Reject what the permissive loader accepts with a warning (massless links on moving joints, singular or
+    /// slightly negative inertias, triangle-inequality violations, <mesh>/<texture> without filename).
+    #[arg(long)]
+    strict: bool,
     /// Generalized positions q as a JSON array of nq numbers (see --help for the layout).
     #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
@@ -55,8 +59,16 @@ fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 
 /// Runs the command.
 pub fn run(args: Args) -> ExitCode {
-    let model = match RobotModel::from_urdf_path(&args.urdf) {
-        Ok(m) => m,
+    let opts = LoadOptions {
+        strict: args.strict,
+    };
+    let model = match RobotModel::load_urdf_path(&args.urdf, opts) {
+        Ok(loaded) => {
+            for w in &loaded.warnings {
+                eprintln!("warning: {w}");
+            }
+            loaded.model
+        }
         Err(e) => return crate::bad_input(e),
     };
     let q = match &args.q {

@@ -12,6 +12,7 @@ pub mod error;
 pub mod foot_placement;
 pub mod gait;
 pub mod linalg;
+pub mod load;
 pub mod model;
 pub mod projection;
 pub mod spatial;
@@ -35,6 +36,7 @@ pub use foot_placement::{
     place_foot_on_plan,
 };
 pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
+pub use load::{LoadOptions, LoadWarning, LoadedModel, WarningKind};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
 pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
 pub use step_timing::{StepClock, StepTiming, StepTimingSettings, adapt_step_timing};

@@ -11,6 +11,10 @@ use std::path::Path;
 use nalgebra::{DVector, Matrix3, Rotation3, SymmetricEigen, Vector3};
 
 use crate::error::ModelError;
+use crate::load::{
+    LoadOptions, LoadWarning, LoadedModel, NEGATIVE_MOMENT_TOLERANCE_KGM2, TRIANGLE_ROUNDING_REL, WarningKind,
+    patch_missing_filenames,
+};
 use crate::spatial::{Pose, SpatialInertia};
 
 /// Index of a link in [`RobotModel::link_names`] order (file order).
@@ -113,8 +117,13 @@ fn pose_of(p: &urdf_rs::Pose) -> Pose {
     }
 }
 
-/// Checks a link's mass and inertia; returns its spatial inertia in the link frame.
-fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, ModelError> {
+/// Checks a link's mass and inertia; returns its spatial inertia in the link frame. In permissive mode a
+/// singular or slightly negative inertia and a triangle-inequality violation are pushed to `warnings`.
+fn link_inertia(
+    link: &urdf_rs::Link,
+    opts: LoadOptions,
+    warnings: &mut Vec<LoadWarning>,
+) -> Result<SpatialInertia, ModelError> {
     let inertial = &link.inertial;
     let m = inertial.mass.value;
     let name = || link.name.clone();
@@ -152,16 +161,32 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, ModelError> {
         let mut mo = [eig[0], eig[1], eig[2]];
         mo.sort_by(|a, b| a.total_cmp(b));
         if mo[0] <= 0.0 {
-            return Err(ModelError::InertiaNotPositiveDefinite {
+            if opts.strict || mo[0] < -NEGATIVE_MOMENT_TOLERANCE_KGM2 {
+                return Err(ModelError::InertiaNotPositiveDefinite {
+                    link: name(),
+                    moments: mo,
+                });
+            }
+            warnings.push(LoadWarning {
                 link: name(),
-                moments: mo,
+                kind: WarningKind::SingularInertia { moments: mo },
             });
         }
-        // Relative tolerance: URDF inertias are usually printed with ~6 significant digits.
+        // Relative tolerance: URDF inertias are usually printed with ~6 significant digits. Permissive mode
+        // accepts any violation (Pinocchio does; M, b, g stay defined) and says whether it is rounding.
         if mo[0] + mo[1] < mo[2] * (1.0 - 1e-6) {
-            return Err(ModelError::InertiaTriangleInequality {
+            if opts.strict {
+                return Err(ModelError::InertiaTriangleInequality {
+                    link: name(),
+                    moments: mo,
+                });
+            }
+            warnings.push(LoadWarning {
                 link: name(),
-                moments: mo,
+                kind: WarningKind::TriangleInequality {
+                    moments: mo,
+                    rounding: mo[0] + mo[1] >= mo[2] * (1.0 - TRIANGLE_ROUNDING_REL),
+                },
             });
         }
     }
@@ -172,24 +197,53 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, ModelError> {
 }
 
 impl RobotModel {
-    /// Loads a model from URDF text.
+    /// Loads a model from URDF text, strictly (every habit [`LoadOptions`] lists is an error). For
+    /// permissive loading with warnings, see [`Self::load_urdf_str`].
     pub fn from_urdf_str(urdf: &str) -> Result<Self, ModelError> {
-        let robot = urdf_rs::read_from_string(urdf)
-            .map_err(|e| ModelError::Parse(e.to_string().replace('\n', " ")))?;
-        Self::from_urdf_robot(&robot)
+        Ok(Self::load_urdf_str(urdf, LoadOptions::strict())?.model)
     }
 
-    /// Loads a model from a URDF file (mesh files it names are not needed).
+    /// Loads a model from a URDF file strictly (mesh files it names are not needed).
     pub fn from_urdf_path(path: &Path) -> Result<Self, ModelError> {
+        Ok(Self::load_urdf_path(path, LoadOptions::strict())?.model)
+    }
+
+    /// Builds and validates the model from a parsed URDF, strictly.
+    pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Self, ModelError> {
+        Ok(Self::load_urdf_robot(robot, LoadOptions::strict())?.model)
+    }
+
+    /// Loads a model from URDF text with `opts`; the warnings name each link whose habit was accepted.
+    pub fn load_urdf_str(urdf: &str, opts: LoadOptions) -> Result<LoadedModel, ModelError> {
+        let (text, mut warnings) = if opts.strict {
+            (std::borrow::Cow::Borrowed(urdf), Vec::new())
+        } else {
+            let (t, w) = patch_missing_filenames(urdf);
+            (std::borrow::Cow::Owned(t), w)
+        };
+        let robot = urdf_rs::read_from_string(&text)
+            .map_err(|e| ModelError::Parse(e.to_string().replace('\n', " ")))?;
+        let mut loaded = Self::load_urdf_robot(&robot, opts)?;
+        warnings.append(&mut loaded.warnings);
+        loaded.warnings = warnings;
+        Ok(loaded)
+    }
+
+    /// Loads a model from a URDF file with `opts` (mesh files it names are not needed).
+    pub fn load_urdf_path(path: &Path, opts: LoadOptions) -> Result<LoadedModel, ModelError> {
         let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_urdf_str(&text)
+        Self::load_urdf_str(&text, opts)
     }
 
-    /// Builds and validates the model from a parsed URDF.
-    pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Self, ModelError> {
+    /// Builds and validates the model from a parsed URDF with `opts`.
+    pub fn load_urdf_robot(
+        robot: &urdf_rs::Robot,
+        opts: LoadOptions,
+    ) -> Result<LoadedModel, ModelError> {
+        let mut warnings = Vec::new();
         if robot.links.is_empty() {
             return Err(ModelError::NoLinks);
         }
@@ -250,7 +304,7 @@ impl RobotModel {
         let inertias: Vec<SpatialInertia> = robot
             .links
             .iter()
-            .map(link_inertia)
+            .map(|l| link_inertia(l, opts, &mut warnings))
             .collect::<Result<_, _>>()?;
         for j in &robot.joints {
             finite3(&j.origin.xyz.0, || format!("joint `{}` origin xyz", j.name))?;
@@ -381,9 +435,17 @@ impl RobotModel {
         for (ji, j) in joints.iter().enumerate() {
             let m = bodies[ji + 1].inertia.mass;
             if m <= 0.0 {
-                return Err(ModelError::NonPositiveMass {
+                if opts.strict {
+                    return Err(ModelError::NonPositiveMass {
+                        link: j.child_link.clone(),
+                        mass: m,
+                    });
+                }
+                warnings.push(LoadWarning {
                     link: j.child_link.clone(),
-                    mass: m,
+                    kind: WarningKind::MasslessMovingLink {
+                        joint: j.name.clone(),
+                    },
                 });
             }
         }
@@ -394,7 +456,7 @@ impl RobotModel {
             .filter(|(_, j)| j.is_actuated())
             .map(|(i, _)| i)
             .collect();
-        Ok(Self {
+        let model = Self {
             name: robot.name.clone(),
             root_link: robot.links[root].name.clone(),
             joint_names: joints.iter().map(|j| j.name.clone()).collect(),
@@ -405,7 +467,11 @@ impl RobotModel {
             total_mass,
             gravity: Vector3::new(0.0, 0.0, -biped_core::GRAVITY),
             actuated,
-        })
+        };
+        if !opts.strict {
+            warnings.extend(crate::load::singular_joints(&model));
+        }
+        Ok(LoadedModel { model, warnings })
     }
 
     /// Replaces the gravity vector (world frame) [m/s²]; the default is (0, 0, −9.81).
