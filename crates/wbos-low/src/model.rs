@@ -4,6 +4,11 @@
 //! continuous or prismatic joint is a moving joint and moves one body. Body 0 is the floating base (the root
 //! link and everything fixed to it); body `i + 1` is moved by joint `i`. Joints are numbered in depth-first
 //! pre-order from the root, children visited in the order their joints appear in the file.
+//!
+//! Every link stays addressable by name ([`RobotModel::link_id`]) after merging: a massless frame link on a
+//! fixed joint (a camera's optical frame) becomes a frame of its parent body. How strictly the inertias and
+//! masses are checked is set by [`crate::LoadOptions`]: the `from_urdf_*` constructors are strict (every habit
+//! is an error); the `load_urdf_*` ones take the options and return warnings naming each link.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -12,8 +17,8 @@ use nalgebra::{DVector, Matrix3, Rotation3, SymmetricEigen, Vector3};
 
 use crate::error::ModelError;
 use crate::load::{
-    LoadOptions, LoadWarning, LoadedModel, NEGATIVE_MOMENT_TOLERANCE_KGM2, TRIANGLE_ROUNDING_REL, WarningKind,
-    patch_missing_filenames,
+    LoadOptions, LoadWarning, LoadedModel, NEGATIVE_MOMENT_TOLERANCE_KGM2, TRIANGLE_ROUNDING_REL,
+    WarningKind, patch_missing_filenames,
 };
 use crate::spatial::{Pose, SpatialInertia};
 

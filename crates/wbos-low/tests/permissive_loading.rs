@@ -57,7 +57,9 @@ fn point_mass_frame_on_fixed_joint_merges_into_parent() {
         joint("j", "revolute", "base", "arm"),
         joint("f", "fixed", "arm", "optical_frame"),
     ]);
-    assert!(matches!(strict_err(&u), ModelError::InertiaNotPositiveDefinite { ref link, .. } if link == "optical_frame"));
+    assert!(
+        matches!(strict_err(&u), ModelError::InertiaNotPositiveDefinite { ref link, .. } if link == "optical_frame")
+    );
     let (m, w) = permissive(&u);
     assert_eq!(w.len(), 1, "{w:?}");
     assert_eq!(w[0].link, "optical_frame");
@@ -76,11 +78,15 @@ fn massless_link_on_moving_joint_with_massive_child() {
         r#"<link name="virtual"/>"#.to_string(),
         link("leg", 1.0, UNIT),
         joint("a", "revolute", "base", "virtual"),
-        joint("b", "revolute", "virtual", "leg").replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="1 0 0"/>"#),
+        joint("b", "revolute", "virtual", "leg")
+            .replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="1 0 0"/>"#),
     ]);
     assert_eq!(
         strict_err(&u),
-        ModelError::NonPositiveMass { link: "virtual".into(), mass: 0.0 }
+        ModelError::NonPositiveMass {
+            link: "virtual".into(),
+            mass: 0.0
+        }
     );
     let (m, w) = permissive(&u);
     assert_eq!(m.n_joints(), 2);
@@ -105,7 +111,10 @@ fn massless_leaf_on_moving_joint_warns_of_a_singular_mass_matrix() {
     let (_, w) = permissive(&u);
     let kinds: Vec<_> = w.iter().map(|w| (&w.link[..], &w.kind)).collect();
     assert_eq!(kinds.len(), 2, "{w:?}");
-    assert!(matches!(kinds[0], ("finger", WarningKind::MasslessMovingLink { .. })));
+    assert!(matches!(
+        kinds[0],
+        ("finger", WarningKind::MasslessMovingLink { .. })
+    ));
     assert!(
         matches!(kinds[1], ("finger", WarningKind::SingularMassMatrix { joint, diagonal }) if joint == "j" && *diagonal == 0.0),
         "{w:?}"
@@ -117,7 +126,10 @@ fn triangle_inequality_by_rounding_and_gross() {
     // A violation by 1e-4 relative (rounding), and PR2's sensor mount (0.001 + 0.001 < 0.01: gross).
     for (moments, rounding) in [([0.1, 0.1, 0.20002], true), ([0.001, 0.001, 0.01], false)] {
         let u = robot(&[link("base", 1.0, moments)]);
-        assert!(matches!(strict_err(&u), ModelError::InertiaTriangleInequality { .. }));
+        assert!(matches!(
+            strict_err(&u),
+            ModelError::InertiaTriangleInequality { .. }
+        ));
         let (_, w) = permissive(&u);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(
@@ -133,11 +145,17 @@ fn tiny_negative_moment_warns_and_a_real_one_is_an_error() {
     // Tiago's antenna: −3.5e-8 kg·m² (accepted); a sign error of −0.1 kg·m² (rejected in both modes).
     let tiny = robot(&[link("base", 1.0, [-3.5e-8, 0.1, 0.1])]);
     let (_, w) = permissive(&tiny);
-    assert!(matches!(w[0].kind, WarningKind::SingularInertia { .. }), "{w:?}");
+    assert!(
+        matches!(w[0].kind, WarningKind::SingularInertia { .. }),
+        "{w:?}"
+    );
     let wrong = robot(&[link("base", 1.0, [-0.1, 0.1, 0.1])]);
     for opts in [LoadOptions::strict(), LoadOptions::permissive()] {
         let e = RobotModel::load_urdf_str(&wrong, opts).expect_err("rejected");
-        assert!(matches!(e, ModelError::InertiaNotPositiveDefinite { ref link, .. } if link == "base"), "{e:?}");
+        assert!(
+            matches!(e, ModelError::InertiaNotPositiveDefinite { ref link, .. } if link == "base"),
+            "{e:?}"
+        );
     }
 }
 
@@ -153,7 +171,9 @@ fn texture_without_filename() {
         w,
         [LoadWarning {
             link: "base".into(),
-            kind: WarningKind::MissingFilename { element: "texture".into() }
+            kind: WarningKind::MissingFilename {
+                element: "texture".into()
+            }
         }]
     );
 }
@@ -163,25 +183,50 @@ fn broken_files_are_errors_in_permissive_mode_too() {
     let base = link("base", 1.0, UNIT);
     let arm = link("arm", 1.0, UNIT);
     let cases: Vec<(String, fn(&ModelError) -> bool)> = vec![
-        ("<robot name='x'><link name='a'>".into(), |e| matches!(e, ModelError::Parse(_))),
-        (robot(&[base.clone(), base.clone()]), |e| matches!(e, ModelError::DuplicateLink { .. })),
-        (robot(&[arm.clone(), joint("j", "revolute", "ghost", "arm")]), |e| {
-            matches!(e, ModelError::MissingParentLink { .. })
+        ("<robot name='x'><link name='a'>".into(), |e| {
+            matches!(e, ModelError::Parse(_))
         }),
-        (robot(&[link("base", -2.0, UNIT)]), |e| matches!(e, ModelError::NonPositiveMass { .. })),
-        (robot(&[link("base", f64::NAN, UNIT)]), |e| matches!(e, ModelError::NonFiniteMass { .. })),
+        (robot(&[base.clone(), base.clone()]), |e| {
+            matches!(e, ModelError::DuplicateLink { .. })
+        }),
         (
-            robot(&[base.clone(), arm.clone(), joint("j", "revolute", "base", "arm").replace("0 1 0", "0 0 0")]),
+            robot(&[arm.clone(), joint("j", "revolute", "ghost", "arm")]),
+            |e| matches!(e, ModelError::MissingParentLink { .. }),
+        ),
+        (robot(&[link("base", -2.0, UNIT)]), |e| {
+            matches!(e, ModelError::NonPositiveMass { .. })
+        }),
+        (robot(&[link("base", f64::NAN, UNIT)]), |e| {
+            matches!(e, ModelError::NonFiniteMass { .. })
+        }),
+        (
+            robot(&[
+                base.clone(),
+                arm.clone(),
+                joint("j", "revolute", "base", "arm").replace("0 1 0", "0 0 0"),
+            ]),
             |e| matches!(e, ModelError::ZeroAxis { .. }),
         ),
         (
-            robot(&[base.clone(), arm.clone(), joint("j", "revolute", "base", "arm").replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#)]),
+            robot(&[
+                base.clone(),
+                arm.clone(),
+                joint("j", "revolute", "base", "arm")
+                    .replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#),
+            ]),
             |e| matches!(e, ModelError::LimitOrder { .. }),
         ),
-        (robot(&[base.clone(), arm.clone(), joint("j", "planar", "base", "arm")]), |e| {
-            matches!(e, ModelError::UnsupportedJoint { .. })
+        (
+            robot(&[
+                base.clone(),
+                arm.clone(),
+                joint("j", "planar", "base", "arm"),
+            ]),
+            |e| matches!(e, ModelError::UnsupportedJoint { .. }),
+        ),
+        (robot(&[base.clone(), arm]), |e| {
+            matches!(e, ModelError::MultipleRoots { .. })
         }),
-        (robot(&[base.clone(), arm]), |e| matches!(e, ModelError::MultipleRoots { .. })),
     ];
     for (u, expected) in cases {
         let e = RobotModel::load_urdf_str(&u, LoadOptions::permissive()).expect_err("broken");

@@ -40,7 +40,7 @@ fn rel_err(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Checks one robot at each of its configurations; returns their number, or the first disagreement.
-fn check_robot(r: &Value) -> Result<usize, String> {
+fn check_robot(r: &Value, worst: &mut f64) -> Result<usize, String> {
     let file = r["file"].as_str().expect("file");
     let path = std::path::Path::new(r["path"].as_str().expect("path"));
     let loaded = RobotModel::load_urdf_path(path, LoadOptions::permissive())
@@ -88,12 +88,16 @@ fn check_robot(r: &Value) -> Result<usize, String> {
             perm.iter().map(|&p| x[p]).collect()
         };
         let checks = [
-            ("M", rel_err(data.mass_matrix().as_slice(), m_pin.as_slice())),
+            (
+                "M",
+                rel_err(data.mass_matrix().as_slice(), m_pin.as_slice()),
+            ),
             ("nle", rel_err(data.bias().as_slice(), &permute("nle"))),
             ("g", rel_err(data.gravity().as_slice(), &permute("g"))),
             ("com", rel_err(data.com().as_slice(), &vec_of(&c["com"]))),
         ];
         for (what, e) in checks {
+            *worst = worst.max(e);
             if !(e <= TOL) {
                 return Err(format!(
                     "{file} config {k}: {what} differs from Pinocchio's by {e:e} relative (tolerance {TOL:e})"
@@ -112,7 +116,7 @@ fn corpus_agrees_with_pinocchio() {
     let json: Value = serde_json::from_str(&text).expect("valid JSON");
     let robots = json["robots"].as_array().expect("robots");
     let mut failures = Vec::new();
-    let (mut pin_loads, mut agree, mut configs) = (0, 0, 0);
+    let (mut pin_loads, mut agree, mut configs, mut worst) = (0, 0, 0, 0.0f64);
     for r in robots {
         if r.get("configs").is_none() {
             println!("{}: Pinocchio rejects it too", r["file"]);
@@ -135,7 +139,7 @@ fn corpus_agrees_with_pinocchio() {
             }
             continue;
         }
-        match check_robot(r) {
+        match check_robot(r, &mut worst) {
             Ok(n) => {
                 agree += 1;
                 configs += n;
@@ -145,7 +149,7 @@ fn corpus_agrees_with_pinocchio() {
     }
     println!(
         "corpus: Pinocchio loads {pin_loads} of {}; {agree} load here and agree to {TOL:e} ({configs} \
-         configurations); {} rejected by design",
+         configurations, worst relative difference {worst:e}); {} rejected by design",
         robots.len(),
         REJECTED.len()
     );
