@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 use wbos_low::{DynamicsData, LoadOptions, RobotModel, compute_all_terms};
 
-/// Relative agreement required: max |ours − Pinocchio| ≤ TOL · max |Pinocchio| per quantity. Both sides are
+/// Relative agreement required, entry by entry ([`rel_err`]). Both sides are
 /// recursive O(n) algorithms in double precision over ≤ 100 bodies: rounding grows like n·ε ≈ 1e-14, and the
 /// inputs (rpy → rotation, inertia transport across merged fixed links) differ only by rounding. 1e-9 leaves
 /// five orders of margin and still catches any mismodelled link heavier than 1e-9 of the robot.
@@ -29,14 +29,19 @@ fn vec_of(v: &Value) -> Vec<f64> {
     v.as_array().expect("array").iter().map(f).collect()
 }
 
-/// max |a − b| / max |b| (b the reference; an all-zero reference compares absolutely).
+/// Entry-wise relative difference max_i |a_i − b_i| / max(|b_i|, FLOOR · max_j |b_j|), b the reference (an
+/// all-zero reference compares absolutely). The floor keeps entries that are rounding-level zeros from dividing
+/// by nothing, while a small entry (a finger's inertia, 1e-3 of the robot's mass) is still held to TOL of
+/// itself: with this floor a 1e-7 change of a 0.026 kg·m² entry of Talos's M (max 90) fails, as a plain
+/// norm-relative check would not.
 fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    const FLOOR: f64 = 1e-3;
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let diff = a
-        .iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    if scale > 0.0 { diff / scale } else { diff }
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+        let d = (x - y).abs();
+        let s = y.abs().max(FLOOR * scale);
+        m.max(if s > 0.0 { d / s } else { d })
+    })
 }
 
 /// Checks one robot at each of its configurations; returns their number, or the first disagreement.
