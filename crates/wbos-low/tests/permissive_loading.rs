@@ -178,11 +178,14 @@ fn texture_without_filename() {
     );
 }
 
+/// A predicate on the error a broken file must give.
+type Expected = fn(&ModelError) -> bool;
+
 #[test]
 fn broken_files_are_errors_in_permissive_mode_too() {
     let base = link("base", 1.0, UNIT);
     let arm = link("arm", 1.0, UNIT);
-    let cases: Vec<(String, fn(&ModelError) -> bool)> = vec![
+    let cases: Vec<(String, Expected)> = vec![
         ("<robot name='x'><link name='a'>".into(), |e| {
             matches!(e, ModelError::Parse(_))
         }),

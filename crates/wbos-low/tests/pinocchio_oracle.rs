@@ -103,7 +103,7 @@ fn check_robot(r: &Value, worst: &mut f64) -> Result<usize, String> {
         ];
         for (what, e) in checks {
             *worst = worst.max(e);
-            if !(e <= TOL) {
+            if e.is_nan() || e > TOL {
                 return Err(format!(
                     "{file} config {k}: {what} differs from Pinocchio's by {e:e} relative (tolerance {TOL:e})"
                 ));
