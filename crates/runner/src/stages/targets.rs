@@ -445,6 +445,17 @@ mod tests {
         )
     }
 
+    /// Single support on the left foot from t = 1 s, step 0 of nominal duration T.
+    fn left_stance() -> GaitPhase {
+        GaitPhase::Single {
+            stance: Side::Left,
+            t0: 1.0,
+            duration: T,
+            t_offset: 0.0,
+            k: 0,
+        }
+    }
+
     fn kin() -> Kinematics {
         Kinematics {
             com: Vector3::new(0.0, 0.0, 0.79),
@@ -494,13 +505,7 @@ mod tests {
         let mut s = stage();
         let (p, mut k) = (plan(), kin());
         s.start_step(Side::Left, &k);
-        let phase = GaitPhase::Single {
-            stance: Side::Left,
-            t0: 1.0,
-            duration: T,
-            t_offset: 0.0,
-            k: 0,
-        };
+        let phase = left_stance();
         let tick = |s: &mut TargetStage, k: &Kinematics, t_in: f64| {
             s.update(&phase, &p, &HeightOut::default(), k, &k.com, 1.0 + t_in)
         };
@@ -530,13 +535,7 @@ mod tests {
     #[test]
     fn a_push_toward_the_stance_side_brings_the_touchdown_forward() {
         let p = plan();
-        let phase = GaitPhase::Single {
-            stance: Side::Left,
-            t0: 1.0,
-            duration: T,
-            t_offset: 0.0,
-            k: 0,
-        };
+        let phase = left_stance();
         let run = |enabled: bool, vy: f64| {
             let mut s = stage();
             s.timing.enabled = enabled;
@@ -561,13 +560,7 @@ mod tests {
         let mut s = stage();
         let (p, mut k) = (plan(), kin());
         s.start_step(Side::Left, &k);
-        let phase = GaitPhase::Single {
-            stance: Side::Left,
-            t0: 1.0,
-            duration: T,
-            t_offset: 0.0,
-            k: 0,
-        };
+        let phase = left_stance();
         let at = |s: &mut TargetStage, k: &Kinematics, t: f64| {
             s.update(&phase, &p, &HeightOut::default(), k, &k.com, t)
         };
