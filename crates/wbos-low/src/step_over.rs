@@ -297,6 +297,16 @@ mod tests {
         StepOverSettings::default()
     }
 
+    /// The default settings' step-over (its full duration, end depth 3 cm) from `p_o` to `target` at `tau`
+    /// `[s]` after the obstruction.
+    fn over(p_o: &Vector3<f64>, target: &Vector3<f64>, tau: f64) -> PointTarget {
+        let s = settings();
+        let kind = StepOverKind::Over {
+            duration: s.duration,
+        };
+        step_over_target(&s, kind, 0.03, p_o, target, tau)
+    }
+
     /// The reference starts at the obstruction at rest, is `lift` higher and backed off at the end of the
     /// rise, is over the landing point at `lift` above the obstruction at the end of the transfer, and ends
     /// `end_depth` below the landing height at rest. 1e-12 covers the rounding of the polynomials.
@@ -305,18 +315,7 @@ mod tests {
         let s = settings();
         let p_o = Vector3::new(1.0, -0.1, 0.05);
         let target = Vector3::new(1.1, -0.1, 0.01);
-        let at = |sigma: f64| {
-            step_over_target(
-                &s,
-                StepOverKind::Over {
-                    duration: s.duration,
-                },
-                0.03,
-                &p_o,
-                &target,
-                sigma * s.duration,
-            )
-        };
+        let at = |sigma: f64| over(&p_o, &target, sigma * s.duration);
         let start = at(0.0);
         assert!(
             (start.pos - p_o).norm() < 1e-12 && start.vel.norm() < 1e-12,
@@ -358,17 +357,7 @@ mod tests {
         let target = Vector3::new(1.3, 0.1, 0.01);
         for i in 0..=35 {
             let tau = f64::from(i) / 100.0 * s.duration;
-            let p = step_over_target(
-                &s,
-                StepOverKind::Over {
-                    duration: s.duration,
-                },
-                0.03,
-                &p_o,
-                &target,
-                tau,
-            )
-            .pos;
+            let p = over(&p_o, &target, tau).pos;
             assert!(
                 p.x <= p_o.x + 1e-12,
                 "σ = {}: x = {}",
@@ -376,17 +365,7 @@ mod tests {
                 p.x
             );
         }
-        let p = step_over_target(
-            &s,
-            StepOverKind::Over {
-                duration: s.duration,
-            },
-            0.03,
-            &p_o,
-            &target,
-            0.35 * s.duration,
-        )
-        .pos;
+        let p = over(&p_o, &target, 0.35 * s.duration).pos;
         assert!(
             p.z > p_o.z + 0.95 * s.lift,
             "risen by 95 % of the lift: {p:?}"
@@ -402,36 +381,9 @@ mod tests {
         let target = Vector3::new(0.5, 0.1, 0.0);
         for sigma in [0.1, 0.3, 0.5, 0.72, 0.9, 1.1] {
             let (t, h) = (sigma * s.duration, 1e-6);
-            let m = step_over_target(
-                &s,
-                StepOverKind::Over {
-                    duration: s.duration,
-                },
-                0.03,
-                &p_o,
-                &target,
-                t - h,
-            );
-            let c = step_over_target(
-                &s,
-                StepOverKind::Over {
-                    duration: s.duration,
-                },
-                0.03,
-                &p_o,
-                &target,
-                t,
-            );
-            let p = step_over_target(
-                &s,
-                StepOverKind::Over {
-                    duration: s.duration,
-                },
-                0.03,
-                &p_o,
-                &target,
-                t + h,
-            );
+            let m = over(&p_o, &target, t - h);
+            let c = over(&p_o, &target, t);
+            let p = over(&p_o, &target, t + h);
             let v_fd = (p.pos - m.pos) / (2.0 * h);
             let a_fd = (p.vel - m.vel) / (2.0 * h);
             assert!(
