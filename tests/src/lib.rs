@@ -1,5 +1,5 @@
-//! End-to-end and cross-crate tests of the workspace live in `tests/tests/`; this library holds the helpers
-//! they share.
+//! End-to-end and cross-crate tests of the workspace live in `tests/tests/e2e/` (one test binary, `--test e2e`);
+//! this library holds the helpers they share.
 #![deny(missing_docs)]
 
 /// The repository root (the folder holding `robots/`, `maps/` and `scenarios/`).

@@ -11,7 +11,7 @@ use super::{GaitShape, HeightBlend, HeightCoupling, Kinematics, OrbitSource};
 const MIN_ORBIT_HALF_WIDTH: f64 = 0.03;
 
 /// Largest deviation of com-mid's target from its own one-tick Taylor prediction that is not a jump: a
-/// continuous command with |z̈| ≤ 2g and |z⃛| ≤ 1000 m/s³ (tests/tests/height_continuity.rs) deviates by at
+/// continuous command with |z̈| ≤ 2g and |z⃛| ≤ 1000 m/s³ (tests/tests/e2e/height_continuity.rs) deviates by at
 /// most 10 µm and 0.5 mm/s in a 1 ms tick; the jumps to catch (a restart, a sign flip of Algorithm 1, the band
 /// clamp zeroing ż) are millimetres and tenths of m/s.
 const JUMP_POS_M: f64 = 1e-4;
