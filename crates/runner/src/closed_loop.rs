@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use biped_core::ContactEvents;
-use biped_sim::{InitialState, Plant, RapierBiped, SimSettings, World};
+use biped_sim::{Plant, RapierBiped, SimSettings, World};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use planner_high::WalkPlan;
 use wbos_low::{GaitStateMachine, RobotModel, SolveStatus, WbosController};
@@ -76,15 +76,15 @@ impl ClosedLoop<RapierBiped> {
 /// # Errors
 /// [`RunError`] for a robot that cannot be found or built.
 pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, RunError> {
-    let robot = s.resolve(scenario_path, "robot", &s.robot)?;
+    let robot = s.load_robot(scenario_path)?;
     let [x, y, yaw] = s.route.start_pose();
-    let mut initial = InitialState::biped_standing();
-    initial.iso_world_torso = Isometry3::from_parts(
-        Translation3::new(x, y, 0.8),
+    // Any height: the feet are lowered onto the ground.
+    let initial = robot.standing(Isometry3::from_parts(
+        Translation3::new(x, y, robot.description.leg_length_m + 0.1),
         UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-    );
-    let mut spec =
-        biped_sim::RobotSpec::from_urdf_path(&robot).map_err(|e| setup::error("biped-sim", e))?;
+    ));
+    let foot_links = robot.foot_links();
+    let mut spec = robot.spec;
     s.model_error.apply(&mut spec).map_err(|link| {
         RunError::Scenario(crate::error::ScenarioError::Invalid {
             path: scenario_path.to_path_buf(),
@@ -94,6 +94,7 @@ pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, R
     })?;
     let settings = SimSettings {
         ground_friction: s.ground.friction,
+        foot_links,
         ..SimSettings::default()
     };
     RapierBiped::new(spec, settings, &world(s), &initial).map_err(|e| setup::error("biped-sim", e))
@@ -124,15 +125,14 @@ impl<P: Plant> ClosedLoop<P> {
     /// # Errors
     /// [`RunError`] naming the level that refused its setup.
     pub fn with_plant(s: &Scenario, scenario_path: &Path, plant: P) -> Result<Self, RunError> {
-        let robot = s.resolve(scenario_path, "robot", &s.robot)?;
+        let robot = s.load_robot(scenario_path)?;
         let (plan, route) = make_plan(s, scenario_path)?;
-        let model = RobotModel::from_urdf_path(&robot).map_err(|e| setup::error("wbos-low", e))?;
+        let model = RobotModel::from_urdf_path(&robot.urdf_path)
+            .map_err(|e| setup::error("wbos-low", e))?;
         setup::check_joint_order(&plant, &model)?;
-        let spec = biped_sim::RobotSpec::from_urdf_path(&robot)
-            .map_err(|e| setup::error("biped-sim", e))?;
-        setup::check_push_links(&spec, s, scenario_path)?;
-        let ws = setup::wbos_settings(s);
-        let sole_depth = setup::sole_depth(&spec, &ws.left_foot_link)?;
+        setup::check_push_links(&robot.spec, s, scenario_path)?;
+        let ws = setup::wbos_settings(s, &robot);
+        let sole_depth = setup::sole_depth(&robot)?;
         let wbos = WbosController::new(&model, ws).map_err(|e| setup::error("wbos-low", e))?;
         let w = &s.walking;
         let shape = GaitShape {
@@ -180,7 +180,7 @@ impl<P: Plant> ClosedLoop<P> {
             height,
             targets,
             actuator,
-            pushes: PushSchedule::new(&s.pushes),
+            pushes: PushSchedule::new(&s.pushes, &robot.description.torso_link),
             last_events: ContactEvents::NONE,
             rows: Vec::with_capacity(n),
             steps: Vec::with_capacity(setup::step_capacity(s)),

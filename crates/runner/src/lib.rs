@@ -16,6 +16,7 @@ pub mod plant_error;
 pub mod plots;
 pub mod record;
 pub mod report;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod stages;

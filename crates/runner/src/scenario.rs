@@ -13,7 +13,7 @@
 //!
 //! ```toml
 //! description = "Stepping in place on flat ground (Fig. 11a)."
-//! robot = "robots/biped.urdf"
+//! robot = "robots/biped.toml"
 //! duration_s = 20.0
 //!
 //! [walking]
@@ -74,7 +74,8 @@ pub struct Scenario {
     /// One line saying what the scenario shows.
     #[serde(default)]
     pub description: String,
-    /// The robot's URDF (relative to the scenario file or the repository root).
+    /// The robot description, `robots/<name>.toml` ([`crate::robot::RobotDescription`]; relative to the scenario
+    /// file or the repository root). A URDF path is taken as the description of the same stem beside it.
     pub robot: PathBuf,
     /// Simulated time `[s]`, in (0, 3600].
     pub duration_s: f64,
@@ -105,9 +106,11 @@ pub struct Scenario {
     /// The actuators: latency, torque bandwidth ([`crate::stages::ActuationSettings`]).
     #[serde(default)]
     pub actuation: crate::stages::ActuationSettings,
-    /// Gains of the whole-body tasks, Eq. (44) (wbos-low's [`TaskGains`]).
+    /// Gains of the whole-body tasks, Eq. (44) (wbos-low's [`TaskGains`]); default the robot description's
+    /// `[gains]`, else wbos-low's defaults. A `[gains]` table replaces the robot's as a whole: keys it omits take
+    /// wbos-low's defaults.
     #[serde(default)]
-    pub gains: TaskGains,
+    pub gains: Option<TaskGains>,
     /// When the run counts as a fall.
     #[serde(default)]
     pub fall: FallLimits,
@@ -256,9 +259,9 @@ impl Default for FallLimits {
 pub struct Push {
     /// Start time `[s]`.
     pub t_s: f64,
-    /// Link pushed (a link of the URDF).
-    #[serde(default = "default_push_link")]
-    pub link: String,
+    /// Link pushed (a link of the URDF); default the robot's torso link.
+    #[serde(default)]
+    pub link: Option<String>,
     /// Point of application in the link frame `[m]`.
     #[serde(default)]
     pub point_m: [f64; 3],
@@ -266,10 +269,6 @@ pub struct Push {
     pub force_n: [f64; 3],
     /// Duration `[s]`, > 0.
     pub duration_s: f64,
-}
-
-fn default_push_link() -> String {
-    "torso".to_owned()
 }
 
 impl Push {
@@ -449,7 +448,7 @@ impl Scenario {
             for (i, v) in p.point_m.iter().enumerate() {
                 check(&format!("push[{k}].point_m[{i}]"), *v, -2.0, 2.0, false)?;
             }
-            if p.link.is_empty() {
+            if p.link.as_deref().is_some_and(str::is_empty) {
                 return Err(ScenarioError::Invalid {
                     path: path.to_path_buf(),
                     field: format!("push[{k}].link"),
@@ -565,7 +564,9 @@ impl Scenario {
         self.placement
             .validate()
             .map_err(|e| level("placement", e))?;
-        self.gains.validate().map_err(|e| level("gains", e))?;
+        if let Some(g) = &self.gains {
+            g.validate().map_err(|e| level("gains", e))?;
+        }
         self.actuation
             .validate()
             .map_err(|r| invalid(format!("actuation.{}", r.name), r.to_string()))?;
@@ -633,6 +634,37 @@ impl Scenario {
                         .join(", ")
                 ),
             })
+    }
+}
+
+impl Scenario {
+    /// The scenario's robot: its description ([`crate::robot::Robot::load`]) and URDF. A `robot` that names a
+    /// URDF takes the description of the same stem beside it.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] on field `robot` naming the missing file or the description's problem.
+    pub fn load_robot(&self, scenario_path: &Path) -> Result<crate::robot::Robot, ScenarioError> {
+        let mut path = self.resolve(scenario_path, "robot", &self.robot)?;
+        if path.extension().is_some_and(|e| e == "urdf") {
+            let description = path.with_extension("toml");
+            if !description.is_file() {
+                return Err(ScenarioError::Invalid {
+                    path: scenario_path.to_path_buf(),
+                    field: "robot".into(),
+                    reason: format!(
+                        "{} is a URDF without a robot description beside it ({}); write one (docs/robot.md)",
+                        path.display(),
+                        description.display()
+                    ),
+                });
+            }
+            path = description;
+        }
+        crate::robot::Robot::load(&path).map_err(|e| ScenarioError::Invalid {
+            path: scenario_path.to_path_buf(),
+            field: "robot".into(),
+            reason: e.to_string(),
+        })
     }
 }
 
@@ -742,7 +774,10 @@ mod tests {
                 .and_then(toml::Value::as_float),
             Some(2.0)
         );
-        assert_eq!(s.pushes[0].link, "torso");
+        assert_eq!(
+            s.pushes[0].link, None,
+            "no link: the robot's torso, named at setup"
+        );
         // 2100 N for 2 ms is the paper's 4.2 N·s push (Fig. 12); 1e-9 covers rounding.
         assert!(
             (s.pushes[0].impulse_ns() - 4.2).abs() < 1e-9,
@@ -750,8 +785,9 @@ mod tests {
             s.pushes[0].impulse_ns()
         );
         assert_eq!(s.route.start_pose(), [1.0, 2.0, 0.5]);
-        assert_eq!(s.gains.swing_foot, wbos_low::tasks::Pd::new(1200.0, 80.0));
-        assert_eq!(s.gains.com_height, TaskGains::default().com_height);
+        let gains = s.gains.expect("the file has [gains]");
+        assert_eq!(gains.swing_foot, wbos_low::tasks::Pd::new(1200.0, 80.0));
+        assert_eq!(gains.com_height, TaskGains::default().com_height);
         assert_eq!(
             (
                 s.gait.stand_time,
@@ -942,6 +978,41 @@ mod tests {
             Path::new("robots/biped.urdf"),
         );
         assert!(ok.is_ok(), "the repository's robot resolves: {ok:?}");
+    }
+
+    #[test]
+    fn a_urdf_takes_the_description_beside_it_and_a_bare_urdf_is_named() {
+        let scn = Path::new("scenarios/example.toml");
+        // The repository's URDF has robots/biped.toml beside it: the same robot as naming the description.
+        let by_urdf = parse(MINIMAL)
+            .expect("parses")
+            .load_robot(scn)
+            .expect("loads");
+        let by_toml = parse("robot = \"robots/biped.toml\"\nduration_s = 2.0\n")
+            .expect("parses")
+            .load_robot(scn)
+            .expect("loads");
+        assert_eq!(by_urdf.description, by_toml.description);
+        assert_eq!(by_urdf.urdf_path, by_toml.urdf_path);
+        // A URDF with no description beside it.
+        let dir = std::env::temp_dir().join(format!("bare-urdf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let urdf = dir.join("bare.urdf");
+        std::fs::copy(crate::workspace_root().join("robots/biped.urdf"), &urdf).expect("copy");
+        let s = parse(&format!(
+            "robot = \"{}\"\nduration_s = 2.0\n",
+            urdf.display()
+        ))
+        .expect("parses");
+        let err = s.load_robot(scn).expect_err("no description");
+        let _ = std::fs::remove_dir_all(&dir);
+        let msg = err.to_string();
+        assert!(
+            msg.contains("field `robot`")
+                && msg.contains("bare.toml")
+                && msg.contains("docs/robot.md"),
+            "message: {msg}"
+        );
     }
 
     #[test]

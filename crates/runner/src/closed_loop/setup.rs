@@ -3,10 +3,12 @@
 
 use std::path::Path;
 
-use biped_sim::{Plant, RobotSpec, ShapeSpec};
+use biped_sim::{Plant, RobotSpec};
+use nalgebra::Vector3;
 use wbos_low::{RobotModel, WbosSettings};
 
 use crate::error::RunError;
+use crate::robot::Robot;
 use crate::scenario::Scenario;
 
 /// A level's refusal of its setup.
@@ -30,43 +32,22 @@ pub(super) fn check_joint_order<P: Plant>(plant: &P, model: &RobotModel) -> Resu
     Ok(())
 }
 
-/// The WBOS settings with the scenario's task gains.
-pub(super) fn wbos_settings(s: &Scenario) -> WbosSettings {
+/// The WBOS settings of the scenario's robot: its feet and contact point (the robot description), the
+/// scenario's task gains, else the robot's, else wbos-low's defaults.
+pub(super) fn wbos_settings(s: &Scenario, robot: &Robot) -> WbosSettings {
+    let d = &robot.description;
     WbosSettings {
-        gains: s.gains,
+        gains: s.gains.or(d.gains).unwrap_or_default(),
+        left_foot_link: d.feet.left.link.clone(),
+        right_foot_link: d.feet.right.link.clone(),
+        contact_point: Vector3::from(d.feet.left.contact_point_m),
         ..WbosSettings::default()
     }
 }
 
-/// Height of the feet's contact points (the foot link origins, on the ankle axes) above their soles `[m]`: the
-/// depth of the lowest (axis-aligned) collision box below the link origin of the foot `foot_link`, from the
-/// URDF.
-pub(super) fn sole_depth(spec: &RobotSpec, foot_link: &str) -> Result<f64, RunError> {
-    let foot = spec
-        .links
-        .iter()
-        .find(|l| l.name == foot_link)
-        .ok_or_else(|| {
-            error(
-                "runner",
-                format!("the robot has no foot link `{foot_link}`"),
-            )
-        })?;
-    foot.collisions
-        .iter()
-        .filter_map(|c| match c.shape {
-            ShapeSpec::Box { size } => {
-                Some(-(c.iso_link_shape.translation.vector.z - 0.5 * size.z))
-            }
-            _ => None,
-        })
-        .reduce(f64::max)
-        .ok_or_else(|| {
-            error(
-                "runner",
-                format!("the foot link `{foot_link}` has no collision box"),
-            )
-        })
+/// Height of the feet's contact points above their soles `[m]` ([`Robot::sole_depth`]).
+pub(super) fn sole_depth(robot: &Robot) -> Result<f64, RunError> {
+    robot.sole_depth("left").map_err(|e| error("runner", e))
 }
 
 /// Every push names a link of the robot (else the push would only fail when it fires, mid-run).
@@ -76,14 +57,15 @@ pub(super) fn check_push_links(
     scenario_path: &Path,
 ) -> Result<(), RunError> {
     for (k, p) in s.pushes.iter().enumerate() {
-        if spec.link_index(&p.link).is_none() {
+        let Some(link) = &p.link else { continue }; // The torso link, checked with the description.
+        if spec.link_index(link).is_none() {
             let links: Vec<&str> = spec.links.iter().map(|l| l.name.as_str()).collect();
             return Err(crate::error::ScenarioError::Invalid {
                 path: scenario_path.to_path_buf(),
                 field: format!("push[{k}].link"),
                 reason: format!(
                     "the robot has no link `{}`; its links: {}",
-                    p.link,
+                    link,
                     links.join(", ")
                 ),
             }

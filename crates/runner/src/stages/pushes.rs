@@ -11,8 +11,8 @@ pub struct PushSchedule {
 }
 
 impl PushSchedule {
-    /// The schedule of the scenario's `[[push]]` entries.
-    pub fn new(pushes: &[crate::scenario::Push]) -> Self {
+    /// The schedule of the scenario's `[[push]]` entries; a push that names no link goes to `torso_link`.
+    pub fn new(pushes: &[crate::scenario::Push], torso_link: &str) -> Self {
         Self {
             pushes: pushes
                 .iter()
@@ -20,7 +20,7 @@ impl PushSchedule {
                     (
                         p.t_s,
                         Push {
-                            link: p.link.clone(),
+                            link: p.link.clone().unwrap_or_else(|| torso_link.to_owned()),
                             p_link_point: Vector3::from(p.point_m),
                             f_world: Vector3::from(p.force_n),
                             duration: p.duration_s,
@@ -71,19 +71,19 @@ mod tests {
     fn a_push_starts_once_at_its_time() {
         let push = crate::scenario::Push {
             t_s: 0.003,
-            link: "torso".into(),
+            link: None,
             point_m: [0.0; 3],
             force_n: [0.0, 1000.0, 0.0],
             duration_s: 0.002,
         };
         let (mut scheduled, mut by_hand, mut none) = (plant(), plant(), plant());
-        let mut sched = PushSchedule::new(std::slice::from_ref(&push));
+        let mut sched = PushSchedule::new(std::slice::from_ref(&push), "torso");
         for tick in 0..20 {
             let t = scheduled.time();
             sched.start_due(t, &mut scheduled).expect("valid push");
             if tick == 3 {
                 by_hand
-                    .push(&PushSchedule::new(std::slice::from_ref(&push)).pushes[0].1)
+                    .push(&PushSchedule::new(std::slice::from_ref(&push), "torso").pushes[0].1)
                     .expect("push");
             }
             for p in [&mut scheduled, &mut by_hand, &mut none] {
@@ -102,13 +102,16 @@ mod tests {
             "no push, no lateral motion: {} m/s",
             vy(&none)
         );
-        let mut again = PushSchedule::new(&[crate::scenario::Push {
-            t_s: 0.0,
-            link: "no_such_link".into(),
-            point_m: [0.0; 3],
-            force_n: [1.0, 0.0, 0.0],
-            duration_s: 0.01,
-        }]);
+        let mut again = PushSchedule::new(
+            &[crate::scenario::Push {
+                t_s: 0.0,
+                link: Some("no_such_link".into()),
+                point_m: [0.0; 3],
+                force_n: [1.0, 0.0, 0.0],
+                duration_s: 0.01,
+            }],
+            "torso",
+        );
         assert!(
             again.start_due(0.0, &mut none).is_err(),
             "an unknown link is the plant's error"

@@ -158,8 +158,9 @@ impl PushSweep {
         let start = Instant::now();
         let base = sweep_base(scenario, controller);
         let robot = base
-            .resolve(scenario_path, "robot", &base.robot)
-            .map_err(RunError::from)?;
+            .load_robot(scenario_path)
+            .map_err(RunError::from)?
+            .urdf_path;
         let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot)
             .map_err(|e| RunError::Setup {
                 level: "wbos-low",
@@ -253,7 +254,7 @@ impl PushSweep {
         scn.duration_s = t_s + s.settle_s;
         scn.pushes = vec![Push {
             t_s,
-            link: "torso".to_owned(),
+            link: None,
             point_m: s.p_torso_point_m,
             force_n: [f * c, f * sn, 0.0],
             duration_s: s.push_duration_s,
