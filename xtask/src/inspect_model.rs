@@ -1,5 +1,7 @@
-//! `cargo xtask inspect-model <urdf> [--strict] [--q JSON] [--v JSON]`: the dynamics of a URDF at one
-//! configuration, as one JSON object on stdout; the loader's warnings (permissive mode) on stderr.
+//! `cargo xtask inspect-model <urdf | robot.toml> [--strict] [--q JSON] [--v JSON]`: the dynamics of a URDF at
+//! one configuration, as one JSON object on stdout; the loader's warnings (permissive mode) on stderr. Given a
+//! robot description, it checks it against its URDF first and adds it (with the scaling factors of
+//! docs/robot.md) as `"robot"`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +24,7 @@ bias = b + g at (q, v); matrices are arrays of rows; com_jacobian is 3 x nv in w
 #[derive(Debug, clap::Args)]
 #[command(after_long_help = LAYOUT)]
 pub struct Args {
-    /// The URDF file.
+    /// The URDF file, or a robot description (`robots/<name>.toml`) naming one.
     urdf: PathBuf,
     /// Reject what the permissive loader accepts with a warning (massless links on moving joints, singular or
     /// slightly negative inertias, triangle-inequality violations, <mesh>/<texture> without filename).
@@ -62,7 +64,16 @@ pub fn run(args: Args) -> ExitCode {
     let opts = LoadOptions {
         strict: args.strict,
     };
-    let model = match RobotModel::load_urdf_path(&args.urdf, opts) {
+    let robot = if args.urdf.extension().is_some_and(|e| e == "toml") {
+        match runner::robot::Robot::load(&args.urdf) {
+            Ok(r) => Some(r),
+            Err(e) => return crate::bad_input(e),
+        }
+    } else {
+        None
+    };
+    let urdf = robot.as_ref().map_or(&args.urdf, |r| &r.urdf_path);
+    let model = match RobotModel::load_urdf_path(urdf, opts) {
         Ok(loaded) => {
             for w in &loaded.warnings {
                 eprintln!("warning: {w}");
@@ -90,7 +101,7 @@ pub fn run(args: Args) -> ExitCode {
         return crate::bad_input(e);
     }
     let com = data.com();
-    let out = serde_json::json!({
+    let mut out = serde_json::json!({
         "nq": model.nq(),
         "nv": model.nv(),
         "total_mass": model.total_mass(),
@@ -103,6 +114,9 @@ pub fn run(args: Args) -> ExitCode {
         "gravity": data.gravity().as_slice(),
         "com_jacobian": rows(data.com_jacobian()),
     });
+    if let Some(r) = &robot {
+        out["robot"] = crate::inspect_robot::describe(r, model.total_mass());
+    }
     println!("{out}");
     ExitCode::SUCCESS
 }

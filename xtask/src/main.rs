@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 
 mod figures;
 mod inspect_model;
+mod inspect_robot;
 mod palette;
 mod plan;
 mod push_sweep;

@@ -85,3 +85,65 @@ fn bad_urdf_is_exit_code_2() {
         1
     );
 }
+
+/// Given the small robot's description, the JSON adds the description and the scaling factors: λ = 0.30/0.80,
+/// and the impulse factor (m/29.3 kg)·√λ with the model's own mass (2.0 kg in robots/small.urdf).
+#[test]
+fn a_robot_description_adds_its_feet_and_scaling() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots/small.toml");
+    let out = xtask()
+        .arg("inspect-model")
+        .arg(&path)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let robot = &json["robot"];
+    assert_eq!(robot["feet"]["left"]["link"], "left_shank");
+    assert_eq!(robot["legs"]["left"]["knee"], "left_knee");
+    assert!(
+        robot["legs"]["left"].get("ankle").is_none(),
+        "no ankle: {robot}"
+    );
+    let f = |k: &str| robot["scaling_from_biped"][k].as_f64().expect(k);
+    let lambda = 0.30 / 0.80;
+    assert!((f("length") - lambda).abs() < 1e-12);
+    assert!((f("kp") - 1.0 / lambda).abs() < 1e-12);
+    let mass = json["total_mass"].as_f64().expect("mass");
+    assert!(
+        (mass - 2.0).abs() < 1e-9,
+        "the URDF's masses sum to 2.0 kg: {mass}"
+    );
+    assert!((f("impulse") - mass / 29.3 * lambda.sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn a_broken_description_is_exit_code_2_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("inspect-robot-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    std::fs::copy(repo.join("small.urdf"), dir.join("small.urdf")).expect("copy");
+    let text = std::fs::read_to_string(repo.join("small.toml")).expect("read");
+    let path = dir.join("small.toml");
+    std::fs::write(
+        &path,
+        text.replace("knee = \"left_knee\"", "knee = \"left_kne\""),
+    )
+    .expect("write");
+    let out = xtask()
+        .arg("inspect-model")
+        .arg(&path)
+        .output()
+        .expect("runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("legs.left.knee") && err.contains("left_kne"),
+        "stderr: {err}"
+    );
+}

@@ -17,4 +17,5 @@ mod scenario_unknown_obstacle;
 mod scenario_walk_forward;
 mod sim_gravity_hold;
 mod sim_model_vs_sim;
+mod small_robot;
 mod workspace_layout;

@@ -154,14 +154,24 @@ impl PushSweep {
         controller: Option<ControllerKind>,
         settings: PushSweepSettings,
     ) -> Result<Self, SweepError> {
+        let mut settings = settings;
         settings.validate()?;
         let start = Instant::now();
         let base = sweep_base(scenario, controller);
-        let robot = base
-            .load_robot(scenario_path)
-            .map_err(RunError::from)?
-            .urdf_path;
-        let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot)
+        let robot = base.load_robot(scenario_path).map_err(RunError::from)?;
+        // The robot's own push point and hip height where the settings leave them open.
+        if settings.p_torso_point_m.is_none() {
+            let torso = robot.spec.link_index(&robot.description.torso_link);
+            let com = torso
+                .map(|i| robot.spec.links[i].p_link_com)
+                .unwrap_or_default();
+            settings.p_torso_point_m = Some(com.into());
+        }
+        if settings.hip_height_m.is_none() {
+            let plant = crate::closed_loop::rapier_plant(&base, scenario_path)?;
+            settings.hip_height_m = Some(biped_sim::Plant::sensed(&plant).p_world_torso.z);
+        }
+        let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot.urdf_path)
             .map_err(|e| RunError::Setup {
                 level: "wbos-low",
                 message: e.to_string(),
@@ -204,12 +214,12 @@ impl PushSweep {
             mass_kg,
             base.walking.com_height_m,
             base.placement.reach,
-            settings.hip_height_m,
+            settings.hip_height_m.unwrap_or_default(),
             t_min,
         )
         .ok_or(SweepError::Invalid {
             field: "hip_height_m",
-            value: settings.hip_height_m,
+            value: settings.hip_height_m.unwrap_or_default(),
             reason: "must lie below the placement's reach",
         })?;
         Ok(Self {
@@ -255,7 +265,7 @@ impl PushSweep {
         scn.pushes = vec![Push {
             t_s,
             link: None,
-            point_m: s.p_torso_point_m,
+            point_m: s.p_torso_point_m.unwrap_or_default(), // Resolved in `new`.
             force_n: [f * c, f * sn, 0.0],
             duration_s: s.push_duration_s,
         }];

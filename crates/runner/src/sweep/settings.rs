@@ -24,13 +24,14 @@ pub struct PushSweepSettings {
     pub max_impulse_ns: f64,
     /// Bisection stops when the bracket is this narrow [N·s], in (0, max_impulse_ns).
     pub tolerance_ns: f64,
-    /// Point of application in the torso frame `[m]`: the torso's CoM (docs/robot.md), so that the line of
-    /// action of every horizontal push passes through it (no yaw moment), as a push normal to a face would.
-    pub p_torso_point_m: [f64; 3],
+    /// Point of application in the torso frame `[m]`; default (`None`) the torso link's CoM from the URDF
+    /// ((0, 0, 0.25) for `biped`, docs/robot.md), so that the line of action of every horizontal push passes
+    /// through it (no yaw moment), as a push normal to a face would.
+    pub p_torso_point_m: Option<[f64; 3]>,
     /// Height of the torso origin (the hip line) above the sole in the nominal stance `h` `[m]`, in (0, 5]:
-    /// the point-foot capture bound's horizontal reach `√(l² − h²)` (`sweep::capture_bound`). Default 0.7615 m
-    /// (docs/robot.md: 0.80 cos 0.35 + 0.01).
-    pub hip_height_m: f64,
+    /// the point-foot capture bound's horizontal reach `√(l² − h²)` (`sweep::capture_bound`). Default (`None`)
+    /// the torso height of the robot's standing pose on the plant (0.7615 m for `biped`: 0.80 cos 0.35 + 0.01).
+    pub hip_height_m: Option<f64>,
 }
 
 impl Default for PushSweepSettings {
@@ -44,8 +45,8 @@ impl Default for PushSweepSettings {
             pilot_s: 6.0,
             max_impulse_ns: 40.0,
             tolerance_ns: 0.25,
-            p_torso_point_m: [0.0, 0.0, 0.25],
-            hip_height_m: 0.7615,
+            p_torso_point_m: None,
+            hip_height_m: None,
         }
     }
 }
@@ -121,7 +122,7 @@ impl PushSweepSettings {
             v > 0.0 && v < self.max_impulse_ns,
             "must be in (0, max_impulse_ns) N·s",
         )?;
-        for (i, v) in self.p_torso_point_m.iter().enumerate() {
+        for (i, v) in self.p_torso_point_m.iter().flatten().enumerate() {
             check(
                 [
                     "p_torso_point_m[0]",
@@ -133,13 +134,14 @@ impl PushSweepSettings {
                 "must be within 1 m of the torso frame",
             )?;
         }
-        let v = self.hip_height_m;
-        check(
-            "hip_height_m",
-            v,
-            v > 0.0 && v <= 5.0,
-            "must be in (0, 5] m",
-        )?;
+        if let Some(v) = self.hip_height_m {
+            check(
+                "hip_height_m",
+                v,
+                v > 0.0 && v <= 5.0,
+                "must be in (0, 5] m",
+            )?;
+        }
         Ok(())
     }
 
@@ -233,7 +235,7 @@ mod tests {
             (
                 "p_torso_point_m[2]",
                 PushSweepSettings {
-                    p_torso_point_m: [0.0, 0.0, 3.0],
+                    p_torso_point_m: Some([0.0, 0.0, 3.0]),
                     ..Default::default()
                 },
             ),
