@@ -16,12 +16,13 @@ use crate::plan::{RoutePlanner, make_plan};
 use crate::record::{ReplanRecord, StepRecord, TickRow};
 use crate::scenario::Scenario;
 use crate::stages::{
-    Actuator, GaitShape, GroundTruth, HeightStage, Kinematics, PushSchedule, TargetSettings,
-    TargetStage, fall_check,
+    Actuator, ContactSource, Estimator, GaitShape, HeightStage, Kinematics, PushSchedule,
+    SensorModel, TargetSettings, TargetStage, fall_check,
 };
 
 mod setup;
 mod tracking;
+mod truth;
 pub use crate::stages::Stop;
 pub use tracking::PlanTrace;
 
@@ -39,7 +40,10 @@ pub struct ClosedLoop<P: Plant = RapierBiped> {
     pub replans: Vec<ReplanRecord>,
     last_replan_t: f64,
     plant: P,
-    estimator: GroundTruth,
+    sensors: SensorModel,
+    estimator: Estimator,
+    /// The true CoM for the logs, when the controller's CoM is not the true one.
+    true_com: Option<truth::TrueCom>,
     wbos: WbosController,
     gait: GaitStateMachine,
     height: HeightStage,
@@ -149,7 +153,17 @@ impl<P: Plant> ClosedLoop<P> {
         .map_err(|e| setup::error("com-mid", e))?;
         let first_stance = plan.step(0).stance;
         let s0 = plant.sensed();
-        let contact = [s0.feet[0].in_contact, s0.feet[1].in_contact];
+        let sensors = SensorModel::new(
+            &s.sensing,
+            s0.joint_positions.len(),
+            plant.dt(),
+            model.gravity(),
+        );
+        let contact = sensors.initial_contact(s0);
+        let estimator = setup::estimator(s, &model, &wbos, s0);
+        let perfect = s.sensing == crate::stages::SensingSettings::default()
+            && matches!(estimator, Estimator::GroundTruth(_));
+        let true_com = (!perfect).then(|| truth::TrueCom::new(&model));
         let gait = GaitStateMachine::new(s.gait, w.step_time_s, first_stance, contact)
             .map_err(|e| setup::error("wbos-low", e))?;
         let targets = TargetStage::new(
@@ -173,7 +187,9 @@ impl<P: Plant> ClosedLoop<P> {
             route,
             replans: Vec::new(),
             last_replan_t: f64::NEG_INFINITY,
-            estimator: GroundTruth::new(model.nq(), model.nv()),
+            estimator,
+            true_com,
+            sensors,
             plant,
             wbos,
             gait,
@@ -205,6 +221,12 @@ impl<P: Plant> ClosedLoop<P> {
         self.height.controller_name()
     }
 
+    /// The estimator, to change its settings before the run (e.g. a negative control without the
+    /// kinematic correction).
+    pub fn estimator_mut(&mut self) -> &mut Estimator {
+        &mut self.estimator
+    }
+
     /// The plant.
     pub fn plant(&self) -> &P {
         &self.plant
@@ -234,24 +256,34 @@ impl<P: Plant> ClosedLoop<P> {
     /// One control tick and one plant step. Returns false when the run must stop.
     fn tick(&mut self) -> bool {
         let t_ctrl = Instant::now();
-        let est = match self.estimator.update(self.plant.sensed()) {
+        let dt = self.plant.dt();
+        let truth = self.plant.sensed();
+        let meas = self.sensors.measure(truth, dt);
+        let est = match self.estimator.update(truth, meas, dt) {
             Ok(e) => e,
-            Err(e) => return self.stop_with(format!("state conversion: {e}")),
+            Err(e) => return self.stop_with(format!("state estimate: {e}")),
         };
-        let (t, p_world_torso, rpy_torso) = (est.t, est.p_world_torso, est.rpy_torso);
+        let (t, p_world_torso) = (est.t, est.p_world_torso);
+        let base_est = truth::base_of_estimate(est);
+        let base_true = truth::base_of_truth(truth);
+        let true_com = self.true_com.as_mut().and_then(|c| c.of(truth));
         let kin = match Kinematics::prepare(&mut self.wbos, &est.q, &est.v) {
             Ok(k) => k,
             Err(e) => return self.stop_with(format!("kinematics: {e:?}")),
         };
         // The swing foot's contacts that are not landings (a toe against an unknown step's face) are hidden
         // from the walking state machine and start a step-over instead.
-        let feet = &self.plant.sensed().feet;
-        let f_feet = [feet[0].f_world, feet[1].f_world];
+        let meas = self.sensors.measurements();
+        let f_feet = meas.f_feet;
+        let contact_events = match self.scenario.sensing.contact {
+            ContactSource::Events => self.last_events,
+            ContactSource::Force => meas.force_events,
+        };
         let step_heading = self.plan.heading(self.gait.step_index());
         let events = self.targets.screen_contacts(
             &self.gait.phase(),
             step_heading,
-            &self.last_events,
+            &contact_events,
             f_feet,
             &kin,
             t,
@@ -284,6 +316,10 @@ impl<P: Plant> ClosedLoop<P> {
         let plant_us = t_plant.elapsed().as_secs_f64() * 1e6;
 
         let sensed = self.plant.sensed();
+        let mut of_stages = TickRow::of_stages(&kin, &height, &tgt);
+        if let Some((c, cd)) = true_com {
+            (of_stages.p_world_com, of_stages.v_world_com) = (c, cd);
+        }
         self.rows.push(TickRow {
             t,
             support: self.gait.support(),
@@ -291,11 +327,13 @@ impl<P: Plant> ClosedLoop<P> {
             f_normal: [sensed.feet[0].normal_force, sensed.feet[1].normal_force],
             tau: *self.actuator.torques(),
             task_err,
-            rpy_torso,
+            rpy_torso: base_true.rpy,
             replanned,
             controller_us,
             plant_us,
-            ..TickRow::of_stages(&kin, &height, &tgt)
+            base_true,
+            base_est,
+            ..of_stages
         });
         if let Err(e) = pushed {
             self.stop = Some(Stop::SimFault(format!("push: {e}")));

@@ -7,6 +7,7 @@
 pub mod closed_loop;
 pub mod convert;
 pub mod error;
+pub mod estimation_error;
 pub mod height;
 mod json;
 pub mod map_plot;
@@ -25,7 +26,7 @@ pub mod sweep;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
-pub use record::{ReplanRecord, StepRecord, TickRow};
+pub use record::{BaseState, ReplanRecord, StepRecord, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};

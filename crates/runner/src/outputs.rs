@@ -178,7 +178,7 @@ mod tests {
             );
         }
         assert_eq!(json["steps"], 5);
-        assert_eq!(files.plots.len(), 5);
+        assert_eq!(files.plots.len(), 7);
         for p in &files.plots {
             let bytes = std::fs::read(p).expect("plot");
             assert!(

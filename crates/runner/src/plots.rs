@@ -1,5 +1,6 @@
 //! PNG plots of a run (plotters, bitmap backend, the DejaVu font embedded): CoM path against the plan,
-//! lateral phase portrait (the paper's Fig. 12), swing time per step (Fig. 11), CoM height, joint torques.
+//! lateral phase portrait (the paper's Fig. 12), swing time per step (Fig. 11), CoM height, joint torques, the
+//! estimator's position and orientation errors.
 
 use std::path::{Path, PathBuf};
 
@@ -283,6 +284,8 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         "swing_times.png",
         "com_height.png",
         "torques.png",
+        "estimation_position.png",
+        "estimation_orientation.png",
     ]
     .map(|f| dir.join(f));
     com_path(p, &files[0])?;
@@ -310,6 +313,28 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
             ("right hip roll", RGBColor(214, 39, 40), |r| r.tau[3]),
             ("right hip pitch", RGBColor(148, 103, 189), |r| r.tau[4]),
             ("right knee", RGBColor(140, 86, 75), |r| r.tau[5]),
+        ],
+    )?;
+    use crate::estimation_error::{orientation_error, position_error, tilt_error};
+    time_series(
+        p.rows,
+        &files[5],
+        "Torso position estimate: estimated - true (0 with estimator = ground_truth)",
+        "error [m]",
+        &[
+            ("x", RGBColor(31, 119, 180), |r| position_error(r)[0]),
+            ("y", RGBColor(255, 127, 14), |r| position_error(r)[1]),
+            ("z", RGBColor(44, 160, 44), |r| position_error(r)[2]),
+        ],
+    )?;
+    time_series(
+        p.rows,
+        &files[6],
+        "Torso orientation estimate: error angle",
+        "error [rad]",
+        &[
+            ("orientation", BLUE, orientation_error),
+            ("tilt (roll, pitch)", RED, tilt_error),
         ],
     )?;
     out.extend(files);

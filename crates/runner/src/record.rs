@@ -8,14 +8,27 @@ use biped_core::{Side, Support};
 use crate::error::RunError;
 use crate::stages::{HeightOut, Kinematics, TargetsOut};
 
+/// The torso's (floating base's) state, world frame: one of the true or the estimated base states of a
+/// [`TickRow`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BaseState {
+    /// Torso origin `[m]`.
+    pub p: [f64; 3],
+    /// Roll, pitch, yaw (ZYX Euler angles of world ← torso) `[rad]`.
+    pub rpy: [f64; 3],
+    /// Linear velocity of the torso origin `[m/s]`.
+    pub v: [f64; 3],
+}
+
 /// The signals of one control tick (one row of `log.csv`). World frame, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TickRow {
     /// Simulated time `[s]`.
     pub t: f64,
-    /// CoM position, world frame `[m]`.
+    /// CoM position, world frame `[m]`, true (the plant's; the controller's estimate when it is ground
+    /// truth).
     pub p_world_com: [f64; 3],
-    /// CoM velocity, world frame [m/s].
+    /// CoM velocity, world frame [m/s], true.
     pub v_world_com: [f64; 3],
     /// Commanded CoM height, world z `[m]`: com-mid's height above the (low-passed) stance CoP, blended at
     /// stance switches.
@@ -53,7 +66,7 @@ pub struct TickRow {
     pub task_err: [f64; 6],
     /// Swing-foot target, world frame `[m]`.
     pub p_world_swing_target: [f64; 3],
-    /// Torso roll, pitch, yaw `[rad]`.
+    /// Torso roll, pitch, yaw `[rad]`, true (the plant's).
     pub rpy_torso: [f64; 3],
     /// Heading of the planned step being walked `[rad]` (the torso has no hip yaw to follow it).
     pub heading_plan: f64,
@@ -63,6 +76,10 @@ pub struct TickRow {
     pub controller_us: f64,
     /// Wall time of the plant step `[µs]`.
     pub plant_us: f64,
+    /// The torso's true state (the plant's).
+    pub base_true: BaseState,
+    /// The torso's state as the controller's estimator saw it.
+    pub base_est: BaseState,
 }
 
 /// One completed step: a swing from lift-off to touchdown.
@@ -139,7 +156,9 @@ stance,contact_left,contact_right,fz_left,fz_right,\
 tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
 err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
 swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
-controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority";
+controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority,\
+base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,\
+base_est_x,base_est_y,base_est_z,base_est_roll,base_est_pitch,base_est_yaw,base_est_vx,base_est_vy,base_est_vz";
 
 /// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
 pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
@@ -176,7 +195,7 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         {
             let _ = write!(out, ",{v:.6}");
         }
-        let _ = writeln!(
+        let _ = write!(
             out,
             ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{},{:.6},{:.3}",
             r.heading_plan,
@@ -189,6 +208,12 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
             r.zdot_des,
             r.height_authority
         );
+        for b in [&r.base_true, &r.base_est] {
+            for v in b.p.iter().chain(&b.rpy).chain(&b.v) {
+                let _ = write!(out, ",{v:.6}");
+            }
+        }
+        out.push('\n');
     }
     std::fs::write(path, out).map_err(|e| RunError::Output {
         path: path.to_path_buf(),

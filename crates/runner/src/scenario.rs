@@ -105,6 +105,13 @@ pub struct Scenario {
     /// The actuators: latency, torque bandwidth ([`crate::stages::ActuationSettings`]).
     #[serde(default)]
     pub actuation: crate::stages::ActuationSettings,
+    /// The controller's sensors ([`crate::stages::SensingSettings`]); the default is perfect sensing.
+    #[serde(default)]
+    pub sensing: crate::stages::SensingSettings,
+    /// Where the controller's state comes from: `"ground_truth"` (the default) or `"kinematic_inertial"`
+    /// ([`crate::stages::EstimatorKind`]).
+    #[serde(default)]
+    pub estimator: crate::stages::EstimatorKind,
     /// Gains of the whole-body tasks, Eq. (44) (wbos-low's [`TaskGains`]).
     #[serde(default)]
     pub gains: TaskGains,
@@ -569,6 +576,9 @@ impl Scenario {
         self.actuation
             .validate()
             .map_err(|r| invalid(format!("actuation.{}", r.name), r.to_string()))?;
+        self.sensing
+            .validate()
+            .map_err(|r| invalid(format!("sensing.{}", r.name), r.to_string()))?;
         self.model_error
             .validate()
             .map_err(|(field, reason)| invalid(format!("model_error.{field}"), reason))?;

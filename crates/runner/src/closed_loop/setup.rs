@@ -6,8 +6,13 @@ use std::path::Path;
 use biped_sim::{Plant, RobotSpec, ShapeSpec};
 use wbos_low::{RobotModel, WbosSettings};
 
+use biped_core::Side;
+
 use crate::error::RunError;
 use crate::scenario::Scenario;
+use crate::stages::{
+    Estimator, EstimatorKind, GroundTruth, KinematicInertial, KinematicInertialSettings,
+};
 
 /// A level's refusal of its setup.
 pub(super) fn error(level: &'static str, e: impl std::fmt::Display) -> RunError {
@@ -28,6 +33,30 @@ pub(super) fn check_joint_order<P: Plant>(plant: &P, model: &RobotModel) -> Resu
         ));
     }
     Ok(())
+}
+
+/// The scenario's estimator, started at the plant's initial state `s0` (the kinematic-inertial one on the
+/// controller's model and its feet).
+pub(super) fn estimator(
+    s: &Scenario,
+    model: &RobotModel,
+    wbos: &wbos_low::WbosController,
+    s0: &biped_sim::Sensed,
+) -> Estimator {
+    match s.estimator {
+        EstimatorKind::GroundTruth => {
+            Estimator::GroundTruth(GroundTruth::new(model.nq(), model.nv()))
+        }
+        EstimatorKind::KinematicInertial => {
+            Estimator::KinematicInertial(Box::new(KinematicInertial::new(
+                model,
+                [wbos.foot_link(Side::Left), wbos.foot_link(Side::Right)],
+                wbos_settings(s).contact_point,
+                KinematicInertialSettings::default(),
+                s0,
+            )))
+        }
+    }
 }
 
 /// The WBOS settings with the scenario's task gains.

@@ -1,10 +1,73 @@
-//! Estimate: the controller's view of the robot state. Today the identity on the plant's sensed ground truth
-//! (the `estimator = "ground_truth"` of a later issue); a kinematic-inertial estimator goes here.
+//! Estimate: the controller's view of the robot state, chosen by the scenario key `estimator`.
+//! `"ground_truth"` (the default, [`GroundTruth`]) takes the torso's pose and twist from the plant's true
+//! state and the joints from the sensors ([`super::Measurements`]): with perfect sensing it is the identity
+//! on the plant's state. `"kinematic_inertial"` ([`KinematicInertial`]) sees nothing but the sensors.
 
 use biped_sim::Sensed;
 use nalgebra::{DVector, Vector3};
+use serde::{Deserialize, Serialize};
 
+use super::kinematic_inertial::KinematicInertial;
+use super::sense::Measurements;
 use crate::convert::{ConvertError, sensed_to_qv_into};
+
+/// The scenario key `estimator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimatorKind {
+    /// The torso's true state, the sensed joints.
+    #[default]
+    GroundTruth,
+    /// IMU and leg kinematics ([`KinematicInertial`]).
+    KinematicInertial,
+}
+
+/// A failed estimate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EstimateError {
+    /// The sensed state does not fit the model's coordinates.
+    #[error(transparent)]
+    Convert(#[from] ConvertError),
+    /// The model refused the encoder angles.
+    #[error("leg kinematics: {0}")]
+    Kinematics(#[from] wbos_low::DynamicsError),
+}
+
+/// The estimator of a run.
+#[derive(Debug, Clone)]
+pub enum Estimator {
+    /// `estimator = "ground_truth"`.
+    GroundTruth(GroundTruth),
+    /// `estimator = "kinematic_inertial"`.
+    KinematicInertial(Box<KinematicInertial>),
+}
+
+impl Estimator {
+    /// The estimate of this tick from the plant's true state `truth` (read by the ground-truth estimator
+    /// only) and the measurements `m`, `dt` `[s]` after the last one.
+    ///
+    /// # Errors
+    /// [`EstimateError`] for a state that does not fit the model.
+    pub fn update(
+        &mut self,
+        truth: &Sensed,
+        m: &Measurements,
+        dt: f64,
+    ) -> Result<&Estimate, EstimateError> {
+        match self {
+            Self::GroundTruth(g) => Ok(g.update_with(truth, m)?),
+            Self::KinematicInertial(k) => Ok(k.update(m, dt)?),
+        }
+    }
+
+    /// The last estimate.
+    pub fn estimate(&self) -> &Estimate {
+        match self {
+            Self::GroundTruth(g) => g.estimate(),
+            Self::KinematicInertial(k) => k.estimate(),
+        }
+    }
+}
 
 /// The estimated state of one tick.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +82,8 @@ pub struct Estimate {
     pub p_world_torso: Vector3<f64>,
     /// Torso roll, pitch, yaw (ZYX Euler angles of world ← torso) `[rad]`.
     pub rpy_torso: [f64; 3],
+    /// Linear velocity of the torso origin, world axes `[m/s]`.
+    pub v_world_torso: Vector3<f64>,
 }
 
 /// The ground-truth estimator: copies the sensed state into the controller's coordinates (no allocation).
@@ -37,6 +102,7 @@ impl GroundTruth {
                 v: DVector::zeros(nv),
                 p_world_torso: Vector3::zeros(),
                 rpy_torso: [0.0; 3],
+                v_world_torso: Vector3::zeros(),
             },
         }
     }
@@ -54,8 +120,38 @@ impl GroundTruth {
         sensed_to_qv_into(sensed, &mut self.est.q, &mut self.est.v)?;
         self.est.t = sensed.time;
         self.est.p_world_torso = sensed.p_world_torso;
+        self.est.v_world_torso = sensed.v_world_torso;
         let (roll, pitch, yaw) = sensed.q_world_torso.euler_angles();
         self.est.rpy_torso = [roll, pitch, yaw];
+        Ok(&self.est)
+    }
+
+    /// The torso's state from `truth`, the joints from the measurements `m` (with perfect sensing, the
+    /// same as [`Self::update`]).
+    ///
+    /// # Errors
+    /// [`ConvertError`] when the sensed joints do not match the model's coordinates.
+    pub fn update_with(
+        &mut self,
+        truth: &Sensed,
+        m: &Measurements,
+    ) -> Result<&Estimate, ConvertError> {
+        self.update(truth)?;
+        let n = truth.joint_positions.len();
+        if m.joint_positions.len() != n || m.joint_velocities.len() != n {
+            return Err(ConvertError::Inconsistent {
+                positions: m.joint_positions.len(),
+                velocities: m.joint_velocities.len(),
+            });
+        }
+        self.est
+            .q
+            .rows_mut(7, n)
+            .copy_from_slice(&m.joint_positions);
+        self.est
+            .v
+            .rows_mut(6, n)
+            .copy_from_slice(&m.joint_velocities);
         Ok(&self.est)
     }
 }

@@ -1,23 +1,29 @@
 //! The stages of one closed-loop tick, each a small type or function with its own test:
 //!
 //! ```text
-//! plant.sensed ─► estimate ─► kinematics (WBOS prepare) ─► gait state (contact-event FSM)
+//! plant.sensed ─► sense ─► estimate ─► kinematics (WBOS prepare) ─► gait state (contact-event FSM)
 //!   ─► height command (com-mid) ─► foot placement + swing targets ─► WBOS ─► actuate ─► plant.step ─► record
 //! ```
 //!
-//! `ClosedLoop::tick` ([`crate::closed_loop`]) calls them in this order. Sensing is the plant's
-//! ([`biped_sim::Plant::sensed`]); the estimate is the identity on that ground truth today
-//! ([`GroundTruth`]); actuation is the identity ([`Actuator`]). Frames: world x forward, y left, z up; the
+//! `ClosedLoop::tick` ([`crate::closed_loop`]) calls them in this order. The sensors ([`SensorModel`],
+//! `[sensing]`) measure the plant's true state ([`biped_sim::Plant::sensed`]); the estimator
+//! ([`Estimator`], `estimator = ...`) turns the measurements into the controller's state; actuation adds
+//! latency and a lag ([`Actuator`]). Only logging and the fall check read the plant's true state. Frames: world x forward, y left, z up; the
 //! *heading frame* of a step is the world turned by the step's heading ([`biped_core::Heading`]).
 
 mod actuate;
+mod attitude;
+mod base_filter;
 mod estimate;
 mod fall;
 mod height;
 mod height_blend;
 mod height_coupling;
+mod kinematic_inertial;
 mod kinematics;
+pub(crate) mod noise;
 mod pushes;
+mod sense;
 mod swing_clock;
 mod targets;
 
@@ -34,11 +40,16 @@ pub struct GaitShape {
     /// Nominal CoM height z_n above the ground `[m]` (ω = √(g / z_n)).
     pub z_nominal: f64,
 }
-pub use estimate::{Estimate, GroundTruth};
+pub use attitude::{Attitude, AttitudeGains};
+pub use base_filter::{AxisFilter, BaseFilter};
+pub use estimate::{Estimate, EstimateError, Estimator, EstimatorKind, GroundTruth};
 pub use fall::{FallLimits, Stop, fall_check};
 pub use height::{HeightOut, HeightStage};
 pub use height_blend::HeightBlend;
 pub use height_coupling::{HeightCoupling, OrbitSource};
+pub use kinematic_inertial::{KinematicInertial, KinematicInertialSettings};
 pub use kinematics::Kinematics;
+pub use noise::Gaussian;
 pub use pushes::PushSchedule;
+pub use sense::{ContactSource, Measurements, SensingSettings, SensorModel};
 pub use targets::{TargetSettings, TargetStage, TargetsOut};

@@ -1,0 +1,200 @@
+//! Sensing and the kinematic-inertial estimator in the closed loop (`[sensing]`, `estimator = ...`):
+//! the defaults change nothing, the estimator tracks the truth within bounds derived from its own
+//! parameters and the gait, a filter without its kinematic correction does not, and `walk_forward` still
+//! meets its expectations on the estimate with the goal's noisy sensors.
+
+use runner::Scenario;
+use runner::closed_loop::ClosedLoop;
+use runner::estimation_error::{EstimationError, estimation_error};
+use runner::stages::{Estimator, EstimatorKind, KinematicInertialSettings};
+
+/// The rows of a run with the timing columns zeroed (wall time differs between any two runs).
+fn rows_without_timing(lp: &ClosedLoop) -> Vec<runner::TickRow> {
+    lp.rows
+        .iter()
+        .map(|r| runner::TickRow {
+            controller_us: 0.0,
+            plant_us: 0.0,
+            ..*r
+        })
+        .collect()
+}
+
+/// The goal's noise (issue 15): encoders 1 mrad, gyro 0.01 rad/s, accelerometer 0.1 m/s², the joint
+/// velocities differenced from the encoders.
+fn goal_sensing(s: &mut Scenario) {
+    s.estimator = EstimatorKind::KinematicInertial;
+    s.sensing.encoder_noise_rad = 1e-3;
+    s.sensing.gyro_noise_rad_s = 0.01;
+    s.sensing.accel_noise_m_s2 = 0.1;
+}
+
+fn kinematic_inertial(s: &mut Scenario) {
+    s.estimator = EstimatorKind::KinematicInertial;
+}
+
+/// Steps completed over the rows: lift-offs of either foot, for the random-walk bound.
+fn steps(lp: &ClosedLoop) -> usize {
+    lp.steps.len().max(1)
+}
+
+/// The position bound: each foot's contact re-anchors the estimate with the kinematic measurement's
+/// accuracy σ_k (the filter's own parameter, 5 mm), and the anchors' errors add up as a random walk over
+/// the steps; 3 σ_k √N is its 3-sigma envelope.
+fn position_bound(lp: &ClosedLoop, sigma_k: f64) -> f64 {
+    3.0 * sigma_k * (steps(lp) as f64).sqrt()
+}
+
+/// The tilt bound: the accelerometer takes the torso's horizontal acceleration a for tilt, a/g rad, which
+/// the complementary filter passes above its corner k_p by k_p/ω at the gait's frequency ω = 2π/(2T)
+/// (one sway per two steps). With the true acceleration's RMS from the log that is the RMS tilt error to
+/// first order; twice it is the bound (the gait has harmonics above ω, passed less).
+fn tilt_bound(lp: &ClosedLoop, step_time: f64) -> f64 {
+    let dt = 1e-3;
+    let a2: Vec<f64> = lp
+        .rows
+        .windows(2)
+        .map(|w| {
+            let ax = (w[1].base_true.v[0] - w[0].base_true.v[0]) / dt;
+            let ay = (w[1].base_true.v[1] - w[0].base_true.v[1]) / dt;
+            ax * ax + ay * ay
+        })
+        .collect();
+    // The impacts' spikes would dominate a plain RMS but the filter's gate drops them: the median of a² is
+    // the sway's, robust to them.
+    let mut sorted = a2.clone();
+    sorted.sort_by(f64::total_cmp);
+    let a_rms =
+        sorted.get(sorted.len() / 2).copied().unwrap_or(0.0).sqrt() * std::f64::consts::SQRT_2;
+    let kp = KinematicInertialSettings::default().attitude.kp;
+    let omega = std::f64::consts::TAU / (2.0 * step_time);
+    2.0 * (a_rms / 9.81) * (kp / omega)
+}
+
+fn report(name: &str, e: &EstimationError) {
+    println!(
+        "{name}: walked {:.2} m, position max {:.4} m final {:.4} m ({:.4} m/m), orientation rms {:.4} max {:.4} rad, tilt rms {:.4} max {:.4} rad, velocity rms {:.4} m/s",
+        e.walked_m,
+        e.position_max_m,
+        e.position_final_m,
+        e.drift_per_metre,
+        e.orientation_rms_rad,
+        e.orientation_max_rad,
+        e.tilt_rms_rad,
+        e.tilt_max_rad,
+        e.velocity_rms_mps
+    );
+}
+
+/// An explicit `[sensing]` table at its defaults and `estimator = "ground_truth"` give the same run, row
+/// for row, as a scenario without them (and the estimate columns equal the truth's).
+#[test]
+fn default_sensing_and_ground_truth_change_nothing() {
+    let short = |s: &mut Scenario| s.duration_s = 3.0;
+    let plain = e2e_tests::run_scenario_edited("walk_forward", "", short);
+    let explicit = e2e_tests::run_scenario_edited(
+        "walk_forward",
+        "[sensing]\nseed = 1\nencoder_noise_rad = 0.0\ngyro_noise_rad_s = 0.0\ncontact = \"events\"\n",
+        |s| {
+            short(s);
+            s.estimator = EstimatorKind::GroundTruth;
+        },
+    );
+    assert!(plain.rows.len() > 2000, "ran {} ticks", plain.rows.len());
+    assert_eq!(rows_without_timing(&plain), rows_without_timing(&explicit));
+    for r in &plain.rows {
+        assert_eq!(
+            r.base_true, r.base_est,
+            "ground truth is the truth at t = {}",
+            r.t
+        );
+    }
+    // Negative control: the comparison sees a change in the sensors (1 µrad of encoder noise).
+    let noisy = e2e_tests::run_scenario_edited(
+        "walk_forward",
+        "[sensing]\nencoder_noise_rad = 1e-6\n",
+        short,
+    );
+    assert_ne!(rows_without_timing(&plain), rows_without_timing(&noisy));
+}
+
+/// With perfect sensors the kinematic-inertial estimator walks `walk_forward` to its expectations and its
+/// torso position stays within the random-walk bound of its kinematic anchors, its tilt within the
+/// complementary filter's first-order bound.
+#[test]
+fn perfect_sensors_track_the_truth_on_walk_forward() {
+    let lp = e2e_tests::run_scenario_edited("walk_forward", "", kinematic_inertial);
+    let e = estimation_error(&lp.rows);
+    report("perfect", &e);
+    let s = lp.summary();
+    assert!(s.all_ok(), "{}", runner::summary_table(&s));
+    let sigma_k = KinematicInertialSettings::default().sigma_kin;
+    let bound = position_bound(&lp, sigma_k);
+    assert!(
+        e.position_max_m < bound,
+        "position error {} m > bound {bound} m",
+        e.position_max_m
+    );
+    let tilt = tilt_bound(&lp, 0.33);
+    assert!(
+        e.tilt_rms_rad < tilt,
+        "tilt rms {} rad > bound {tilt} rad",
+        e.tilt_rms_rad
+    );
+}
+
+/// With the goal's noisy sensors `walk_forward` still meets every expectation, and the estimate stays
+/// within a looser bound: the encoders' noise adds to the kinematic measurement ≈ 0.8 m · 1 mrad · √3 per
+/// tick in quadrature to σ_k; the gyro and accelerometer noise add white tilt noise of standard deviation
+/// σ_g √(dt / 2k_p) + (σ_a/g) √(k_p dt / 2) (the first-order filter's response to white noise), and the
+/// unobservable yaw a random walk σ_g √(dt t) — both a fraction of a milliradian, allowed as 2 mrad.
+#[test]
+fn goal_noise_walks_walk_forward_within_a_looser_bound() {
+    let lp = e2e_tests::run_scenario_edited("walk_forward", "", goal_sensing);
+    let e = estimation_error(&lp.rows);
+    report("goal noise", &e);
+    let s = lp.summary();
+    assert!(s.all_ok(), "{}", runner::summary_table(&s));
+    let sigma_k = KinematicInertialSettings::default().sigma_kin;
+    let sigma = (sigma_k.powi(2) + (0.8 * 1e-3 * 3f64.sqrt()).powi(2)).sqrt();
+    let bound = position_bound(&lp, sigma);
+    assert!(
+        e.position_max_m < bound,
+        "position error {} m > bound {bound} m",
+        e.position_max_m
+    );
+    let tilt = tilt_bound(&lp, 0.33) + 2e-3;
+    assert!(
+        e.tilt_rms_rad < tilt,
+        "tilt rms {} rad > bound {tilt} rad",
+        e.tilt_rms_rad
+    );
+}
+
+/// Negative control: the same filter without its kinematic correction (the accelerometer integrated
+/// alone) leaves the position bound within the run — the bound detects a missing correction.
+#[test]
+fn without_the_kinematic_correction_the_position_drifts_past_the_bound() {
+    let path = e2e_tests::repo_path("scenarios/walk_forward.toml");
+    let mut s = Scenario::load(&path).expect("scenario");
+    kinematic_inertial(&mut s);
+    let mut lp = ClosedLoop::new(&s, &path).expect("setup");
+    match lp.estimator_mut() {
+        Estimator::KinematicInertial(k) => k.set_settings(KinematicInertialSettings {
+            kinematic_correction: false,
+            ..KinematicInertialSettings::default()
+        }),
+        Estimator::GroundTruth(_) => {
+            panic!("the scenario asks for the kinematic-inertial estimator")
+        }
+    }
+    lp.run(&mut |_| {});
+    let e = estimation_error(&lp.rows);
+    report("no kinematic correction", &e);
+    let bound = position_bound(&lp, KinematicInertialSettings::default().sigma_kin);
+    assert!(
+        e.position_max_m > bound,
+        "position error {} m within bound {bound} m",
+        e.position_max_m
+    );
+}
