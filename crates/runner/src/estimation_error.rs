@@ -10,6 +10,10 @@ use crate::record::{BaseState, TickRow};
 pub struct EstimationError {
     /// Largest distance between the estimated and the true torso position `[m]`.
     pub position_max_m: f64,
+    /// Largest horizontal (x, y) distance between them `[m]`.
+    pub horizontal_max_m: f64,
+    /// Vertical error (estimated − true z) at the end `[m]`.
+    pub vertical_final_m: f64,
     /// Distance between them at the end `[m]`.
     pub position_final_m: f64,
     /// Horizontal path length of the true torso `[m]`.
@@ -58,7 +62,9 @@ pub fn estimation_error(rows: &[TickRow]) -> EstimationError {
     let mut out = EstimationError::default();
     let (mut o2, mut t2, mut v2) = (0.0, 0.0, 0.0);
     for (k, r) in rows.iter().enumerate() {
-        out.position_max_m = out.position_max_m.max(norm(position_error(r)));
+        let pe = position_error(r);
+        out.position_max_m = out.position_max_m.max(norm(pe));
+        out.horizontal_max_m = out.horizontal_max_m.max(pe[0].hypot(pe[1]));
         let o = orientation_error(r);
         let t = tilt_error(r);
         out.orientation_max_rad = out.orientation_max_rad.max(o);
@@ -76,6 +82,7 @@ pub fn estimation_error(rows: &[TickRow]) -> EstimationError {
     out.tilt_rms_rad = (t2 / n).sqrt();
     out.velocity_rms_mps = (v2 / n).sqrt();
     out.position_final_m = rows.last().map_or(0.0, |r| norm(position_error(r)));
+    out.vertical_final_m = rows.last().map_or(0.0, |r| position_error(r)[2]);
     out.drift_per_metre = if out.walked_m > 0.01 {
         out.position_final_m / out.walked_m
     } else {
@@ -118,5 +125,6 @@ mod tests {
                 && (e.orientation_max_rad - 0.1).abs() < 1e-9
         );
         assert!(e.tilt_max_rad < 1e-9, "a yaw error is no tilt: {e:?}");
+        assert!((e.horizontal_max_m - 0.02).abs() < 1e-9 && e.vertical_final_m.abs() < 1e-12);
     }
 }

@@ -190,7 +190,7 @@ mod tests {
         let html = std::fs::read_to_string(&files.report).expect("report");
         assert_eq!(
             html.matches("data:image/png;base64,").count(),
-            5,
+            7,
             "every plot inlined"
         );
         assert!(

@@ -17,9 +17,11 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// Gains of the attitude filter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttitudeGains {
-    /// Proportional gain k_p `[rad/s]` (the tilt error's time constant is 1 / k_p). Default 1.
+    /// Proportional gain k_p `[rad/s]` (the tilt error's time constant is 1 / k_p). Default 0.1: the gait's
+    /// sway accelerations (a few m/s² at ω ≈ 9.5 rad/s) reach the tilt attenuated by k_p / ω ≈ 1 %.
     pub kp: f64,
-    /// Integral gain k_i `[rad/s²]` of the gyro bias estimate (roll and pitch axes only see it). Default 0.05.
+    /// Integral gain k_i `[rad/s²]` of the gyro bias estimate (roll and pitch axes only see it). Default
+    /// 0.002 (the loop's damping ζ = k_p / (2√k_i) ≈ 1.1).
     pub ki: f64,
     /// Largest relative departure of `|f_m|` from g at which the accelerometer still corrects, in [0, ∞).
     /// Default 0.5.
@@ -29,8 +31,8 @@ pub struct AttitudeGains {
 impl Default for AttitudeGains {
     fn default() -> Self {
         Self {
-            kp: 1.0,
-            ki: 0.05,
+            kp: 0.1,
+            ki: 0.002,
             accel_gate: 0.5,
         }
     }
@@ -90,15 +92,21 @@ mod tests {
 
     const G: f64 = 9.81;
 
-    /// At rest with a tilted start, the tilt error decays like e^{−k_p t}: after 5 time constants less than
-    /// e^{−5} ≈ 0.7 % of the initial 0.2 rad remains (2 % allowed for the discretisation and the bias
-    /// integrator's coupling).
+    /// At rest with a tilted start and no bias integrator, the tilt error decays like e^{−k_p t}: after 5
+    /// time constants e^{−5} ≈ 0.7 % of the initial 0.2 rad remains (2 % allowed for the discretisation and
+    /// the error's non-linearity). (With k_i the integrator would first absorb k_i e₀ / k_p of spurious
+    /// bias, which decays on the slow pole k_i / k_p — the next test's subject.)
     #[test]
     fn a_tilt_error_decays_at_rest() {
         let truth = UnitQuaternion::from_euler_angles(0.05, -0.1, 0.3);
         let f = truth.inverse_transform_vector(&Vector3::new(0.0, 0.0, G));
         let start = UnitQuaternion::from_euler_angles(0.2, 0.0, 0.3) * truth;
-        let mut a = Attitude::new(AttitudeGains::default(), G, start);
+        let gains = AttitudeGains {
+            kp: 1.0,
+            ki: 0.0,
+            ..AttitudeGains::default()
+        };
+        let mut a = Attitude::new(gains, G, start);
         let dt = 1e-3;
         for _ in 0..5000 {
             a.update(&Vector3::zeros(), &f, dt);
@@ -111,14 +119,19 @@ mod tests {
     }
 
     /// A constant gyro bias on a roll axis is learned by the integrator (the tilt then stays right); a yaw
-    /// bias is not observable from gravity and integrates into the yaw. The loop is overdamped
-    /// (ζ = k_p / (2√k_i) ≈ 2.2); its slow pole ≈ k_i / k_p = 0.05 /s leaves e^{−3} ≈ 5 % of the bias after
+    /// bias is not observable from gravity and integrates into the yaw. With k_p = 1, k_i = 0.05 the loop is
+    /// overdamped (ζ = k_p / (2√k_i) ≈ 2.2); its slow pole ≈ k_i / k_p = 0.05 /s leaves e^{−3} ≈ 5 % of the bias after
     /// 60 s, so 10 % is allowed; the yaw gets 5 % of b_z t.
     #[test]
     fn a_roll_pitch_gyro_bias_is_learned_and_a_yaw_bias_drifts() {
         let bias = Vector3::new(0.02, -0.01, 0.005);
         let f = Vector3::new(0.0, 0.0, G);
-        let mut a = Attitude::new(AttitudeGains::default(), G, UnitQuaternion::identity());
+        let gains = AttitudeGains {
+            kp: 1.0,
+            ki: 0.05,
+            ..AttitudeGains::default()
+        };
+        let mut a = Attitude::new(gains, G, UnitQuaternion::identity());
         let dt = 1e-3;
         let secs = 60.0;
         for _ in 0..(secs / dt) as usize {

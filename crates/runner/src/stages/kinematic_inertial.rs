@@ -30,6 +30,11 @@ pub struct KinematicInertialSettings {
     /// kinematics under 1 mrad encoder noise (≈ 0.8 m · 1 mrad · √3 ≈ 1.4 mm) plus the foot rolling and
     /// slipping about its contact point by millimetres.
     pub sigma_kin: f64,
+    /// How long a foot must have been in contact before it is held and measures `[s]`. Default 0.05: a foot
+    /// lands on an edge of its sole and rolls flat over the first tens of milliseconds, lowering its ankle
+    /// (the contact point) by up to a centimetre; held at the first contact, every step would lift the
+    /// estimate by that much.
+    pub settle_s: f64,
     /// Whether the feet in contact correct the position (false only for the negative control: the filter
     /// then integrates the accelerometer alone).
     pub kinematic_correction: bool,
@@ -41,6 +46,7 @@ impl Default for KinematicInertialSettings {
             attitude: AttitudeGains::default(),
             sigma_accel: 1.0,
             sigma_kin: 0.005,
+            settle_s: 0.05,
             kinematic_correction: true,
         }
     }
@@ -60,8 +66,10 @@ pub struct KinematicInertial {
     g_world: Vector3<f64>,
     attitude: Attitude,
     filter: BaseFilter,
-    /// Where each foot in contact is held, world frame `[m]` (`None` in the air).
+    /// Where each foot in contact is held, world frame `[m]` (`None` in the air or still settling).
     anchors: [Option<Vector3<f64>>; 2],
+    /// Time each foot's contact began `[s]` (`None` in the air).
+    contact_since: [Option<f64>; 2],
     est: Estimate,
 }
 
@@ -90,6 +98,7 @@ impl KinematicInertial {
             attitude: Attitude::new(settings.attitude, g_world.norm(), truth0.q_world_torso),
             filter: BaseFilter::new(truth0.p_world_torso, v0_world, 1e-3, 1e-2),
             anchors: [None; 2],
+            contact_since: [None; 2],
             est: Estimate {
                 t: truth0.time,
                 q: DVector::zeros(model.nq()),
@@ -151,6 +160,11 @@ impl KinematicInertial {
         for k in 0..2 {
             if !m.contact[k] {
                 self.anchors[k] = None;
+                self.contact_since[k] = None;
+                continue;
+            }
+            let since = *self.contact_since[k].get_or_insert(m.t);
+            if m.t - since < self.settings.settle_s {
                 continue;
             }
             let p_torso_foot = wbos_low::point_position(
