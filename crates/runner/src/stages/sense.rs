@@ -230,10 +230,13 @@ impl SensorModel {
         match (s.joint_velocity_cutoff_hz, &mut self.last_encoders) {
             (None, _) => m.joint_velocities[..n].copy_from_slice(&truth.joint_velocities[..n]),
             (Some(_), Some(last)) => {
-                for i in 0..n {
-                    let raw = (m.joint_positions[i] - last[i]) / dt;
-                    m.joint_velocities[i] += self.alpha * (raw - m.joint_velocities[i]);
-                    last[i] = m.joint_positions[i];
+                for ((v, q), q0) in m.joint_velocities[..n]
+                    .iter_mut()
+                    .zip(&m.joint_positions[..n])
+                    .zip(last.iter_mut())
+                {
+                    *v += self.alpha * ((q - *q0) / dt - *v);
+                    *q0 = *q;
                 }
             }
             (Some(_), last @ None) => {
@@ -260,13 +263,13 @@ impl SensorModel {
         self.meas.accel = accel;
         let mut events = ContactEvents::NONE;
         let was_contact = self.meas.contact;
-        for k in 0..2 {
+        for (k, was_k) in was_contact.into_iter().enumerate() {
             let foot = truth.feet.get(k).copied().unwrap_or_default();
             let f = foot.f_world + noise_vec(&mut self.noise, s.foot_force_noise_n);
             let m = &mut self.meas;
             m.f_feet[k] = f;
             m.contact[k] = contact_of(&s, foot.in_contact, &f);
-            let was = if first { m.contact[k] } else { was_contact[k] };
+            let was = if first { m.contact[k] } else { was_k };
             events.touchdown[k] = !was && m.contact[k];
             events.liftoff[k] = was && !m.contact[k];
         }
