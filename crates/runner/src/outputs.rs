@@ -178,7 +178,7 @@ mod tests {
             );
         }
         assert_eq!(json["steps"], 5);
-        assert_eq!(files.plots.len(), 5);
+        assert_eq!(files.plots.len(), 7);
         for p in &files.plots {
             let bytes = std::fs::read(p).expect("plot");
             assert!(
@@ -190,7 +190,7 @@ mod tests {
         let html = std::fs::read_to_string(&files.report).expect("report");
         assert_eq!(
             html.matches("data:image/png;base64,").count(),
-            5,
+            7,
             "every plot inlined"
         );
         assert!(

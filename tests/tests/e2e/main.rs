@@ -3,6 +3,7 @@
 //! disk per module. Run one module with `cargo test -p e2e-tests --test e2e <module>::`.
 
 mod actuation;
+mod estimation;
 mod height_continuity;
 mod height_controllers_walk;
 mod hybrid_handover;

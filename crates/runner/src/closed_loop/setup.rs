@@ -7,9 +7,14 @@ use biped_sim::{Plant, RobotSpec};
 use nalgebra::Vector3;
 use wbos_low::{RobotModel, WbosSettings};
 
+use biped_core::Side;
+
 use crate::error::RunError;
 use crate::robot::Robot;
 use crate::scenario::Scenario;
+use crate::stages::{
+    Estimator, EstimatorKind, GroundTruth, KinematicInertial, KinematicInertialSettings,
+};
 
 /// A level's refusal of its setup.
 pub(super) fn error(level: &'static str, e: impl std::fmt::Display) -> RunError {
@@ -30,6 +35,31 @@ pub(super) fn check_joint_order<P: Plant>(plant: &P, model: &RobotModel) -> Resu
         ));
     }
     Ok(())
+}
+
+/// The scenario's estimator, started at the plant's initial state `s0` (the kinematic-inertial one on the
+/// controller's model and its feet).
+pub(super) fn estimator(
+    s: &Scenario,
+    model: &RobotModel,
+    wbos: &wbos_low::WbosController,
+    robot: &Robot,
+    s0: &biped_sim::Sensed,
+) -> Estimator {
+    match s.estimator {
+        EstimatorKind::GroundTruth => {
+            Estimator::GroundTruth(GroundTruth::new(model.nq(), model.nv()))
+        }
+        EstimatorKind::KinematicInertial => {
+            Estimator::KinematicInertial(Box::new(KinematicInertial::new(
+                model,
+                [wbos.foot_link(Side::Left), wbos.foot_link(Side::Right)],
+                Vector3::from(robot.description.feet.left.contact_point_m),
+                KinematicInertialSettings::default(),
+                s0,
+            )))
+        }
+    }
 }
 
 /// The WBOS settings of the scenario's robot: its feet and contact point (the robot description), the
