@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 
 mod figures;
 mod inspect_model;
+mod monte_carlo;
 mod palette;
 mod plan;
 mod push_sweep;
@@ -41,6 +42,15 @@ enum Command {
     /// Find the largest push the closed loop survives per direction and phase (push_sweep.json, polar plot);
     /// with --obstacle, the tallest unknown box it steps onto (obstacle_sweep.json).
     PushSweep(push_sweep::Args),
+    /// Monte-Carlo trials of a scenario's [randomize] table (trials.jsonl, monte_carlo.json, plot);
+    /// --shard I/N runs one part, --trial i reruns one trial.
+    MonteCarlo(monte_carlo::Args),
+    /// Merge the output folders of the shards of one Monte-Carlo batch.
+    MonteCarloMerge(monte_carlo::MergeArgs),
+    /// Assemble the roa_shard.json files of `roa --shard I/N` runs into roa.json and roa.png.
+    RoaMerge(roa::MergeArgs),
+    /// Assemble the push_sweep.json files of `push-sweep --shard I/N` runs into one sweep.
+    PushSweepMerge(push_sweep::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +62,10 @@ fn main() -> ExitCode {
         Command::Roa(args) => roa::run(args),
         Command::Figures(args) => figures::run(args),
         Command::PushSweep(args) => push_sweep::run(args),
+        Command::MonteCarlo(args) => monte_carlo::run(args),
+        Command::MonteCarloMerge(args) => monte_carlo::merge(args),
+        Command::RoaMerge(args) => roa::merge(args),
+        Command::PushSweepMerge(args) => push_sweep::merge(args),
     }
 }
 

@@ -123,6 +123,10 @@ pub struct Scenario {
     /// What must hold at the end of the run.
     #[serde(default)]
     pub expect: Expect,
+    /// Monte-Carlo ranges: a setting's dotted path → uniform `[lo, hi]` ([`crate::randomize`]). Checked at
+    /// load; `run-scenario` runs the nominal scenario and draws nothing.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub randomize: std::collections::BTreeMap<String, [f64; 2]>,
 }
 
 /// The walk: what the plan, the height controller's orbit and the foot placement share. The levels judge
@@ -513,7 +517,7 @@ impl Scenario {
                 reason: "needs at least one [[push]]".into(),
             });
         }
-        Ok(())
+        crate::randomize::check(self, path)
     }
 
     /// Planner settings from the scenario's walking parameters (and the route's inflation radius).
