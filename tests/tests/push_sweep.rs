@@ -4,7 +4,7 @@
 //! bracket is as narrow as the tolerance.
 
 use com_mid::ControllerKind;
-use runner::sweep::{PushSweep, PushSweepSettings};
+use runner::sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError};
 
 #[test]
 fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
@@ -73,6 +73,26 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
     let report = sweep
         .run(&|_, _| {})
         .unwrap_or_else(|e| panic!("sweep: {e}"));
+    // `--shard I/N`: two shards (cell 0 and cell 1) merged, in either order, are the whole sweep but for the
+    // wall time (the sum of the shards'); one shard alone, or one shard twice, is refused.
+    let shard = |i: usize| {
+        sweep
+            .run_shard(runner::shard::Shard { index: i, count: 2 }, &|_, _| {})
+            .unwrap_or_else(|e| panic!("shard {i}: {e}"))
+    };
+    let (a, b) = (shard(0), shard(1));
+    assert_eq!((a.results.len(), b.results.len(), a.cells), (1, 1, 2));
+    let mut merged =
+        PushSweepReport::merge(vec![b, a.clone()]).unwrap_or_else(|e| panic!("merge: {e}"));
+    merged.wall_time_s = report.wall_time_s;
+    assert_eq!(
+        merged, report,
+        "merged shards differ from the unsharded sweep"
+    );
+    for bad in [vec![a.clone()], vec![a.clone(), a]] {
+        let e = PushSweepReport::merge(bad).expect_err("not the whole sweep");
+        assert!(matches!(e, SweepError::Merge(_)), "{e}");
+    }
 
     let dir = std::env::temp_dir().join(format!("push-sweep-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");

@@ -75,6 +75,21 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Compute only shard I of N of the push sweep's cells (cell k, directions outer, with k mod N = I);
+    /// `push-sweep-merge` assembles the shards' push_sweep.json. Not with --obstacle.
+    #[arg(long, default_value = "0/1")]
+    shard: runner::shard::Shard,
+}
+
+/// Arguments of `cargo xtask push-sweep-merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output folders of the shards (each with push_sweep.json).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Folder for the merged push_sweep.json and push_sweep_polar.png.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 fn parse_controller(name: &str) -> Result<ControllerKind, String> {
@@ -151,6 +166,9 @@ pub fn run(args: Args) -> ExitCode {
         }
         None => controller,
     };
+    if args.obstacle && !args.shard.is_all() {
+        return crate::bad_input("--shard applies to the push sweep, not to --obstacle");
+    }
     if args.obstacle {
         return run_obstacle(&args, &scenario, &path, controller, kind);
     }
@@ -180,19 +198,44 @@ pub fn run(args: Args) -> ExitCode {
     let pb = bar(args.quiet, format!("push-sweep {}", kind.name()));
     pb.set_length((args.directions * args.phases) as u64);
     let pb_lock = Mutex::new(pb);
-    let progress = |done: usize, _total: usize| {
+    let progress = |done: usize, total: usize| {
         if let Ok(b) = pb_lock.lock() {
+            b.set_length(total as u64);
             b.set_position(done as u64);
         }
     };
-    let report = match sweep.run(&progress) {
+    let report = match sweep.run_shard(args.shard, &progress) {
         Ok(r) => r,
         Err(e) => return crate::bad_input(e),
     };
     if let Ok(b) = pb_lock.lock() {
         b.finish_and_clear();
     }
-    if let Err(e) = std::fs::create_dir_all(&out) {
+    write_outputs(&report, &out)
+}
+
+/// Runs `push-sweep-merge`: reads each folder's push_sweep.json, merges them, writes the whole sweep.
+pub fn merge(args: MergeArgs) -> ExitCode {
+    let mut parts = Vec::new();
+    for dir in &args.dirs {
+        let path = dir.join("push_sweep.json");
+        match std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str::<PushSweepReport>(&t).map_err(|e| e.to_string()))
+        {
+            Ok(r) => parts.push(r),
+            Err(e) => return crate::bad_input(format!("{}: {e}", path.display())),
+        }
+    }
+    match PushSweepReport::merge(parts) {
+        Ok(r) => write_outputs(&r, &args.out),
+        Err(e) => crate::bad_input(e),
+    }
+}
+
+/// Writes push_sweep.json and the polar plot (a shard's plot shows its cells) and prints the table.
+fn write_outputs(report: &PushSweepReport, out: &std::path::Path) -> ExitCode {
+    if let Err(e) = std::fs::create_dir_all(out) {
         return crate::bad_input(format!("cannot create {}: {e}", out.display()));
     }
     let json = out.join("push_sweep.json");
@@ -200,10 +243,10 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = report.write_json(&json) {
         return crate::bad_input(e);
     }
-    if let Err(e) = plot::polar(&report, &png) {
+    if let Err(e) = plot::polar(report, &png) {
         return crate::bad_input(format!("cannot write {}: {e}", png.display()));
     }
-    print!("{}", table(&report));
+    print!("{}", table(report));
     println!("outputs: {}, {}", json.display(), png.display());
     ExitCode::SUCCESS
 }

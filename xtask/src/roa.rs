@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use com_mid::{
-    ControllerKind, ControllerSet, LateralSimSettings, NRegionMap, NRegionSettings, n_region,
+    ControllerKind, ControllerSet, LateralSimSettings, NRegionMap, NRegionRow, NRegionSettings,
+    n_region, n_region_rows,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -22,10 +23,38 @@ pub struct Args {
     /// Cycles (steps) simulated per initial state.
     #[arg(long, default_value_t = 10)]
     cycles: usize,
-    /// Output folder for roa.json and roa.png.
+    /// Output folder for roa.json and roa.png (roa_shard.json with --shard).
     #[arg(long, default_value = "target/roa")]
     out: PathBuf,
+    /// Compute only shard I of N: the grid rows i (initial ẏ) with i mod N = I, written as roa_shard.json;
+    /// `roa-merge` assembles the shards into roa.json and roa.png.
+    #[arg(long, default_value = "0/1")]
+    shard: runner::shard::Shard,
 }
+
+/// Arguments of `cargo xtask roa-merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output folders of the shards (each with roa_shard.json).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Folder for the merged roa.json and roa.png.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// `roa_shard.json`: the rows of one shard and what they were computed with.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct RoaShard {
+    controller: ControllerKind,
+    settings: NRegionSettings,
+    sim: LateralSimSettings,
+    shard: runner::shard::Shard,
+    rows: Vec<NRegionRow>,
+}
+
+/// The file of a shard.
+const SHARD_FILE: &str = "roa_shard.json";
 
 /// Runs the command: maps, writes roa.json and roa.png, prints a one-line summary.
 pub fn run(args: Args) -> ExitCode {
@@ -40,6 +69,9 @@ pub fn run(args: Args) -> ExitCode {
         max_cycles: args.cycles,
         ..Default::default()
     };
+    if !args.shard.is_all() {
+        return run_shard(kind, &nr, args.shard, &args.out);
+    }
     let start = std::time::Instant::now();
     let map = match n_region(
         kind,
@@ -51,21 +83,10 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return crate::bad_input(format!("invalid N-region settings: {e}")),
     };
     let elapsed = start.elapsed();
-    if let Err(e) = std::fs::create_dir_all(&args.out) {
-        return crate::bad_input(format!("cannot create {}: {e}", args.out.display()));
-    }
-    let json_path = args.out.join("roa.json");
-    let json = match serde_json::to_string_pretty(&map) {
-        Ok(j) => j,
-        Err(e) => return crate::bad_input(format!("cannot serialise the map: {e}")),
+    let (json_path, png_path) = match write_outputs(&args.out, &map) {
+        Ok(p) => p,
+        Err(e) => return crate::bad_input(e),
     };
-    if let Err(e) = std::fs::write(&json_path, json) {
-        return crate::bad_input(format!("cannot write {}: {e}", json_path.display()));
-    }
-    let png_path = args.out.join("roa.png");
-    if let Err(e) = write_map_png(&png_path, &map) {
-        return crate::bad_input(format!("cannot draw {}: {e}", png_path.display()));
-    }
     println!(
         "{}: converged fraction {:.3}, chattering {} m/s^3, {}x{} grid x {} cycles in {:.2} s -> {}, {}",
         map.controller,
@@ -80,6 +101,106 @@ pub fn run(args: Args) -> ExitCode {
         png_path.display()
     );
     ExitCode::SUCCESS
+}
+
+/// Writes roa.json and roa.png into `out`; returns their paths.
+fn write_outputs(out: &Path, map: &NRegionMap) -> Result<(PathBuf, PathBuf), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let json_path = out.join("roa.json");
+    let json =
+        serde_json::to_string_pretty(map).map_err(|e| format!("cannot serialise the map: {e}"))?;
+    std::fs::write(&json_path, json)
+        .map_err(|e| format!("cannot write {}: {e}", json_path.display()))?;
+    let png_path = out.join("roa.png");
+    write_map_png(&png_path, map)
+        .map_err(|e| format!("cannot draw {}: {e}", png_path.display()))?;
+    Ok((json_path, png_path))
+}
+
+/// `--shard I/N`: the shard's rows into roa_shard.json.
+fn run_shard(
+    kind: ControllerKind,
+    nr: &NRegionSettings,
+    shard: runner::shard::Shard,
+    out: &Path,
+) -> ExitCode {
+    let sim = LateralSimSettings::default();
+    let rows = match n_region_rows(kind, &ControllerSet::default(), &sim, nr, &|i| {
+        shard.contains(i)
+    }) {
+        Ok(r) => r,
+        Err(e) => return crate::bad_input(format!("invalid N-region settings: {e}")),
+    };
+    let file = RoaShard {
+        controller: kind,
+        settings: *nr,
+        sim,
+        shard,
+        rows,
+    };
+    let path = out.join(SHARD_FILE);
+    let written = std::fs::create_dir_all(out)
+        .map_err(|e| e.to_string())
+        .and_then(|()| serde_json::to_string(&file).map_err(|e| e.to_string()))
+        .and_then(|j| std::fs::write(&path, j).map_err(|e| e.to_string()));
+    if let Err(e) = written {
+        return crate::bad_input(format!("cannot write {}: {e}", path.display()));
+    }
+    println!(
+        "roa shard {shard}: {} rows -> {}",
+        file.rows.len(),
+        path.display()
+    );
+    ExitCode::SUCCESS
+}
+
+/// Runs `roa-merge`: checks the shards are of one map, assembles it, writes roa.json and roa.png.
+pub fn merge(args: MergeArgs) -> ExitCode {
+    let mut first: Option<(PathBuf, RoaShard)> = None;
+    let mut rows = Vec::new();
+    for dir in &args.dirs {
+        let path = dir.join(SHARD_FILE);
+        let part: RoaShard = match std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        {
+            Ok(p) => p,
+            Err(e) => return crate::bad_input(format!("{}: {e}", path.display())),
+        };
+        if let Some((d, f)) = &first
+            && (f.controller, f.settings, f.sim) != (part.controller, part.settings, part.sim)
+        {
+            return crate::bad_input(format!(
+                "{} and {} are not shards of one map: controller, grid or simulation settings differ",
+                d.display(),
+                dir.display()
+            ));
+        }
+        rows.extend(part.rows.iter().cloned());
+        if first.is_none() {
+            first = Some((dir.clone(), part));
+        }
+    }
+    let Some((_, f)) = first else {
+        return crate::bad_input("no shard folders given");
+    };
+    let map = match NRegionMap::from_rows(f.controller, &f.sim, &f.settings, rows) {
+        Ok(m) => m,
+        Err(e) => return crate::bad_input(format!("cannot merge: {e}")),
+    };
+    match write_outputs(&args.out, &map) {
+        Ok((j, p)) => {
+            println!(
+                "{}: converged fraction {:.3} -> {}, {}",
+                map.controller,
+                map.converged_fraction,
+                j.display(),
+                p.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => crate::bad_input(e),
+    }
 }
 
 /// Registers the DejaVu font as "sans-serif" for plotters (no system fonts on the machine). Idempotent.

@@ -28,7 +28,9 @@ pub use manifold::{
     manifold_s, manifold_s_dot, manifold_sigma, manifold_sigma_dot,
 };
 pub use model::{is_unilateral, lambda_of, lipm_closed_form, lipm_invariant};
-pub use nregion::{Grid, NRegionMap, NRegionSettings, n_region};
+pub use nregion::{
+    Grid, NRegionMap, NRegionRow, NRegionSettings, RowsError, n_region, n_region_rows,
+};
 pub use orbit::{LateralState, NominalOrbit};
 pub use oscillation::{OscillationController, OscillationSettings};
 pub use sim::{LateralSimSettings, Recorder, Sample, SimSummary, chattering_definition, simulate};

@@ -90,17 +90,43 @@ impl NRegionMap {
     }
 }
 
-/// Maps the N-region of controller `kind` (settings from `set`) over the grid `nr`, simulating `sim`.
-/// Rows run in parallel on the current rayon pool.
-pub fn n_region(
-    kind: ControllerKind,
-    set: &ControllerSet,
+/// The cells of one row of an N-region map (one initial ẏ, every initial y): a shard's unit of work.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NRegionRow {
+    /// Row index `i` (the initial state's `ydot[i]`).
+    pub index: usize,
+    /// Converged cycle of each cell `j` (see [`NRegionMap::cycles`]).
+    pub cycles: Vec<Option<u32>>,
+    /// Chattering measure of each cell `[m/s³]`, `None` where the simulation gave none.
+    pub chattering: Vec<Option<f64>>,
+}
+
+/// Why rows cannot be assembled into a map.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RowsError {
+    /// A row index appears twice.
+    #[error("row {0} of the N-region grid is given twice")]
+    Duplicate(usize),
+    /// Rows of the grid are missing (the first few listed).
+    #[error("{count} of {grid} rows of the N-region grid are missing (first: {first:?})")]
+    Missing {
+        /// How many.
+        count: usize,
+        /// Rows of the grid.
+        grid: usize,
+        /// The first few missing rows.
+        first: Vec<usize>,
+    },
+    /// A row outside the grid, or of the wrong length.
+    #[error("row {0} does not fit the grid")]
+    Misfit(usize),
+}
+
+/// The grid axes of `nr` around the nominal orbit of `sim` (left stance).
+fn grid_of(
     sim: &LateralSimSettings,
     nr: &NRegionSettings,
-) -> Result<NRegionMap, SettingsError> {
-    nr.validate()?;
-    sim.validate()?;
-    let proto = kind.build(set)?;
+) -> Result<(Grid, LateralState), SettingsError> {
     let orbit = sim.orbit(Side::Left)?;
     let n = nr.grid;
     let axis = |c: f64, span: f64| -> Vec<f64> {
@@ -112,11 +138,34 @@ pub fn n_region(
         y: axis(orbit.y0_rel, nr.span_y),
         ydot: axis(orbit.ydot0, nr.span_ydot),
     };
-    let rows: Vec<Vec<(Option<u32>, Option<f64>)>> = grid
+    Ok((grid, LateralState::new(orbit.y0_rel, orbit.ydot0)))
+}
+
+/// Simulates the rows `i` of the grid for which `keep(i)` holds (a shard of the map, see [`n_region`]).
+/// Rows run in parallel on the current rayon pool; returned in increasing index.
+pub fn n_region_rows(
+    kind: ControllerKind,
+    set: &ControllerSet,
+    sim: &LateralSimSettings,
+    nr: &NRegionSettings,
+    keep: &(dyn Fn(usize) -> bool + Sync),
+) -> Result<Vec<NRegionRow>, SettingsError> {
+    nr.validate()?;
+    sim.validate()?;
+    let proto = kind.build(set)?;
+    let (grid, _) = grid_of(sim, nr)?;
+    let picked: Vec<(usize, f64)> = grid
         .ydot
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(i, _)| keep(*i))
+        .collect();
+    Ok(picked
         .par_iter()
-        .map(|&v| {
-            grid.y
+        .map(|&(index, v)| {
+            let (cycles, chattering) = grid
+                .y
                 .iter()
                 .map(|&y| {
                     let mut c = proto.clone();
@@ -125,41 +174,88 @@ pub fn n_region(
                         Err(_) => (None, None),
                     }
                 })
-                .collect()
+                .unzip();
+            NRegionRow {
+                index,
+                cycles,
+                chattering,
+            }
         })
-        .collect();
-    let mut chat = (0.0, 0usize);
-    let mut conv = 0usize;
-    let cycles: Vec<Vec<Option<u32>>> = rows
-        .iter()
-        .map(|r| {
-            r.iter()
-                .map(|&(c, ch)| {
-                    if c.is_some() {
-                        conv += 1;
-                        if let Some(x) = ch {
-                            chat.0 += x;
-                            chat.1 += 1;
-                        }
+        .collect())
+}
+
+impl NRegionMap {
+    /// Assembles the map of controller `kind` from its rows (every row of the grid exactly once, in any
+    /// order): the same map as [`n_region`] computes in one go, bit for bit (the sums run in row order).
+    pub fn from_rows(
+        kind: ControllerKind,
+        sim: &LateralSimSettings,
+        nr: &NRegionSettings,
+        mut rows: Vec<NRegionRow>,
+    ) -> Result<Self, RowsError> {
+        let n = nr.grid;
+        rows.sort_by_key(|r| r.index);
+        if let Some(w) = rows.windows(2).find(|w| w[0].index == w[1].index) {
+            return Err(RowsError::Duplicate(w[0].index));
+        }
+        if let Some(r) = rows
+            .iter()
+            .find(|r| r.index >= n || r.cycles.len() != n || r.chattering.len() != n)
+        {
+            return Err(RowsError::Misfit(r.index));
+        }
+        if rows.len() != n {
+            let missing: Vec<usize> = (0..n)
+                .filter(|i| rows.binary_search_by_key(i, |r| r.index).is_err())
+                .collect();
+            return Err(RowsError::Missing {
+                count: missing.len(),
+                grid: n,
+                first: missing.into_iter().take(8).collect(),
+            });
+        }
+        let (grid, nominal) = grid_of(sim, nr).map_err(|_| RowsError::Misfit(0))?;
+        let mut chat = (0.0, 0usize);
+        let mut conv = 0usize;
+        for r in &rows {
+            for (c, ch) in r.cycles.iter().zip(&r.chattering) {
+                if c.is_some() {
+                    conv += 1;
+                    if let Some(x) = ch {
+                        chat.0 += x;
+                        chat.1 += 1;
                     }
-                    c
-                })
-                .collect()
+                }
+            }
+        }
+        Ok(NRegionMap {
+            controller: kind.name().to_string(),
+            grid,
+            cycles_index: "cycles[i][j] is the initial state (y[j], ydot[i])".to_string(),
+            cycles: rows.into_iter().map(|r| r.cycles).collect(),
+            converged_fraction: conv as f64 / (n * n) as f64,
+            tube_radius: sim.tube_radius,
+            max_cycles: nr.max_cycles,
+            chattering: (chat.1 > 0).then(|| chat.0 / chat.1 as f64),
+            chattering_definition: chattering_definition().to_string(),
+            nominal,
+            sim: *sim,
         })
-        .collect();
-    Ok(NRegionMap {
-        controller: kind.name().to_string(),
-        grid,
-        cycles_index: "cycles[i][j] is the initial state (y[j], ydot[i])".to_string(),
-        cycles,
-        converged_fraction: conv as f64 / (n * n) as f64,
-        tube_radius: sim.tube_radius,
-        max_cycles: nr.max_cycles,
-        chattering: (chat.1 > 0).then(|| chat.0 / chat.1 as f64),
-        chattering_definition: chattering_definition().to_string(),
-        nominal: LateralState::new(orbit.y0_rel, orbit.ydot0),
-        sim: *sim,
-    })
+    }
+}
+
+/// Maps the N-region of controller `kind` (settings from `set`) over the grid `nr`, simulating `sim`.
+/// Rows run in parallel on the current rayon pool. Equal to [`NRegionMap::from_rows`] of the rows of any
+/// partition of the grid computed by [`n_region_rows`].
+pub fn n_region(
+    kind: ControllerKind,
+    set: &ControllerSet,
+    sim: &LateralSimSettings,
+    nr: &NRegionSettings,
+) -> Result<NRegionMap, SettingsError> {
+    let rows = n_region_rows(kind, set, sim, nr, &|_| true)?;
+    // Every row once, of a grid whose orbit was just built: assembly cannot fail.
+    Ok(NRegionMap::from_rows(kind, sim, nr, rows).expect("every row of a validated grid, once"))
 }
 
 #[cfg(test)]
@@ -187,5 +283,39 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(nr.validate(), Ok(()));
+    }
+
+    /// Two shards (even and odd rows) assembled give the one-go map exactly; a missing or repeated row is
+    /// named.
+    #[test]
+    fn shards_of_rows_assemble_into_the_whole_map() {
+        let (set, sim) = (ControllerSet::default(), LateralSimSettings::default());
+        let nr = NRegionSettings {
+            grid: 6,
+            max_cycles: 4,
+            ..Default::default()
+        };
+        let kind = ControllerKind::Hybrid;
+        let whole = n_region(kind, &set, &sim, &nr).expect("valid");
+        let even = n_region_rows(kind, &set, &sim, &nr, &|i| i % 2 == 0).expect("valid");
+        let odd = n_region_rows(kind, &set, &sim, &nr, &|i| i % 2 == 1).expect("valid");
+        let mut rows = odd.clone();
+        rows.extend(even.clone());
+        assert_eq!(NRegionMap::from_rows(kind, &sim, &nr, rows), Ok(whole));
+        assert_eq!(
+            NRegionMap::from_rows(kind, &sim, &nr, even.clone()).map(|_| ()),
+            Err(RowsError::Missing {
+                count: 3,
+                grid: 6,
+                first: vec![1, 3, 5]
+            })
+        );
+        let mut twice = even.clone();
+        twice.extend(even);
+        twice.extend(odd);
+        assert_eq!(
+            NRegionMap::from_rows(kind, &sim, &nr, twice).map(|_| ()),
+            Err(RowsError::Duplicate(0))
+        );
     }
 }

@@ -9,6 +9,7 @@
 mod bisect;
 mod capture_bound;
 mod error;
+mod merge;
 mod metrics;
 mod obstacle;
 mod push;

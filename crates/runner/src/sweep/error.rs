@@ -47,6 +47,9 @@ pub enum SweepError {
         /// Base scenario.
         scenario: String,
     },
+    /// Shards that do not make one sweep (different settings, cells missing or repeated).
+    #[error("cannot merge the shards: {0}")]
+    Merge(String),
     /// A closed-loop run could not be set up.
     #[error(transparent)]
     Run(#[from] RunError),

@@ -15,6 +15,7 @@ use super::metrics::{HeightMetrics, height_metrics};
 use super::settings::PushSweepSettings;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
+use crate::shard::Shard;
 use com_mid::ControllerKind;
 
 use crate::scenario::{Expect, HeightControllerSpec, Push, Scenario};
@@ -120,8 +121,15 @@ pub struct PushSweepReport {
     pub capture_bound: CaptureBound,
     /// Closed-loop runs of the sweep, pilot excluded.
     pub trials: usize,
-    /// Wall time of the sweep, pilot included `[s]`.
+    /// Wall time of the sweep, pilot included `[s]` (merged shards: the sum of the shards' wall times).
     pub wall_time_s: f64,
+    /// Cells of the whole sweep (directions × phases), whatever part of it `results` holds.
+    #[serde(default)]
+    pub cells: usize,
+    /// The shard of the sweep these results are (`"I/N"`: the cells k, directions outer, with k mod N = I);
+    /// absent for a whole sweep (unsharded or merged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
     /// One row per direction and phase, directions outer.
     pub results: Vec<PushResult>,
 }
@@ -319,6 +327,16 @@ impl PushSweep {
         &self,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<PushSweepReport, SweepError> {
+        self.run_shard(Shard::ALL, progress)
+    }
+
+    /// The cells of shard `shard` (cell k, directions outer, when k mod N = I), in parallel; see
+    /// [`PushSweepReport::merge`] for the whole sweep from its shards.
+    pub fn run_shard(
+        &self,
+        shard: Shard,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<PushSweepReport, SweepError> {
         let start = Instant::now();
         let cells: Vec<(f64, f64)> = self
             .settings
@@ -330,6 +348,12 @@ impl PushSweep {
                     .into_iter()
                     .map(move |p| (d, p))
             })
+            .collect();
+        let n_cells = cells.len();
+        let cells: Vec<(f64, f64)> = shard
+            .indices(n_cells)
+            .into_iter()
+            .map(|k| cells[k])
             .collect();
         let total = cells.len();
         let done = AtomicUsize::new(0);
@@ -355,6 +379,8 @@ impl PushSweep {
             capture_bound: self.bound,
             trials: results.iter().map(|r| r.trials).sum(),
             wall_time_s: self.pilot_wall_s + start.elapsed().as_secs_f64(),
+            cells: n_cells,
+            shard: (!shard.is_all()).then_some(shard),
             results,
         })
     }
