@@ -5,7 +5,8 @@ pub const Z95: f64 = 1.959964;
 
 /// Wilson score interval of `k` successes in `n` trials at quantile `z`:
 /// centre `(p̂ + z²/2n) / (1 + z²/n)`, half-width `z / (1 + z²/n) · √(p̂(1 − p̂)/n + z²/4n²)`, `p̂ = k/n`;
-/// clamped to [0, 1] (rounding can step a hair outside at k = 0 or k = n). No trials: `[0, 1]`.
+/// at k = 0 the lower end is 0 and at k = n the upper end 1 exactly (the formula gives them up to rounding).
+/// No trials: `[0, 1]`.
 pub fn wilson(k: u64, n: u64, z: f64) -> [f64; 2] {
     if n == 0 {
         return [0.0, 1.0];
@@ -16,7 +17,17 @@ pub fn wilson(k: u64, n: u64, z: f64) -> [f64; 2] {
     let d = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / d;
     let half = z / d * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    [lo, hi]
 }
 
 #[cfg(test)]
