@@ -128,9 +128,12 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
             "{d}°: robust {robust} within [0, {j}]"
         );
         // The point-foot capture bound (docs/robustness.md): mid-swing (0.16 s) lies after the earliest
-        // touchdown (0.4 × 0.33 s = 0.132 s), so it is the flat m ω √(l² − h²); 1e-9 covers the rounding.
+        // touchdown (0.4 × 0.33 s = 0.132 s), so it is the flat m ω √(l² − h²), with h the standing pose's hip
+        // height from its geometry (0.80 cos 0.35 + 0.01 m, docs/robot.md; the sweep reads it off the plant);
+        // 1e-9 covers the rounding.
         let bound = r["capture_bound_ns"].as_f64().expect("capture_bound_ns");
-        let flat = 29.3 * (9.81f64 / 0.78).sqrt() * (0.85f64 * 0.85 - 0.7615 * 0.7615).sqrt();
+        let h = 0.80 * 0.35f64.cos() + 0.01;
+        let flat = 29.3 * (9.81f64 / 0.78).sqrt() * (0.85f64 * 0.85 - h * h).sqrt();
         assert!((bound - flat).abs() < 1e-9, "{d}°: bound {bound} vs {flat}");
         let fraction = r["fraction_of_bound"].as_f64().expect("fraction_of_bound");
         assert!(
