@@ -81,6 +81,12 @@ pub enum BuildError {
         /// How many there are.
         count: usize,
     },
+    /// MuJoCo refused the generated MJCF, or compiled it into a model that is not the robot.
+    #[error("MuJoCo: {message}")]
+    Mujoco {
+        /// MuJoCo's message, or what does not match.
+        message: String,
+    },
     /// rapier refused a joint (it would close a loop or give a link a second parent).
     #[error("rapier refused the multibody joint '{joint}'")]
     RapierJoint {
@@ -136,6 +142,15 @@ pub enum SimError {
     Quarantined {
         /// The link's (or obstacle's) name.
         body: String,
+        /// Simulated time of the failed step's start `[s]`.
+        time: f64,
+    },
+    /// The physics engine reported a lost state (MuJoCo: a bad acceleration, velocity or
+    /// position, or a full constraint buffer).
+    #[error("{problem} at t = {time} s")]
+    Engine {
+        /// The engine's warning.
+        problem: String,
         /// Simulated time of the failed step's start `[s]`.
         time: f64,
     },

@@ -4,6 +4,7 @@
 mod error;
 mod glam_na;
 mod initial;
+pub mod mujoco;
 mod push;
 mod rapier_biped;
 mod robot;
@@ -14,6 +15,8 @@ mod world;
 
 pub use error::{BuildError, SimError};
 pub use initial::InitialState;
+#[cfg(feature = "mujoco")]
+pub use mujoco::MujocoBiped;
 pub use push::Push;
 pub use rapier_biped::RapierBiped;
 pub use robot::{CollisionSpec, JointSpec, LinkSpec, RobotSpec, ShapeSpec};

@@ -86,7 +86,7 @@ impl std::fmt::Debug for RapierBiped {
     }
 }
 
-fn link_pose_fk(
+pub(crate) fn link_pose_fk(
     spec: &RobotSpec,
     iso_world_root: &Isometry3<f64>,
     q: &[f64],
@@ -522,7 +522,7 @@ impl RapierBiped {
     }
 }
 
-fn validate_initial(spec: &RobotSpec, initial: &InitialState) -> Result<(), BuildError> {
+pub(crate) fn validate_initial(spec: &RobotSpec, initial: &InitialState) -> Result<(), BuildError> {
     let n = spec.joints.len();
     if initial.joint_positions.len() != n {
         return Err(BuildError::InitialLength {

@@ -8,7 +8,7 @@ use rapier3d_f64::utils::OrthonormalBasis;
 use crate::Plant;
 use crate::error::SimError;
 use crate::glam_na::{vec_to_glam, vec_to_na};
-use crate::push::{ActivePush, Push};
+use crate::push::Push;
 use crate::rapier_biped::RapierBiped;
 use crate::sensing::{IndexMask, JointInfo, Sensed, StepEvents};
 
@@ -379,32 +379,7 @@ impl Plant for RapierBiped {
     }
 
     fn push(&mut self, push: &Push) -> Result<(), SimError> {
-        let link = self
-            .spec
-            .link_index(&push.link)
-            .ok_or_else(|| SimError::UnknownLink {
-                name: push.link.clone(),
-            })?;
-        let finite = push
-            .f_world
-            .iter()
-            .chain(push.p_link_point.iter())
-            .all(|v| v.is_finite());
-        if !(finite && push.duration.is_finite() && push.duration > 0.0) {
-            return Err(SimError::BadPush {
-                link: push.link.clone(),
-                problem: format!(
-                    "force {:?}, point {:?}, duration {} s: need finite values and duration > 0",
-                    push.f_world, push.p_link_point, push.duration
-                ),
-            });
-        }
-        self.pushes.push(ActivePush {
-            link,
-            p_link_point: push.p_link_point,
-            f_world: push.f_world,
-            remaining: push.duration,
-        });
+        self.pushes.push(crate::push::validate(&self.spec, push)?);
         Ok(())
     }
 

@@ -12,7 +12,7 @@ pub fn biped(settings: SimSettings, world: &World, initial: &InitialState) -> Ra
 }
 
 /// Joint-space PD holding the actuated joints at `q_ref` (stiff enough that the legs act rigid).
-pub fn hold_torques(plant: &RapierBiped, q_ref: &[f64]) -> Vec<f64> {
+pub fn hold_torques<P: Plant>(plant: &P, q_ref: &[f64]) -> Vec<f64> {
     let s = plant.sensed();
     plant
         .joint_info()
