@@ -45,9 +45,25 @@ pub fn run_scenario_edited(
 /// `cargo xtask run-scenario <name>` — and panics, printing the summary table, unless the scenario states
 /// expectations and every one of them holds and the report and log were written. Returns the summary.
 pub fn assert_scenario_meets_expectations(name: &str) -> runner::Summary {
+    assert_scenario_meets_expectations_on(name, None)
+}
+
+/// [`assert_scenario_meets_expectations`] on the plant `plant` (`None`: the scenario's), with the
+/// scenario's controller settings unchanged.
+pub fn assert_scenario_meets_expectations_on(
+    name: &str,
+    plant: Option<runner::plant_choice::PlantKind>,
+) -> runner::Summary {
     let path = repo_path(&format!("scenarios/{name}.toml"));
-    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
-    let out = std::env::temp_dir().join(format!("e2e-{name}-{}", std::process::id()));
+    let mut scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    if let Some(p) = plant {
+        scenario.plant = p;
+    }
+    let out = std::env::temp_dir().join(format!(
+        "e2e-{name}-{}-{}",
+        scenario.plant.name(),
+        std::process::id()
+    ));
     let report = runner::run_scenario(&path, &scenario, &out, &mut |_| {})
         .unwrap_or_else(|e| panic!("run: {e}"));
     let s = report.summary;

@@ -107,7 +107,16 @@ fn residual(c: &Case, dt: f64, iterations: usize) -> Residual {
 
 /// The residual of rapier's step against the model `model` (the plant is always built from the URDF).
 fn residual_with(model: &RobotModel, c: &Case, dt: f64, iterations: usize) -> Residual {
-    let init = InitialState {
+    let init = initial(c);
+    let plant =
+        RapierBiped::from_urdf_path(&urdf(), settings(dt, iterations), &World::empty(), &init)
+            .expect("plant builds");
+    residual_of(plant, model, c, dt)
+}
+
+/// The random state of `c` high in the air.
+fn initial(c: &Case) -> InitialState {
+    InitialState {
         iso_world_torso: Isometry3::from_parts(
             Translation3::new(0.0, 0.0, 2.0),
             UnitQuaternion::from_euler_angles(c.rpy[0], c.rpy[1], c.rpy[2]),
@@ -118,10 +127,14 @@ fn residual_with(model: &RobotModel, c: &Case, dt: f64, iterations: usize) -> Re
         v_world_torso: Vector3::from(c.v_world),
         w_world_torso: Vector3::from(c.w_world),
         joint_velocities: c.qd.clone(),
-    };
-    let mut plant =
-        RapierBiped::from_urdf_path(&urdf(), settings(dt, iterations), &World::empty(), &init)
-            .expect("plant builds");
+    }
+}
+
+/// The residual of one step of `plant` (in the state of `c`) against `model`.
+fn residual_of<P: Plant>(mut plant: P, model: &RobotModel, c: &Case, dt: f64) -> Residual
+where
+    P::Error: std::fmt::Debug,
+{
     let s0 = plant.sensed().clone();
     let (q0, v0) = sensed_to_qv(&s0).expect("sizes");
     plant.set_torques(&c.tau).expect("six torques");
@@ -261,4 +274,72 @@ fn a_two_percent_mass_error_is_detected() {
         detected >= 6,
         "a 2 % mass error detected in {detected} of 8 cases"
     );
+}
+
+/// The same check on the MuJoCo plant (feature `mujoco`): its MJCF, generated from the URDF, must give
+/// the model's accelerations.
+#[cfg(feature = "mujoco")]
+mod mujoco {
+    use super::*;
+    use biped_sim::MujocoBiped;
+
+    fn residual_mj(model: &RobotModel, c: &Case, dt: f64) -> Residual {
+        let plant =
+            MujocoBiped::from_urdf_path(&urdf(), settings(dt, 1), &World::empty(), &initial(c))
+                .expect("MuJoCo plant builds");
+        residual_of(plant, model, c, dt)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// MuJoCo's Euler step takes the acceleration M⁻¹(τ − b) of the step's start, so the only
+        /// residual left at 1 ms is the finite difference's own O(dt) (the base angular velocity is
+        /// differenced in world axes and rotated back with R₀, and MuJoCo's free joint integrates the
+        /// orientation with the new body-axes ω). Bound 3·10⁻², the rapier bound: one bound for both
+        /// plants; the measured values are in docs/biped-sim.md.
+        #[test]
+        fn mujoco_accelerations_match_the_model_at_1_ms(c in case()) {
+            let model = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+            let r = residual_mj(&model, &c, 1e-3);
+            prop_assert!(r.force_rel < 3e-2, "generalized-force residual {} (relative), bound 3e-2", r.force_rel);
+        }
+    }
+
+    /// At 10 µs the MuJoCo residual is far below the bound that detects a 2 % mass error (1e-3, see
+    /// `a_two_percent_mass_error_is_detected`), and the wrong model is seen on MuJoCo as on rapier: the
+    /// negative control for the MuJoCo plant.
+    #[test]
+    fn mujoco_matches_the_model_and_sees_a_two_percent_mass_error() {
+        let text = std::fs::read_to_string(urdf()).expect("urdf");
+        let needle = "<mass value=\"3.5\"/>";
+        assert!(text.contains(needle), "the URDF's thigh mass changed");
+        let wrong = RobotModel::from_urdf_str(&text.replacen(needle, "<mass value=\"3.57\"/>", 1))
+            .expect("perturbed model loads");
+        let right = RobotModel::from_urdf_path(&urdf()).expect("model loads");
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let mut detected = 0;
+        for _ in 0..8 {
+            let c = case().new_tree(&mut runner).expect("case").current();
+            let good = residual_mj(&right, &c, 1e-5);
+            let bad = residual_mj(&wrong, &c, 1e-5);
+            eprintln!(
+                "MuJoCo at 10 µs: true model {:.2e} (joints {:.2e}), 2 % heavier thigh {:.2e}",
+                good.force_rel, good.joint_acc, bad.force_rel
+            );
+            assert!(good.force_rel < 1e-3, "true model: {}", good.force_rel);
+            assert!(
+                good.joint_acc < 1e-2,
+                "joint acceleration error: {}",
+                good.joint_acc
+            );
+            if bad.force_rel > 1e-3 {
+                detected += 1;
+            }
+        }
+        assert!(
+            detected >= 6,
+            "a 2 % mass error detected in {detected} of 8 cases"
+        );
+    }
 }

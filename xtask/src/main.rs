@@ -14,6 +14,7 @@ mod figures;
 mod inspect_model;
 mod palette;
 mod plan;
+mod plant_flag;
 mod push_sweep;
 mod roa;
 mod run_scenario;

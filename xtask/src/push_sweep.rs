@@ -75,6 +75,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Simulator: rapier or mujoco (default: the scenario's `plant`; mujoco needs a build with
+    /// `--features mujoco`). The default output folder gets a `_mujoco` suffix on MuJoCo.
+    #[arg(long)]
+    plant: Option<String>,
 }
 
 fn parse_controller(name: &str) -> Result<ControllerKind, String> {
@@ -89,6 +93,14 @@ fn parse_controller(name: &str) -> Result<ControllerKind, String> {
     .ok_or_else(|| {
         format!("unknown controller `{name}` (expected constant, oscillation, smoothing or hybrid)")
     })
+}
+
+/// `runs/<base>` on rapier, `runs/<base>_mujoco` on MuJoCo.
+fn sweep_folder(base: &str, scenario: &runner::Scenario) -> String {
+    match scenario.plant {
+        runner::plant_choice::PlantKind::Rapier => format!("runs/{base}"),
+        runner::plant_choice::PlantKind::Mujoco => format!("runs/{base}_mujoco"),
+    }
 }
 
 fn bar(quiet: bool, prefix: String) -> ProgressBar {
@@ -130,6 +142,9 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return crate::bad_input(e),
     };
     let mut scenario = scenario;
+    if let Err(e) = crate::plant_flag::apply(&mut scenario, args.plant.as_deref()) {
+        return crate::bad_input(e);
+    }
     let kind = controller.unwrap_or(scenario.height_controller.kind);
     let controller = match args.height_band {
         Some(band) if band.is_finite() && band > 0.0 && band <= 0.1 => {
@@ -166,7 +181,7 @@ pub fn run(args: Args) -> ExitCode {
     };
     let out = args.out.clone().unwrap_or_else(|| {
         runner::workspace_root()
-            .join("runs/push_sweep")
+            .join(sweep_folder("push_sweep", &scenario))
             .join(kind.name())
     });
     let sweep = match PushSweep::new(&scenario, &path, controller, settings) {
@@ -365,7 +380,7 @@ fn run_obstacle(
     };
     let out = args.out.clone().unwrap_or_else(|| {
         runner::workspace_root()
-            .join("runs/obstacle_sweep")
+            .join(sweep_folder("obstacle_sweep", scenario))
             .join(kind.name())
     });
     let report = match obstacle_height_sweep(scenario, path, controller, &settings) {

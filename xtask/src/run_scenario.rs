@@ -1,4 +1,4 @@
-//! `cargo xtask run-scenario <name | path> [--out DIR]`: runs one closed-loop scenario through
+//! `cargo xtask run-scenario <name | path> [--out DIR] [--plant rapier|mujoco]`: runs one closed-loop scenario through
 //! [`runner::run_scenario`] and writes `summary.json`, `log.csv`, the plots and `report.html`.
 //!
 //! Exit code 0 when every expectation of the scenario holds, 1 when one fails, 2 for bad input.
@@ -19,6 +19,10 @@ pub struct Args {
     /// No progress bar (for logs and CI).
     #[arg(long)]
     quiet: bool,
+    /// Simulator: rapier or mujoco (default: the scenario's `plant`; mujoco needs a build with
+    /// `--features mujoco`).
+    #[arg(long)]
+    plant: Option<String>,
 }
 
 /// Runs the scenario, prints the summary as a short table and maps the outcome to the exit code.
@@ -27,10 +31,13 @@ pub fn run(args: Args) -> ExitCode {
         Ok(p) => p,
         Err(e) => return crate::bad_input(e),
     };
-    let scenario = match runner::Scenario::load(&path) {
+    let mut scenario = match runner::Scenario::load(&path) {
         Ok(s) => s,
         Err(e) => return crate::bad_input(e),
     };
+    if let Err(e) = crate::plant_flag::apply(&mut scenario, args.plant.as_deref()) {
+        return crate::bad_input(e);
+    }
     let out = args
         .out
         .unwrap_or_else(|| runner::workspace_root().join("runs").join(&scenario.name));

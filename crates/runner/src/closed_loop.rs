@@ -13,6 +13,7 @@ use wbos_low::{GaitStateMachine, RobotModel, SolveStatus, WbosController};
 
 use crate::error::RunError;
 use crate::plan::{RoutePlanner, make_plan};
+use crate::plant_choice::{PlantKind, ScenarioPlant};
 use crate::record::{ReplanRecord, StepRecord, TickRow};
 use crate::scenario::Scenario;
 use crate::stages::{
@@ -25,9 +26,9 @@ mod tracking;
 pub use crate::stages::Stop;
 pub use tracking::PlanTrace;
 
-/// Everything the loop owns; generic over the plant (rapier by default).
+/// Everything the loop owns; generic over the plant (the scenario's, rapier or MuJoCo, by default).
 #[derive(Debug)]
-pub struct ClosedLoop<P: Plant = RapierBiped> {
+pub struct ClosedLoop<P: Plant = ScenarioPlant> {
     scenario: Scenario,
     /// The plan being followed.
     pub plan: WalkPlan,
@@ -60,14 +61,36 @@ pub struct ClosedLoop<P: Plant = RapierBiped> {
     pub wall_time_s: f64,
 }
 
-impl ClosedLoop<RapierBiped> {
-    /// Sets up the plan, the rapier plant of the scenario's robot and world ([`rapier_plant`]), the model,
-    /// the stages.
+impl ClosedLoop<ScenarioPlant> {
+    /// Sets up the plan, the scenario's plant (`plant = "rapier" | "mujoco"`, [`scenario_plant`]), the
+    /// model, the stages.
     ///
     /// # Errors
     /// [`RunError`] naming the level that refused its setup.
     pub fn new(s: &Scenario, scenario_path: &Path) -> Result<Self, RunError> {
-        Self::with_plant(s, scenario_path, rapier_plant(s, scenario_path)?)
+        Self::with_plant(s, scenario_path, scenario_plant(s, scenario_path)?)
+    }
+}
+
+/// The plant the scenario names, with its robot standing at the start pose, on flat ground with its boxes.
+///
+/// # Errors
+/// [`RunError`] for a robot that cannot be found or built, or a plant this build does not have.
+pub fn scenario_plant(s: &Scenario, scenario_path: &Path) -> Result<ScenarioPlant, RunError> {
+    match s.plant {
+        PlantKind::Rapier => Ok(ScenarioPlant::Rapier(rapier_plant(s, scenario_path)?)),
+        #[cfg(feature = "mujoco")]
+        PlantKind::Mujoco => {
+            let (spec, settings, world, initial) = plant_inputs(s, scenario_path)?;
+            biped_sim::MujocoBiped::new(spec, settings, &world, &initial)
+                .map(ScenarioPlant::Mujoco)
+                .map_err(|e| setup::error("biped-sim (MuJoCo)", e))
+        }
+        #[cfg(not(feature = "mujoco"))]
+        PlantKind::Mujoco => Err(RunError::Setup {
+            level: "biped-sim",
+            message: crate::plant_choice::MUJOCO_DISABLED.into(),
+        }),
     }
 }
 
@@ -76,6 +99,16 @@ impl ClosedLoop<RapierBiped> {
 /// # Errors
 /// [`RunError`] for a robot that cannot be found or built.
 pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, RunError> {
+    let (spec, settings, world, initial) = plant_inputs(s, scenario_path)?;
+    RapierBiped::new(spec, settings, &world, &initial).map_err(|e| setup::error("biped-sim", e))
+}
+
+/// What either plant is built from: the robot (with the scenario's model error), the settings, the world
+/// and the standing start.
+fn plant_inputs(
+    s: &Scenario,
+    scenario_path: &Path,
+) -> Result<(biped_sim::RobotSpec, SimSettings, World, InitialState), RunError> {
     let robot = s.resolve(scenario_path, "robot", &s.robot)?;
     let [x, y, yaw] = s.route.start_pose();
     let mut initial = InitialState::biped_standing();
@@ -96,7 +129,7 @@ pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, R
         ground_friction: s.ground.friction,
         ..SimSettings::default()
     };
-    RapierBiped::new(spec, settings, &world(s), &initial).map_err(|e| setup::error("biped-sim", e))
+    Ok((spec, settings, world(s), initial))
 }
 
 /// The scenario's world: flat ground at z = 0 and its boxes.

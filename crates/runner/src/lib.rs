@@ -12,6 +12,7 @@ mod json;
 pub mod map_plot;
 pub mod outputs;
 pub mod plan;
+pub mod plant_choice;
 pub mod plant_error;
 pub mod plots;
 pub mod record;

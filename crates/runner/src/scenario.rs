@@ -76,6 +76,9 @@ pub struct Scenario {
     pub description: String,
     /// The robot's URDF (relative to the scenario file or the repository root).
     pub robot: PathBuf,
+    /// The simulator: `"rapier"` (default) or `"mujoco"` (a build with the `mujoco` feature).
+    #[serde(default)]
+    pub plant: crate::plant_choice::PlantKind,
     /// Simulated time `[s]`, in (0, 3600].
     pub duration_s: f64,
     /// The walk: step length, width and time, CoM height (handed to planner-high, com-mid and wbos-low).
@@ -358,6 +361,17 @@ impl Scenario {
 
     /// Checks ranges and finiteness of every number; errors name the field.
     pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
+        if !self.plant.available() {
+            return Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                field: "plant".into(),
+                reason: format!(
+                    "`{}`: {}",
+                    self.plant.name(),
+                    crate::plant_choice::MUJOCO_DISABLED
+                ),
+            });
+        }
         let bad = |field: &str, value: f64, range: &str| ScenarioError::Invalid {
             path: path.to_path_buf(),
             field: field.to_owned(),

@@ -43,6 +43,8 @@ pub struct Summary {
     pub scenario: String,
     /// Height controller used.
     pub controller: String,
+    /// The simulator: `"rapier"` or `"mujoco"` (the scenario's `plant`).
+    pub plant: String,
     /// The run ended by a fall or a simulator fault.
     pub fell: bool,
     /// Why the run ended early, if it did.
@@ -336,6 +338,7 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
     let mut summary = Summary {
         scenario: s.name.clone(),
         controller: f.controller.to_owned(),
+        plant: s.plant.name().to_owned(),
         fell,
         fall_reason: f.fall_reason.map(str::to_owned),
         sim_time_s,

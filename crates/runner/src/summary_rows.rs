@@ -27,6 +27,7 @@ impl Summary {
                 "scenario".to_string(),
                 format!("{} ({})", s.scenario, s.controller),
             ),
+            ("plant".to_string(), s.plant.clone()),
             (
                 "fell".to_string(),
                 format!(
