@@ -28,7 +28,11 @@
 //!   rapier's integrator differs from the exact flow, and `implicitfast` only adds implicit
 //!   damping, which is zero here but for the URDF's. The elliptic cone is Coulomb's circular
 //!   friction cone (the pyramidal default approximates it). Contact softness is MuJoCo's default
-//!   (`solref` 0.02 s, critically damped; `solimp` 0.9–0.95).
+//!   (`solref` 0.02 s, critically damped; `solimp` 0.9–0.95);
+//! - `noslip_iterations` = [`NOSLIP_ITERATIONS`]: MuJoCo's soft friction constraints let a loaded
+//!   contact creep, and the robot (no hip yaw; its heading is held only by the two contact points of
+//!   the sole line) turned 2.3 rad in the 20 s of `walk_forward` without it (0.018 rad on rapier);
+//!   the noslip post-solver removes the creep (0.17 rad).
 
 use std::fmt::Write as _;
 
@@ -39,6 +43,10 @@ use crate::error::BuildError;
 use crate::robot::RobotSpec;
 use crate::settings::SimSettings;
 use crate::world::World;
+
+/// Iterations of MuJoCo's noslip post-solver, which makes friction hold without the soft
+/// constraints' creep (see the module docs for what it changed).
+pub const NOSLIP_ITERATIONS: usize = 10;
 
 /// The MJCF of a robot in a world, and the geoms the plant must find again by name.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,7 +110,8 @@ pub fn write_mjcf(
     );
     let _ = writeln!(
         x,
-        "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"Euler\" cone=\"elliptic\"/>",
+        "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"Euler\" cone=\"elliptic\" \
+         noslip_iterations=\"{NOSLIP_ITERATIONS}\"/>",
         settings.dt, settings.gravity_z
     );
     x.push_str("  <worldbody>\n");
@@ -337,6 +346,7 @@ mod tests {
             "{x}"
         );
         assert!(x.contains("timestep=\"0.0005\""));
+        assert!(x.contains("noslip_iterations=\"10\""));
     }
 
     #[test]
