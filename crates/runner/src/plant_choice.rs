@@ -124,4 +124,28 @@ mod tests {
         assert!(PlantKind::Rapier.available());
         assert_eq!(PlantKind::Mujoco.available(), cfg!(feature = "mujoco"));
     }
+
+    #[test]
+    fn a_mujoco_scenario_loads_only_in_a_build_with_the_feature() {
+        let path = crate::workspace_root().join("scenarios/stepping_in_place.toml");
+        let text = std::fs::read_to_string(&path).expect("scenario file");
+        // Without the key: rapier (every existing scenario's behaviour is unchanged).
+        let s = crate::Scenario::from_toml_str(&text, &path).expect("loads");
+        assert_eq!(s.plant, PlantKind::Rapier);
+        let mj = format!("plant = \"mujoco\"\n{text}");
+        let r = crate::Scenario::from_toml_str(&mj, &path);
+        if cfg!(feature = "mujoco") {
+            assert_eq!(r.expect("loads").plant, PlantKind::Mujoco);
+        } else {
+            match r {
+                Err(crate::ScenarioError::Invalid { field, reason, .. }) => {
+                    assert_eq!(field, "plant");
+                    assert!(reason.contains("--features mujoco"), "{reason}");
+                }
+                other => panic!("expected the plant refused, got {other:?}"),
+            }
+        }
+        let bad = format!("plant = \"bullet\"\n{text}");
+        assert!(crate::Scenario::from_toml_str(&bad, &path).is_err());
+    }
 }
