@@ -71,6 +71,15 @@ impl ScenarioPlant {
             Self::Mujoco(_) => PlantKind::Mujoco,
         }
     }
+
+    /// Total mass of the simulated robot `[kg]` (with the scenario's model error).
+    pub fn total_mass(&self) -> f64 {
+        match self {
+            Self::Rapier(p) => p.total_mass(),
+            #[cfg(feature = "mujoco")]
+            Self::Mujoco(p) => p.total_mass(),
+        }
+    }
 }
 
 /// Forwards a call to the plant inside.
