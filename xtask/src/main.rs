@@ -16,6 +16,7 @@ mod inspect_robot;
 mod monte_carlo;
 mod palette;
 mod plan;
+mod plant_flag;
 mod push_sweep;
 mod roa;
 mod run_scenario;

@@ -79,6 +79,10 @@ pub struct Args {
     /// `push-sweep-merge` assembles the shards' push_sweep.json. Not with --obstacle.
     #[arg(long, default_value = "0/1")]
     shard: runner::shard::Shard,
+    /// Simulator: rapier or mujoco (default: the scenario's `plant`; mujoco needs a build with
+    /// `--features mujoco`). The default output folder gets a `_mujoco` suffix on MuJoCo.
+    #[arg(long)]
+    plant: Option<String>,
 }
 
 /// Arguments of `cargo xtask push-sweep-merge`.
@@ -104,6 +108,14 @@ fn parse_controller(name: &str) -> Result<ControllerKind, String> {
     .ok_or_else(|| {
         format!("unknown controller `{name}` (expected constant, oscillation, smoothing or hybrid)")
     })
+}
+
+/// `runs/<base>` on rapier, `runs/<base>_mujoco` on MuJoCo.
+fn sweep_folder(base: &str, scenario: &runner::Scenario) -> String {
+    match scenario.plant {
+        runner::plant_choice::PlantKind::Rapier => format!("runs/{base}"),
+        runner::plant_choice::PlantKind::Mujoco => format!("runs/{base}_mujoco"),
+    }
 }
 
 fn bar(quiet: bool, prefix: String) -> ProgressBar {
@@ -145,6 +157,9 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return crate::bad_input(e),
     };
     let mut scenario = scenario;
+    if let Err(e) = crate::plant_flag::apply(&mut scenario, args.plant.as_deref()) {
+        return crate::bad_input(e);
+    }
     let kind = controller.unwrap_or(scenario.height_controller.kind);
     let controller = match args.height_band {
         Some(band) if band.is_finite() && band > 0.0 && band <= 0.1 => {
@@ -184,7 +199,7 @@ pub fn run(args: Args) -> ExitCode {
     };
     let out = args.out.clone().unwrap_or_else(|| {
         runner::workspace_root()
-            .join("runs/push_sweep")
+            .join(sweep_folder("push_sweep", &scenario))
             .join(kind.name())
     });
     let sweep = match PushSweep::new(&scenario, &path, controller, settings) {
@@ -408,7 +423,7 @@ fn run_obstacle(
     };
     let out = args.out.clone().unwrap_or_else(|| {
         runner::workspace_root()
-            .join("runs/obstacle_sweep")
+            .join(sweep_folder("obstacle_sweep", scenario))
             .join(kind.name())
     });
     let report = match obstacle_height_sweep(scenario, path, controller, &settings) {

@@ -14,6 +14,7 @@ pub mod map_plot;
 pub mod monte_carlo;
 pub mod outputs;
 pub mod plan;
+pub mod plant_choice;
 pub mod plant_error;
 pub mod plots;
 pub mod randomize;
