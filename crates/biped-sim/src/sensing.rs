@@ -42,6 +42,23 @@ pub struct StepEvents {
 }
 
 impl StepEvents {
+    /// The events of one step of either plant: the feet whose contact began or ended against
+    /// `was_in_contact` (the feet in contact before the step), and the joints clamped during it.
+    pub fn of_step(was_in_contact: IndexMask, feet: &[FootContact], clamped: IndexMask) -> Self {
+        let mut events = Self {
+            clamped,
+            ..Default::default()
+        };
+        for (f, c) in feet.iter().enumerate() {
+            match (was_in_contact.contains(f), c.in_contact) {
+                (false, true) => events.touchdown.insert(f),
+                (true, false) => events.liftoff.insert(f),
+                _ => {}
+            }
+        }
+        events
+    }
+
     /// The touchdowns and lift-offs of a biped's feet in the workspace's vocabulary: foot 0 of
     /// [`crate::SimSettings::foot_links`] is the left foot, foot 1 the right one (the default order).
     pub fn contact_events(&self) -> biped_core::ContactEvents {

@@ -364,18 +364,11 @@ impl Plant for RapierBiped {
         self.update_contacts();
         crate::sensing::measure(&self.truth, &mut self.sensed);
 
-        let mut events = StepEvents {
-            clamped: self.clamped,
-            ..Default::default()
-        };
-        for (f, c) in self.truth.feet.iter().enumerate() {
-            match (was_in_contact.contains(f), c.in_contact) {
-                (false, true) => events.touchdown.insert(f),
-                (true, false) => events.liftoff.insert(f),
-                _ => {}
-            }
-        }
-        Ok(events)
+        Ok(StepEvents::of_step(
+            was_in_contact,
+            &self.truth.feet,
+            self.clamped,
+        ))
     }
 
     fn push(&mut self, push: &Push) -> Result<(), SimError> {
