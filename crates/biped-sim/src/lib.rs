@@ -11,6 +11,7 @@ mod robot;
 mod sensing;
 mod settings;
 mod step;
+mod torque;
 mod world;
 
 pub use error::{BuildError, SimError};

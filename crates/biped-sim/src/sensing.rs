@@ -41,6 +41,19 @@ pub struct StepEvents {
     pub clamped: IndexMask,
 }
 
+impl IndexMask {
+    /// The feet in contact.
+    pub fn in_contact(feet: &[FootContact]) -> Self {
+        let mut m = Self::default();
+        for (f, c) in feet.iter().enumerate() {
+            if c.in_contact {
+                m.insert(f);
+            }
+        }
+        m
+    }
+}
+
 impl StepEvents {
     /// The events of one step of either plant: the feet whose contact began or ended against
     /// `was_in_contact` (the feet in contact before the step), and the joints clamped during it.

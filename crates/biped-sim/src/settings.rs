@@ -17,6 +17,25 @@ pub struct AnkleSpring {
     pub damping: f64,
 }
 
+impl AnkleSpring {
+    /// The spring-damper's torque on an ankle joint of axis `axis_world` (world axes, unit) whose foot is
+    /// turned by `rot_world_foot` and spins at `w_world_foot` `[rad/s]`: `−g (k h + d ḣ)` with `h` the foot's
+    /// x axis' height, `ḣ = ω·(x̂_foot × ẑ)` and `g = â·(x̂_foot × ẑ)` `[N·m]`. Both plants apply this law.
+    pub fn torque(
+        &self,
+        rot_world_foot: &nalgebra::UnitQuaternion<f64>,
+        axis_world: &nalgebra::Vector3<f64>,
+        w_world_foot: &nalgebra::Vector3<f64>,
+    ) -> f64 {
+        let x_f = rot_world_foot * nalgebra::Vector3::x();
+        let lever = x_f.cross(&nalgebra::Vector3::z());
+        let h = x_f.z;
+        let h_dot = w_world_foot.dot(&lever);
+        let g = axis_world.dot(&lever);
+        -g * (self.stiffness * h + self.damping * h_dot)
+    }
+}
+
 impl Default for AnkleSpring {
     fn default() -> Self {
         Self {

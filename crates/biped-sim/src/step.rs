@@ -168,14 +168,9 @@ impl RapierBiped {
                 continue; // Stance: the passive ankle gets nothing.
             }
             let foot = self.spec.joints[j].child;
-            let iso = self.iso_world_link(foot);
-            let x_f = iso.rotation * Vector3::x();
-            let a = iso.rotation * self.spec.joints[j].axis.into_inner();
-            let lever = x_f.cross(&Vector3::z());
-            let h = x_f.z;
-            let h_dot = self.w_world_link(foot).dot(&lever);
-            let g = a.dot(&lever);
-            self.tau_applied[j] += -g * (s.stiffness * h + s.damping * h_dot);
+            let rot = self.iso_world_link(foot).rotation;
+            let a = rot * self.spec.joints[j].axis.into_inner();
+            self.tau_applied[j] += s.torque(&rot, &a, &self.w_world_link(foot));
         }
     }
 
@@ -298,30 +293,9 @@ impl Plant for RapierBiped {
     }
 
     fn set_torques(&mut self, tau: &[f64]) -> Result<IndexMask, SimError> {
-        if tau.len() != self.actuated.len() {
-            return Err(SimError::TorqueLength {
-                expected: self.actuated.len(),
-                got: tau.len(),
-            });
-        }
-        for (k, &t) in tau.iter().enumerate() {
-            if !t.is_finite() {
-                return Err(SimError::NonFiniteTorque {
-                    joint: self.spec.joints[self.actuated[k]].name.clone(),
-                    value: t,
-                });
-            }
-        }
-        let mut clamped = IndexMask::default();
-        for (k, &t) in tau.iter().enumerate() {
-            let j = self.actuated[k];
-            let e = self.spec.joints[j].effort;
-            let c = t.clamp(-e, e);
-            if c != t {
-                clamped.insert(k);
-            }
-            self.tau[j] = c;
-        }
+        let out = &mut self.tau;
+        let clamped =
+            crate::torque::clamp_to_effort(&self.spec, &self.actuated, tau, |_, j, c| out[j] = c)?;
         self.clamped = clamped;
         Ok(clamped)
     }
@@ -338,15 +312,7 @@ impl Plant for RapierBiped {
         self.apply_joint_torques();
         self.apply_pushes();
         self.gate_joint_limits();
-        let was_in_contact = {
-            let mut m = IndexMask::default();
-            for (f, c) in self.truth.feet.iter().enumerate() {
-                if c.in_contact {
-                    m.insert(f);
-                }
-            }
-            m
-        };
+        let was_in_contact = IndexMask::in_contact(&self.truth.feet);
 
         self.world.step();
         self.step_count += 1;

@@ -320,14 +320,9 @@ impl MujocoBiped {
                 continue;
             }
             let foot = self.spec.joints[j].child;
-            let iso = self.iso_world_link_xpos(foot);
-            let x_f = iso.rotation * Vector3::x();
-            let a = iso.rotation * self.spec.joints[j].axis.into_inner();
-            let lever = x_f.cross(&Vector3::z());
-            let h = x_f.z;
-            let h_dot = self.w_world_link(foot).dot(&lever);
-            let g = a.dot(&lever);
-            self.tau_applied[j] += -g * (s.stiffness * h + s.damping * h_dot);
+            let rot = self.iso_world_link_xpos(foot).rotation;
+            let a = rot * self.spec.joints[j].axis.into_inner();
+            self.tau_applied[j] += s.torque(&rot, &a, &self.w_world_link(foot));
         }
     }
 
@@ -414,29 +409,9 @@ impl Plant for MujocoBiped {
     }
 
     fn set_torques(&mut self, tau: &[f64]) -> Result<IndexMask, SimError> {
-        if tau.len() != self.actuated.len() {
-            return Err(SimError::TorqueLength {
-                expected: self.actuated.len(),
-                got: tau.len(),
-            });
-        }
-        for (k, &t) in tau.iter().enumerate() {
-            if !t.is_finite() {
-                return Err(SimError::NonFiniteTorque {
-                    joint: self.spec.joints[self.actuated[k]].name.clone(),
-                    value: t,
-                });
-            }
-        }
-        let mut clamped = IndexMask::default();
-        for (k, &t) in tau.iter().enumerate() {
-            let e = self.spec.joints[self.actuated[k]].effort;
-            let c = t.clamp(-e, e);
-            if c != t {
-                clamped.insert(k);
-            }
-            self.ctrl[k] = c;
-        }
+        let out = &mut self.ctrl;
+        let clamped =
+            crate::torque::clamp_to_effort(&self.spec, &self.actuated, tau, |k, _, c| out[k] = c)?;
         self.clamped = clamped;
         Ok(clamped)
     }
@@ -448,15 +423,7 @@ impl Plant for MujocoBiped {
             });
         }
         let time = self.truth.time;
-        let was_in_contact = {
-            let mut m = IndexMask::default();
-            for (f, c) in self.truth.feet.iter().enumerate() {
-                if c.in_contact {
-                    m.insert(f);
-                }
-            }
-            m
-        };
+        let was_in_contact = IndexMask::in_contact(&self.truth.feet);
         self.data.step1();
         self.tau_applied.fill(0.0);
         for (k, &j) in self.actuated.iter().enumerate() {
