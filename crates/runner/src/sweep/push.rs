@@ -167,17 +167,14 @@ impl PushSweep {
         let start = Instant::now();
         let base = sweep_base(scenario, controller);
         let robot = base.load_robot(scenario_path).map_err(RunError::from)?;
-        // The robot's own push point and hip height where the settings leave them open.
+        // The robot's own push point and hip height where the settings leave them open (the hip height is
+        // read off the pilot's plant in its standing start, below).
         if settings.p_torso_point_m.is_none() {
             let torso = robot.spec.link_index(&robot.description.torso_link);
             let com = torso
                 .map(|i| robot.spec.links[i].p_link_com)
                 .unwrap_or_default();
             settings.p_torso_point_m = Some(com.into());
-        }
-        if settings.hip_height_m.is_none() {
-            let plant = crate::closed_loop::rapier_plant(&base, scenario_path)?;
-            settings.hip_height_m = Some(biped_sim::Plant::sensed(&plant).p_world_torso.z);
         }
         let mass_kg = wbos_low::RobotModel::from_urdf_path(&robot.urdf_path)
             .map_err(|e| RunError::Setup {
@@ -188,6 +185,9 @@ impl PushSweep {
         let mut pilot = base.clone();
         pilot.duration_s = settings.pilot_s;
         let mut sim = ClosedLoop::new(&pilot, scenario_path)?;
+        if settings.hip_height_m.is_none() {
+            settings.hip_height_m = Some(biped_sim::Plant::sensed(sim.plant()).p_world_torso.z);
+        }
         sim.run(&mut |_| {});
         if let Some(stop) = &sim.stop {
             return Err(SweepError::PilotFell {
