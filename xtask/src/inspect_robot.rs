@@ -27,7 +27,7 @@ pub fn describe(robot: &Robot, total_mass_kg: f64) -> serde_json::Value {
         "urdf": robot.urdf_path,
         "torso_link": d.torso_link,
         "feet": { "left": d.feet.left, "right": d.feet.right },
-        "sole_depth_m": robot.sole_depth("left").ok(),
+        "sole_depth_m": robot.sole_depth(biped_core::Side::Left).ok(),
         "legs": { "left": roles(&d.legs.left), "right": roles(&d.legs.right) },
         "standing_joint_positions_rad": d.standing.joint_positions_rad,
         "com_height_m": d.com_height_m,

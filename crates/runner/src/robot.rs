@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use biped_core::Side;
 use biped_sim::{InitialState, RobotSpec, ShapeSpec};
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -191,10 +192,14 @@ impl Robot {
             Some(_) => {}
         }
         let mut seen: BTreeMap<&str, String> = BTreeMap::new();
-        for (side, leg, foot) in [
-            ("left", &d.legs.left, &d.feet.left),
-            ("right", &d.legs.right, &d.feet.right),
-        ] {
+        let mut depths = [0.0; 2];
+        for (k, (side, s, leg, foot)) in [
+            ("left", Side::Left, &d.legs.left, &d.feet.left),
+            ("right", Side::Right, &d.legs.right, &d.feet.right),
+        ]
+        .into_iter()
+        .enumerate()
+        {
             for (role, joint) in leg.roles() {
                 let field = format!("legs.{side}.{role}");
                 if self.joint_index(joint).is_none() {
@@ -224,7 +229,7 @@ impl Robot {
             if !foot.contact_point_m.iter().all(|x| x.is_finite()) {
                 return Err((format!("feet.{side}.contact_point_m"), "not finite".into()));
             }
-            self.sole_depth(side).map_err(|r| (field.clone(), r))?;
+            depths[k] = self.sole_depth(s).map_err(|r| (field.clone(), r))?;
         }
         // The WBOS controls one contact point per foot frame and the height stage one sole depth.
         if d.feet.left.contact_point_m != d.feet.right.contact_point_m {
@@ -234,10 +239,8 @@ impl Robot {
                     .into(),
             ));
         }
-        let (l, r) = (self.sole_depth("left"), self.sole_depth("right"));
-        if let (Ok(l), Ok(r)) = (l, r)
-            && (l - r).abs() > 1e-9
-        {
+        let [l, r] = depths;
+        if (l - r).abs() > 1e-9 {
             return Err((
                 "feet.right.link".into(),
                 format!("its sole lies {r:.4} m below the contact point, the left one's {l:.4} m"),
@@ -315,12 +318,11 @@ impl Robot {
         )
     }
 
-    /// The foot of a side (`"left"`, `"right"`).
-    fn foot(&self, side: &str) -> &FootDescription {
-        if side == "left" {
-            &self.description.feet.left
-        } else {
-            &self.description.feet.right
+    /// The foot of a side.
+    fn foot(&self, side: Side) -> &FootDescription {
+        match side {
+            Side::Left => &self.description.feet.left,
+            Side::Right => &self.description.feet.right,
         }
     }
 
@@ -330,7 +332,7 @@ impl Robot {
     ///
     /// # Errors
     /// The reason, when the foot link has no collision shape or the contact point lies below its sole.
-    pub fn sole_depth(&self, side: &str) -> Result<f64, String> {
+    pub fn sole_depth(&self, side: Side) -> Result<f64, String> {
         let foot = self.foot(side);
         let link = self
             .spec

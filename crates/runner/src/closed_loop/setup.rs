@@ -77,7 +77,9 @@ pub(super) fn wbos_settings(s: &Scenario, robot: &Robot) -> WbosSettings {
 
 /// Height of the feet's contact points above their soles `[m]` ([`Robot::sole_depth`]).
 pub(super) fn sole_depth(robot: &Robot) -> Result<f64, RunError> {
-    robot.sole_depth("left").map_err(|e| error("runner", e))
+    robot
+        .sole_depth(biped_core::Side::Left)
+        .map_err(|e| error("runner", e))
 }
 
 /// Every push names a link of the robot (else the push would only fail when it fires, mid-run).

@@ -31,7 +31,7 @@ fn the_papers_robot_loads_with_its_feet_torso_and_standing_pose() {
     assert_eq!(r.description.name, "biped");
     assert_eq!(r.foot_links(), ["left_foot", "right_foot"]);
     // The sole box is 1 cm tall with its top at the ankle axis (robots/biped.urdf).
-    assert!((r.sole_depth("left").unwrap() - 0.01).abs() < 1e-12);
+    assert!((r.sole_depth(Side::Left).unwrap() - 0.01).abs() < 1e-12);
     // The pose of biped-sim's `biped_standing`, by name instead of by joint order.
     let init = r.standing(Isometry3::identity());
     assert_eq!(
