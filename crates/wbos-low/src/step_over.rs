@@ -24,6 +24,13 @@
 //!
 //! Landing short is the same profile without lift, over [`StepOverSettings::short_duration`], to a landing
 //! point `backoff` behind the stopped foot along the swing (the placement's lateral offset kept).
+//!
+//! A step-over lands later than the nominal step would have. With [`StepOverSettings::replace_lateral`] the
+//! caller places the foot once more at the obstruction (Eq. 45) with the time left until the step-over's
+//! expected landing ([`StepOverSettings::expected_landing_after`]) and holds that lateral target to the end
+//! of the swing. The expected landing takes the unknown top halfway up the lift (module constant
+//! `TOP_ESTIMATE`): the top lies between where the foot was stopped and that plus the lift, so the midpoint
+//! halves the worst timing error, to `lift / (2 v_d)` (35 ms with the defaults).
 
 use biped_core::Range;
 use nalgebra::{Vector2, Vector3};
@@ -40,6 +47,11 @@ const TRANSFER: (f64, f64) = (0.25, 0.75);
 const DESCENT_START: f64 = 0.65;
 /// Time over which the descent reaches its speed `[s]`.
 pub const DESCENT_RAMP: f64 = 0.03;
+/// Where [`StepOverSettings::expected_landing_after`] takes the unknown top: this fraction of the lift above
+/// the obstructed height. 0.3, 0.5 and 0.7 stepped onto 119, 120 and 120 of the 140 boxes of the obstacle
+/// sweep (14 edge positions × 1–10 cm), 0 (the top at the obstructed height: the latest landing) onto 103
+/// and 1 onto 118 (docs/robustness.md, "Unknown terrain").
+const TOP_ESTIMATE: f64 = 0.5;
 
 /// Settings of the step-over reflex (the scenario table `[swing.step_over]`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -88,6 +100,15 @@ pub struct StepOverSettings {
     /// obstructed swing's direction, moves to `foothold_margin` beyond it). Range [0, 10]. Default 2 (the
     /// other foot still has to step up past the same edge).
     pub edge_memory_swings: u32,
+    /// Whether the landing point's lateral coordinate (heading frame) is placed once more at the obstruction,
+    /// by Eq. 45 with the time left until [`StepOverSettings::expected_landing_after`] instead of the
+    /// nominal step's end, and then held for the rest of the swing. Default true: landing late where the
+    /// nominal placement aimed leaves the foot laterally short of the capture point, which grew meanwhile,
+    /// and the next steps cross (3 cm boxes: stepped onto at 6 of the sweep's 14 edge positions without it,
+    /// 13 with it). Only once and only lateral: re-placing at every tick moves the swing leg, which moves the
+    /// measured CoM velocity the placement reads (98 of the sweep's 140 boxes laterally, 83 in both axes,
+    /// against 120); the forward coordinate is the step-over's own ([`step_over_landing`]).
+    pub replace_lateral: bool,
 }
 
 impl Default for StepOverSettings {
@@ -105,6 +126,7 @@ impl Default for StepOverSettings {
             max_per_swing: 3,
             foothold_margin: 0.08,
             edge_memory_swings: 2,
+            replace_lateral: true,
         }
     }
 }
@@ -159,6 +181,24 @@ impl StepOverSettings {
     /// same obstruction).
     pub fn may_restart(&self, kind: StepOverKind, tau: f64) -> bool {
         matches!(kind, StepOverKind::Over { duration } if tau >= RISE.1 * duration)
+    }
+
+    /// Expected time from the obstruction to the landing of a step-over of `kind` `[s]`, for a foot stopped
+    /// at height `z_obstructed` and a landing height `z_landing` (world frame `[m]`): the descent's start
+    /// plus the time [`step_over_target`]'s descent takes to come down to the top, taken `TOP_ESTIMATE` of
+    /// the lift above `z_obstructed` when stepping over (its true height is unknown), or to `z_landing`
+    /// when landing short.
+    pub fn expected_landing_after(
+        &self,
+        kind: StepOverKind,
+        z_obstructed: f64,
+        z_landing: f64,
+    ) -> f64 {
+        let drop = match kind {
+            StepOverKind::Over { .. } => (1.0 - TOP_ESTIMATE) * self.lift,
+            StepOverKind::Short => (z_obstructed - z_landing).max(0.0),
+        };
+        DESCENT_START * self.duration_of(kind).max(1e-3) + descent_time(self.descent_speed, drop)
     }
 
     /// Duration of the reference of `kind` `[s]`.
@@ -238,6 +278,16 @@ fn descent(v: f64, u: f64) -> (f64, f64, f64) {
     }
 }
 
+/// Time the descent at speed `v` `[m/s]` takes to come down by `drop` `[m]` (the inverse of [`descent`]) `[s]`.
+fn descent_time(v: f64, drop: f64) -> f64 {
+    let ramp_drop = 0.5 * v * DESCENT_RAMP;
+    if drop <= ramp_drop {
+        (2.0 * drop * DESCENT_RAMP / v).sqrt()
+    } else {
+        drop / v + 0.5 * DESCENT_RAMP
+    }
+}
+
 /// Desired swing-foot point `τ` `[s]` after the obstruction at the task point `p_obstructed` (world frame
 /// `[m]`) for a step-over of `kind`, toward the landing task point `target` (z = landing height; see
 /// [`step_over_landing`]) `[m]`,
@@ -305,6 +355,49 @@ mod tests {
             duration: s.duration,
         };
         step_over_target(&s, kind, 0.03, p_o, target, tau)
+    }
+
+    /// The expected landing is where the reference itself comes down to the estimated top: stepping over,
+    /// the reference's height at `expected_landing_after` is the obstructed height plus `TOP_ESTIMATE` of
+    /// the lift; landing short, it is the landing height (a drop longer than the ramp's and one within it,
+    /// 1 cm and 1 mm). Two routes to the same time (the inverse of the descent here, the reference's
+    /// forward profile there), so 1e-12 m covers the rounding.
+    #[test]
+    fn expected_landing_is_where_the_reference_reaches_the_estimated_top() {
+        let s = settings();
+        let (p_o, target) = (Vector3::new(0.1, 0.0, 0.03), Vector3::new(0.2, 0.0, 0.0));
+        for duration in [s.min_duration, s.duration] {
+            let kind = StepOverKind::Over { duration };
+            let t = s.expected_landing_after(kind, p_o.z, target.z);
+            let z = step_over_target(&s, kind, 0.03, &p_o, &target, t).pos.z;
+            assert!(
+                (z - (p_o.z + TOP_ESTIMATE * s.lift)).abs() < 1e-12,
+                "{duration}: {z}"
+            );
+        }
+        for drop in [0.01, 0.001] {
+            let p_o = Vector3::new(0.1, 0.0, drop);
+            let t = s.expected_landing_after(StepOverKind::Short, p_o.z, 0.0);
+            let z = step_over_target(&s, StepOverKind::Short, 0.03, &p_o, &target, t)
+                .pos
+                .z;
+            assert!(z.abs() < 1e-12, "drop {drop}: {z}");
+        }
+    }
+
+    /// The estimate lies strictly between the earliest landing (the top a full lift above the obstructed
+    /// height: at the descent's start) and the latest (the top at the obstructed height: a full lift of
+    /// descent).
+    #[test]
+    fn expected_landing_lies_between_the_extreme_tops() {
+        let s = settings();
+        let kind = StepOverKind::Over {
+            duration: s.duration,
+        };
+        let t = s.expected_landing_after(kind, 0.03, 0.0);
+        let start = DESCENT_START * s.duration;
+        let (earliest, latest) = (start, start + descent_time(s.descent_speed, s.lift));
+        assert!(earliest < t && t < latest, "{earliest} < {t} < {latest}");
     }
 
     /// The reference starts at the obstruction at rest, is `lift` higher and backed off at the end of the

@@ -3,7 +3,9 @@
 //! of `cargo xtask run-scenario unknown_obstacle`); from the same closed loop's step records, that the
 //! first swing reaching the box is obstructed and steps over onto its top, clear of the edge; and, through
 //! the obstacle sweep of `cargo xtask push-sweep --obstacle`, the 8 cm box at 7 positions of its near edge
-//! over one step length, with the step-over reflex and without it (the swing before the reflex).
+//! over one step length, with the step-over reflex and without it (the swing before the reflex), and the
+//! 3 cm box (met late in the swing, below the apex) at the same positions, with the step-over's lateral
+//! re-placement and without it.
 
 use runner::StepRecord;
 use runner::closed_loop::ClosedLoop;
@@ -80,12 +82,11 @@ fn the_first_swing_reaching_the_box_steps_over_onto_its_top_clear_of_the_edge() 
 }
 
 /// The 8 cm box at 7 near-edge positions over one step length (0, 1.7, …, 10.3 cm beyond the scenario's
-/// edge), 7 runs in parallel per swing. The reflex steps onto it at 6 of the 7 (measured with the scenario's
-/// edge at 1.24 m; it falls at the shift 5.1 cm, the edge at 1.29 m, met late in a swing; with the edge at
-/// 1.19 m it was 5 of 7, falling at 1.19 and 1.29 m): the bound is the measured count, so a change that
-/// loses a position fails here, and one that gains one should raise it. Without the reflex (the swing of
-/// before, `lift = 0`) the toe catching the face ends the swing on it, and the robot falls at every
-/// position: the negative control.
+/// edge), 7 runs in parallel per swing. The reflex steps onto it at all 7 (and at all 14 positions of the
+/// sweep in docs/robustness.md; 6 of 7 before the lateral re-placement,
+/// [`wbos_low::StepOverSettings::replace_lateral`]): the bound is the measured count, so a change that loses a
+/// position fails here. Without the reflex (the swing of before, `lift = 0`) the toe catching the face ends
+/// the swing on it, and the robot falls at every position: the negative control.
 #[test]
 fn the_8cm_box_at_seven_edge_positions_with_and_without_the_step_over() {
     let (scenario, path) = scenario();
@@ -110,7 +111,7 @@ fn the_8cm_box_at_seven_edge_positions_with_and_without_the_step_over() {
         assert_eq!(o.passed, o.fall_reason.is_none() && o.ends_on_box, "{o:?}");
     }
     assert!(
-        passed.len() >= 6,
+        passed.len() >= 7,
         "8 cm box stepped onto at the shifts {passed:?} only: {:#?}",
         report.positions
     );
@@ -127,4 +128,46 @@ fn the_8cm_box_at_seven_edge_positions_with_and_without_the_step_over() {
             p.shift_m
         );
     }
+}
+
+/// The shifts of the near edge `[m]` at which the sweep's only height was stepped onto.
+fn passed_shifts(report: &runner::sweep::ObstacleSweepReport) -> Vec<f64> {
+    let passed = report.positions.iter().filter(|p| p.outcomes[0].passed);
+    passed.map(|p| p.shift_m).collect()
+}
+
+/// A 3 cm box (half the 6 cm apex) at the same 7 positions. Its face is met late in the swing, when the
+/// foot comes down: the step-over then lands up to 0.1 s after the nominal step's end. With the lateral
+/// re-placement for that late landing the robot steps onto it at 6 of the 7 (it falls at the shift 5.1 cm,
+/// where the face is met so late that the swing lands short and the next one has a long step-over; 13 of the
+/// sweep's 14 positions); without it the foot lands where the nominal placement aimed, laterally short of
+/// the capture point that grew meanwhile, the next steps cross, and it passes at 3 of 7 (6 of 14). The bound
+/// is the measured count with it, and the negative control must lose at least 2 positions: the re-placement
+/// is what makes the difference, not a lucky geometry.
+#[test]
+fn the_3cm_box_at_seven_edge_positions_with_and_without_the_lateral_replacement() {
+    let (mut scenario, path) = scenario();
+    scenario.obstacles[0].size_m[2] = 0.03;
+    let settings = ObstacleSweepSettings {
+        step_m: 0.03,
+        max_height_m: 0.03,
+        positions: 7,
+        span_m: None,
+    };
+    let sweep = |s: &runner::Scenario| {
+        obstacle_height_sweep(s, &path, None, &settings).unwrap_or_else(|e| panic!("sweep: {e}"))
+    };
+    assert!(scenario.swing.step_over.replace_lateral, "the default");
+    let with = passed_shifts(&sweep(&scenario));
+    assert!(
+        with.len() >= 6,
+        "3 cm box stepped onto at the shifts {with:?} only"
+    );
+    let mut old = scenario.clone();
+    old.swing.step_over.replace_lateral = false;
+    let without = passed_shifts(&sweep(&old));
+    assert!(
+        without.len() + 2 <= with.len(),
+        "without the re-placement at {without:?}, with it at {with:?}"
+    );
 }

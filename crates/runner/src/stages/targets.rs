@@ -12,7 +12,8 @@ use planner_high::WalkPlan;
 use wbos_low::{
     ContactScreen, FootPlacementInput, FootPlacementSettings, GaitPhase, PlanTarget, ScalarTarget,
     StepClock, StepOverKind, StepTimingSettings, SwingFootContact, SwingSettings, TaskTargets,
-    adapt_step_timing, clear_of_edge, step_over_landing, step_over_target, swing_target,
+    adapt_step_timing, clear_of_edge, place_foot_on_plan, step_over_landing, step_over_target,
+    swing_target,
 };
 
 use super::swing_clock::SwingClock;
@@ -42,6 +43,9 @@ struct StepOver {
     t_start: f64,
     /// Over the obstacle or short of it.
     kind: StepOverKind,
+    /// Whether the landing's lateral coordinate was placed again for the step-over's expected landing
+    /// ([`wbos_low::StepOverSettings::replace_lateral`]).
+    replaced: bool,
 }
 
 /// An edge an obstruction found: where the swing foot was stopped, in which direction it swung, and for
@@ -236,6 +240,7 @@ impl TargetStage {
                 p_world_obstructed: p,
                 t_start: t,
                 kind: so.choose(t - t0, duration),
+                replaced: false,
             });
             self.edge = Some(Edge {
                 p_world_obstructed: p,
@@ -315,36 +320,40 @@ impl TargetStage {
                 if self.clock.t0 != t0 {
                     self.clock = SwingClock::new(t0, duration, self.swing_stretch);
                 }
-                if t_in < FREEZE_FRACTION * self.clock.duration {
+                let so = self.swing.step_over;
+                let replacing = so.replace_lateral && self.step_over.is_some();
+                let on_plan = |t_remaining: f64| {
                     // The learned offset of the touchdowns, heading frame → world.
-                    let bias = self.foot_bias;
-                    let h = Heading::new(heading);
-                    let (fwd, left) = (Vector2::new(h.cos, h.sin), Vector2::new(-h.sin, h.cos));
-                    let f = step.p_world_foothold;
-                    let xi = step.xi_end;
+                    let (bias, h) = (self.foot_bias, Heading::new(heading));
+                    let (f, xi) = (step.p_world_foothold, step.xi_end);
+                    let input = FootPlacementInput {
+                        p_stance: Vector3::new(ps.x, ps.y, cop_z),
+                        com: kin.com,
+                        com_vel: kin.com_vel,
+                        p_torso: *p_world_torso,
+                        heading,
+                        swing_side: stance.other(),
+                        t_remaining,
+                        step_time: self.step_time,
+                        step_length: plan.step(k + 1).step_length,
+                        half_width: self.half_width,
+                        landing_z: cop_z + self.sole_depth,
+                    };
+                    let target = PlanTarget {
+                        p_world_foothold: Vector2::new(f[0], f[1])
+                            + Vector2::from(h.to_world(bias.x, bias.y)),
+                        xi_end_nominal: Vector2::new(xi[0], xi[1]),
+                    };
+                    (input, target)
+                };
+                if t_in < FREEZE_FRACTION * self.clock.duration && !replacing {
                     let swing_now = kin.foot(stance.other());
+                    let (input, target) = on_plan(duration - t_in);
                     let timing = adapt_step_timing(
                         &self.timing,
                         &self.placement,
-                        &FootPlacementInput {
-                            p_stance: Vector3::new(ps.x, ps.y, cop_z),
-                            com: kin.com,
-                            com_vel: kin.com_vel,
-                            p_torso: *p_world_torso,
-                            heading,
-                            swing_side: stance.other(),
-                            t_remaining: duration - t_in,
-                            step_time: self.step_time,
-                            step_length: plan.step(k + 1).step_length,
-                            half_width: self.half_width,
-                            landing_z: cop_z + self.sole_depth,
-                        },
-                        &PlanTarget {
-                            p_world_foothold: Vector2::new(f[0], f[1])
-                                + fwd * bias.x
-                                + left * bias.y,
-                            xi_end_nominal: Vector2::new(xi[0], xi[1]),
-                        },
+                        &input,
+                        &target,
                         &StepClock {
                             t_in,
                             nominal: duration,
@@ -356,6 +365,17 @@ impl TargetStage {
                         .retime(t_in, timing.duration, 1.0 / self.swing_stretch);
                     let p = timing.placement;
                     self.land = Vector3::new(p.target.x, p.target.y, cop_z);
+                }
+                if let Some(o) = self.step_over.as_mut().filter(|o| replacing && !o.replaced) {
+                    // Once, at the obstruction: the lateral coordinate for the expected landing.
+                    let (z_o, z_land) = (o.p_world_obstructed.z, cop_z + self.sole_depth);
+                    let t_land = so.expected_landing_after(o.kind, z_o, z_land) - (t - o.t_start);
+                    let (input, target) = on_plan(t_land.max(0.0));
+                    let p = place_foot_on_plan(&self.placement, &input, &target).target;
+                    let h = Heading::new(heading);
+                    let [dx, dy] = h.to_world(0.0, h.left(p.x - self.land.x, p.y - self.land.y));
+                    self.land += Vector3::new(dx, dy, 0.0);
+                    o.replaced = true;
                 }
                 let mut target =
                     Vector3::new(self.land.x, self.land.y, self.land.z + self.sole_depth);
