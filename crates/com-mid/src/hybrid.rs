@@ -117,6 +117,12 @@ impl HeightController for HybridController {
         self.t_prev = 0.0;
         self.height =
             HeightIntegrator::at_nominal(&self.settings.oscillation.height, self.lambda_applied);
+        // Bumpless transfer: λ_b (Eq. 39) integrates Eq. (37) at every tick but is not applied while η = 1,
+        // so it winds away from the applied λ; the stance switch moves the state relative to the new CoP and
+        // can drop η from 1 to 0 at once. Restarting λ_b at the applied λ keeps λ continuous there (a wound-up
+        // λ_b of 19.9 against 12.6 lifted the robot off a 1 cm step: docs/robustness.md).
+        let (lo, hi) = self.settings.smoothing.lambda_bounds();
+        self.lambda_b = self.lambda_applied.clamp(lo, hi);
     }
 
     fn update(&mut self, state: LateralState, orbit: &NominalOrbit, t: f64) -> HeightCommand {
@@ -172,5 +178,47 @@ impl HeightController for HybridController {
 
     fn name(&self) -> &'static str {
         "hybrid"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_core::Side;
+
+    /// Bumpless transfer at a stance switch: λ_b, which integrates Eq. (37) at every tick but is not applied
+    /// while η = 1, restarts each step at the λ last applied. A step driven far from the orbit (η = 1 for
+    /// 0.3 s) winds λ_b away from the applied λ by more than 1 1/s² (the jump the next step would have
+    /// started with, had it begun on the orbit, η = 0: the negative control, checked on the private state);
+    /// with the restart, the next step's first λ is the applied one plus one tick of Eq. (37), exactly (the
+    /// height integrator restarts at rest, so z̈ = zλ − g gives λ back to rounding: 1e-9).
+    #[test]
+    fn lambda_b_restarts_each_step_at_the_applied_lambda() {
+        let mut c = HybridController::new(HybridSettings::default()).expect("defaults");
+        let orbit = NominalOrbit::periodic(9.81, 0.79, 0.33, 0.1, Side::Left).expect("orbit");
+        let far = LateralState::new(orbit.y0_rel + 0.02, orbit.ydot0 + 0.1);
+        for k in 1..=300 {
+            c.update(far, &orbit, k as f64 * 1e-3);
+            assert_eq!(c.diagnostics().eta, 1.0, "far from the orbit");
+        }
+        let gap = (c.lambda_b - c.lambda_applied).abs();
+        assert!(gap > 1.0, "λ_b wound up by {gap} only");
+
+        let on = LateralState::new(orbit.y0_rel, orbit.ydot0);
+        let applied = c.lambda_applied;
+        let smo = &c.settings.smoothing;
+        let s = manifold_s(on, &orbit, applied);
+        let e = orbit.ydot0 * orbit.ydot0 - on.ydot * on.ydot;
+        let (lo, hi) = smo.lambda_bounds();
+        let expected = (applied.clamp(lo, hi)
+            + smo.lambda_dot(s, -e, applied, orbit.lambda_n) * 1e-3)
+            .clamp(lo, hi);
+        let cmd = c.update(on, &orbit, 1e-3);
+        assert_eq!(c.diagnostics().eta, 0.0, "on the orbit");
+        assert!(
+            (cmd.lambda - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            cmd.lambda
+        );
     }
 }
