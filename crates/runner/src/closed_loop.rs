@@ -219,7 +219,16 @@ impl<P: Plant> ClosedLoop<P> {
             first_stance,
             contact,
         );
-        let actuator = Actuator::new(&s.actuation, plant.dt(), Actuator::efforts(&plant));
+        let efforts = Actuator::efforts(&plant).ok_or_else(|| {
+            setup::error(
+                "runner",
+                format!(
+                    "the robot has more than {} actuated joints",
+                    crate::joint_values::MAX_ACTUATED
+                ),
+            )
+        })?;
+        let actuator = Actuator::new(&s.actuation, plant.dt(), efforts);
         let n = (s.duration_s / plant.dt()).ceil() as usize + 1;
         Ok(Self {
             scenario: s.clone(),
@@ -271,6 +280,16 @@ impl<P: Plant> ClosedLoop<P> {
     /// The plant.
     pub fn plant(&self) -> &P {
         &self.plant
+    }
+
+    /// The URDF names of the plant's actuated joints, plant order (the torque columns of the log).
+    pub fn actuated_joint_names(&self) -> Vec<String> {
+        self.plant
+            .joint_info()
+            .iter()
+            .filter(|j| j.actuated)
+            .map(|j| j.name.clone())
+            .collect()
     }
 
     /// The summary of the run so far (what `summary.json` holds): outcome, metrics and expectations.
@@ -345,7 +364,8 @@ impl<P: Plant> ClosedLoop<P> {
         self.controller_faults += usize::from(failed);
         self.actuator
             .command((!failed).then_some(out.tau.as_slice()));
-        let task_err = out.task_error;
+        let mut task_err = [0.0; 6];
+        task_err.copy_from_slice(&out.task_error[..6]);
         let controller_us = t_ctrl.elapsed().as_secs_f64() * 1e6;
 
         let t_plant = Instant::now();

@@ -9,6 +9,7 @@ pub mod convert;
 pub mod error;
 pub mod estimation_error;
 pub mod height;
+pub mod joint_values;
 mod json;
 pub mod map_plot;
 pub mod monte_carlo;
@@ -31,6 +32,7 @@ pub mod sweep;
 
 pub use error::{RunError, ScenarioError};
 pub use outputs::{OutputFiles, OutputInputs};
+pub use joint_values::{JointValues, MAX_ACTUATED};
 pub use record::{BaseState, ReplanRecord, StepRecord, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, Scenario};

@@ -45,6 +45,8 @@ pub struct OutputInputs<'a> {
     pub map: Option<&'a crate::map_plot::MapRaster>,
     /// The plans followed (the first, then each replan).
     pub plans: &'a [crate::closed_loop::PlanTrace],
+    /// The actuated joints, plant order (the torque columns of `log.csv`, the torque plot).
+    pub joints: &'a [String],
 }
 
 /// Writes every output into `dir` (created if needed). The summary is written first, so that it exists
@@ -57,7 +59,7 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     let summary = dir.join("summary.json");
     o.summary.write_json(&summary)?;
     let log = dir.join("log.csv");
-    record::write_csv(o.rows, &log)?;
+    record::write_csv(o.rows, o.joints, &log)?;
     let steps = dir.join("steps.csv");
     record::write_steps_csv(o.steps, &steps)?;
     let plot_inputs = PlotInputs {
@@ -68,6 +70,7 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
         push_times: o.push_times,
         map: o.map,
         plans: o.plans,
+        joints: o.joints,
     };
     let plots = plots::write_all(&plot_inputs, dir)?;
     let report = dir.join("report.html");
@@ -104,7 +107,7 @@ mod tests {
                     p_world_com: [0.0, 0.03 * (w * t).sin(), 0.78],
                     v_world_com: [0.0, 0.03 * w * (w * t).cos(), 0.0],
                     z_des: 0.78,
-                    tau: [1.0, -20.0, 40.0, -1.0, -20.0, 40.0],
+                    tau: crate::JointValues::from_slice(&[1.0, -20.0, 40.0, -1.0, -20.0, 40.0]).expect("six joints"),
                     support: if (w * t).sin() > 0.0 {
                         Support::Left
                     } else {
@@ -150,6 +153,7 @@ mod tests {
                 push_times: &[],
                 map: None,
                 plans: &[],
+                joints: &crate::record::PAPER_JOINTS.map(String::from),
             },
             &dir,
         )

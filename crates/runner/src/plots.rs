@@ -26,12 +26,28 @@ pub struct PlotInputs<'a> {
     pub map: Option<&'a crate::map_plot::MapRaster>,
     /// The plans followed (the first, then each replan).
     pub plans: &'a [crate::closed_loop::PlanTrace],
+    /// The actuated joints, plant order (the torque plot's curves).
+    pub joints: &'a [String],
 }
 
 const SIZE: (u32, u32) = (900, 600);
 
 /// A named, coloured signal of the log.
-type Curve<'a> = (&'a str, RGBColor, fn(&TickRow) -> f64);
+type Curve<'a> = (&'a str, RGBColor, &'a dyn Fn(&TickRow) -> f64);
+
+/// The colours of the torque curves, one per joint in plant order (cycled past ten).
+const JOINT_COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
 
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
@@ -235,7 +251,7 @@ fn time_series(
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| out_err(path, e))?;
     let t_end = rows.last().map_or(1.0, |r| r.t.max(1e-3));
-    let yr = range(curves.iter().flat_map(|c| rows.iter().map(c.2)), 0.02);
+    let yr = range(curves.iter().flat_map(|c| rows.iter().map(|r| (c.2)(r))), 0.02);
     let mut chart = ChartBuilder::on(&root)
         .caption(caption, ("sans-serif", 20))
         .margin(12)
@@ -297,23 +313,26 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         "CoM height: measured vs commanded (com-mid)",
         "z [m]",
         &[
-            ("z measured", BLUE, |r| r.p_world_com[2]),
-            ("z desired", RED, |r| r.z_des),
+            ("z measured", BLUE, &|r: &TickRow| r.p_world_com[2]),
+            ("z desired", RED, &|r: &TickRow| r.z_des),
         ],
     )?;
+    let labels: Vec<String> = p.joints.iter().map(|j| j.replace('_', " ")).collect();
+    let getters: Vec<Box<dyn Fn(&TickRow) -> f64>> = (0..p.joints.len())
+        .map(|i| Box::new(move |r: &TickRow| r.tau.as_slice().get(i).copied().unwrap_or(f64::NAN)) as Box<dyn Fn(&TickRow) -> f64>)
+        .collect();
+    let torque_curves: Vec<Curve<'_>> = labels
+        .iter()
+        .zip(&getters)
+        .enumerate()
+        .map(|(i, (l, g))| (l.as_str(), JOINT_COLORS[i % JOINT_COLORS.len()], g.as_ref()))
+        .collect();
     time_series(
         p.rows,
         &files[4],
         "Joint torques",
         "torque [N m]",
-        &[
-            ("left hip roll", RGBColor(31, 119, 180), |r| r.tau[0]),
-            ("left hip pitch", RGBColor(255, 127, 14), |r| r.tau[1]),
-            ("left knee", RGBColor(44, 160, 44), |r| r.tau[2]),
-            ("right hip roll", RGBColor(214, 39, 40), |r| r.tau[3]),
-            ("right hip pitch", RGBColor(148, 103, 189), |r| r.tau[4]),
-            ("right knee", RGBColor(140, 86, 75), |r| r.tau[5]),
-        ],
+        &torque_curves,
     )?;
     use crate::estimation_error::{orientation_error, position_error, tilt_error};
     time_series(
@@ -322,9 +341,9 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         "Torso position estimate: estimated - true (0 with estimator = ground_truth)",
         "error [m]",
         &[
-            ("x", RGBColor(31, 119, 180), |r| position_error(r)[0]),
-            ("y", RGBColor(255, 127, 14), |r| position_error(r)[1]),
-            ("z", RGBColor(44, 160, 44), |r| position_error(r)[2]),
+            ("x", RGBColor(31, 119, 180), &|r: &TickRow| position_error(r)[0]),
+            ("y", RGBColor(255, 127, 14), &|r: &TickRow| position_error(r)[1]),
+            ("z", RGBColor(44, 160, 44), &|r: &TickRow| position_error(r)[2]),
         ],
     )?;
     time_series(
@@ -333,8 +352,8 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         "Torso orientation estimate: error angle",
         "error [rad]",
         &[
-            ("orientation", BLUE, orientation_error),
-            ("tilt (roll, pitch)", RED, tilt_error),
+            ("orientation", BLUE, &orientation_error),
+            ("tilt (roll, pitch)", RED, &tilt_error),
         ],
     )?;
     out.extend(files);

@@ -6,6 +6,7 @@ use std::path::Path;
 use biped_core::{Side, Support};
 
 use crate::error::RunError;
+use crate::joint_values::JointValues;
 use crate::stages::{HeightOut, Kinematics, TargetsOut};
 
 /// The torso's (floating base's) state, world frame: one of the true or the estimated base states of a
@@ -59,8 +60,8 @@ pub struct TickRow {
     pub contact: [bool; 2],
     /// Vertical contact force of the left and right foot `[N]`.
     pub f_normal: [f64; 2],
-    /// Torques of the actuated joints in plant order [N·m].
-    pub tau: [f64; 6],
+    /// Torques of the actuated joints in plant order [N·m] (as many as the robot has).
+    pub tau: JointValues,
     /// Task errors (desired − measured): CoM height `[m]`, torso pitch `[rad]`, torso roll `[rad]`, swing foot
     /// x, y, z `[m]`.
     pub task_err: [f64; 6],
@@ -150,20 +151,66 @@ impl StepRecord {
     }
 }
 
-/// Column names of `log.csv`, in order.
-pub const CSV_HEADER: &str = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lambda,s,V,y_rel,cop_x,cop_y,\
-stance,contact_left,contact_right,fz_left,fz_right,\
-tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
-err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
+/// Column names of `log.csv` before the torques, in order.
+const CSV_HEAD: &str = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lambda,s,V,y_rel,cop_x,cop_y,\
+stance,contact_left,contact_right,fz_left,fz_right";
+
+/// Column names of `log.csv` after the torques, in order.
+const CSV_TAIL: &str = "err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
 swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
 controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority,\
 base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,\
 base_est_x,base_est_y,base_est_z,base_est_roll,base_est_pitch,base_est_yaw,base_est_vx,base_est_vy,base_est_vz";
 
-/// Writes the rows as CSV (one line per tick, [`CSV_HEADER`] first).
-pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
-    let mut out = String::with_capacity(rows.len() * 400 + CSV_HEADER.len() + 1);
-    out.push_str(CSV_HEADER);
+/// The actuated joints of the paper's robot, plant order (the torque columns of its logs).
+pub const PAPER_JOINTS: [&str; 6] = [
+    "left_hip_roll",
+    "left_hip_pitch",
+    "left_knee",
+    "right_hip_roll",
+    "right_hip_pitch",
+    "right_knee",
+];
+
+/// Column names of `log.csv`, in order: one torque column `tau_<joint>` per actuated joint, named by the
+/// URDF's joint names in plant order.
+pub fn csv_header<S: AsRef<str>>(joints: &[S]) -> String {
+    let mut h = String::with_capacity(CSV_HEAD.len() + CSV_TAIL.len() + 24 * joints.len() + 2);
+    h.push_str(CSV_HEAD);
+    for j in joints {
+        h.push_str(",tau_");
+        h.push_str(j.as_ref());
+    }
+    h.push(',');
+    h.push_str(CSV_TAIL);
+    h
+}
+
+/// Writes the rows as CSV (one line per tick, [`csv_header`] of the actuated `joints` first). Every row must
+/// have one torque per joint.
+///
+/// # Errors
+/// [`RunError::Output`] when the file cannot be written or a row's torques do not match `joints`.
+pub fn write_csv<S: AsRef<str>>(
+    rows: &[TickRow],
+    joints: &[S],
+    path: &Path,
+) -> Result<(), RunError> {
+    let output_error = |message: String| RunError::Output {
+        path: path.to_path_buf(),
+        message,
+    };
+    if let Some(r) = rows.iter().find(|r| r.tau.len() != joints.len()) {
+        return Err(output_error(format!(
+            "a row at t = {} s has {} torques for {} actuated joints",
+            r.t,
+            r.tau.len(),
+            joints.len()
+        )));
+    }
+    let header = csv_header(joints);
+    let mut out = String::with_capacity(rows.len() * 400 + header.len() + 1);
+    out.push_str(&header);
     out.push('\n');
     for r in rows {
         let mut fields: Vec<f64> = Vec::with_capacity(40);
@@ -215,10 +262,7 @@ pub fn write_csv(rows: &[TickRow], path: &Path) -> Result<(), RunError> {
         }
         out.push('\n');
     }
-    std::fs::write(path, out).map_err(|e| RunError::Output {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })
+    std::fs::write(path, out).map_err(|e| output_error(e.to_string()))
 }
 
 /// Writes one line per step: swing foot, times, touchdown, target, planned foothold, free-space check.
@@ -257,6 +301,58 @@ pub fn write_steps_csv(steps: &[StepRecord], path: &Path) -> Result<(), RunError
 mod tests {
     use super::*;
 
+    /// The paper's robot keeps the header its logs always had (the literal of before the header was built
+    /// from the joints), so that every existing log reader still finds its columns.
+    #[test]
+    fn the_paper_robots_header_is_unchanged() {
+        let before = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lambda,s,V,y_rel,cop_x,cop_y,\
+stance,contact_left,contact_right,fz_left,fz_right,\
+tau_left_hip_roll,tau_left_hip_pitch,tau_left_knee,tau_right_hip_roll,tau_right_hip_pitch,tau_right_knee,\
+err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
+swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
+controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority,\
+base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,\
+base_est_x,base_est_y,base_est_z,base_est_roll,base_est_pitch,base_est_yaw,base_est_vx,base_est_vy,base_est_vz";
+        assert_eq!(csv_header(&PAPER_JOINTS), before);
+    }
+
+    /// An eight-joint robot gets eight torque columns, named by its joints, each row filled; a row whose
+    /// torques do not match the joints is refused with a message, not written misaligned.
+    #[test]
+    fn eight_joints_get_eight_named_columns() {
+        let dir = std::env::temp_dir().join(format!("runner-csv8-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("log.csv");
+        let joints = [
+            "left_hip_yaw",
+            "left_hip_roll",
+            "left_hip_pitch",
+            "left_knee",
+            "right_hip_yaw",
+            "right_hip_roll",
+            "right_hip_pitch",
+            "right_knee",
+        ];
+        let tau = JointValues::from_slice(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]).expect("fits");
+        let row = TickRow {
+            tau,
+            ..TickRow::default()
+        };
+        write_csv(&[row], &joints, &path).expect("writes");
+        let text = std::fs::read_to_string(&path).expect("reads");
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+        let fields: Vec<&str> = lines.next().expect("row").split(',').collect();
+        assert_eq!(header.len(), fields.len());
+        let at = |name: &str| header.iter().position(|h| *h == name).expect(name);
+        assert_eq!(fields[at("tau_left_hip_yaw")], "1.000000");
+        assert_eq!(fields[at("tau_right_knee")], "8.000000");
+        assert_eq!(fields[at("tau_right_knee") + 1], "0.000000", "err_com_z follows");
+        let err = write_csv(&[TickRow::default()], &joints, &path).expect_err("6 torques for 8");
+        assert!(err.to_string().contains("6 torques for 8"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn every_row_has_as_many_fields_as_the_header() {
         let dir = std::env::temp_dir().join(format!("runner-csv-{}", std::process::id()));
@@ -271,9 +367,9 @@ mod tests {
                 ..TickRow::default()
             },
         ];
-        write_csv(&rows, &path).expect("writes");
+        write_csv(&rows, &PAPER_JOINTS, &path).expect("writes");
         let text = std::fs::read_to_string(&path).expect("reads");
-        let n_header = CSV_HEADER.split(',').count();
+        let n_header = csv_header(&PAPER_JOINTS).split(',').count();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3, "header + 2 rows, got {}", lines.len());
         for l in &lines[1..] {

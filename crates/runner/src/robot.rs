@@ -108,6 +108,13 @@ pub struct RobotDescription {
     pub gains: Option<TaskGains>,
 }
 
+impl RobotDescription {
+    /// Both legs name a hip-yaw joint (the robot can turn its torso against its stance foot).
+    pub fn has_hip_yaw(&self) -> bool {
+        self.legs.left.hip_yaw.is_some() && self.legs.right.hip_yaw.is_some()
+    }
+}
+
 /// A robot description that cannot be used; names the file and the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}: {field}: {reason}", path.display())]

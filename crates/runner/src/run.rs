@@ -61,6 +61,7 @@ pub fn run_scenario(
             push_times: &push_times,
             map: map.as_ref(),
             plans: &sim.plans,
+            joints: &sim.actuated_joint_names(),
         },
         out_dir,
     )?;

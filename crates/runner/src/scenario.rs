@@ -121,6 +121,11 @@ pub struct Scenario {
     /// wbos-low's defaults.
     #[serde(default)]
     pub gains: Option<TaskGains>,
+    /// The WBOS's yaw tasks (torso yaw and swing-foot yaw in single support, the feet's yaw held by their
+    /// contact; [`wbos_low::WbosSettings::yaw_tasks`]). Default: on for a robot whose description names a
+    /// `hip_yaw` joint on both legs, off otherwise; `true` on a robot without hip yaw is refused at setup.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_tasks: Option<bool>,
     /// When the run counts as a fall.
     #[serde(default)]
     pub fall: FallLimits,

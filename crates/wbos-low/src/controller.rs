@@ -22,6 +22,12 @@ use crate::model::{LinkId, RobotModel};
 use crate::projection::{FailReason, Projection, ProjectionInput, ProjectionSettings, SolveStatus};
 use crate::tasks::{TaskGains, TaskTargets, roll_pitch_yaw, torso_orientation_error, yaw_rotation};
 
+mod yaw;
+
+/// The most tasks of one tick: CoM height, torso pitch, roll, swing foot x, y, z, and with the yaw tasks on
+/// torso yaw and swing-foot yaw.
+pub const MAX_TASKS: usize = 8;
+
 /// Settings of the WBOS controller.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WbosSettings {
@@ -37,6 +43,10 @@ pub struct WbosSettings {
     pub contact_point: Vector3<f64>,
     /// Clamp torques to the URDF effort limits (reported in the status). Default true.
     pub clamp_to_effort: bool,
+    /// The yaw tasks of a robot with hip-yaw joints (module `yaw`): in single support the torso's yaw and the
+    /// swing foot's yaw are tasks too, and each stance foot's yaw is held by its contact (the sole's yaw
+    /// friction). Needs at least 8 actuated joints. Default false: today's tasks, bit for bit.
+    pub yaw_tasks: bool,
 }
 
 impl Default for WbosSettings {
@@ -48,6 +58,7 @@ impl Default for WbosSettings {
             right_foot_link: "right_foot".into(),
             contact_point: Vector3::zeros(),
             clamp_to_effort: true,
+            yaw_tasks: false,
         }
     }
 }
@@ -82,6 +93,14 @@ pub enum ControllerError {
         /// Actuated joints found.
         got: usize,
     },
+    /// The yaw tasks are on but the model has too few actuated joints for them (no hip yaw).
+    #[error(
+        "yaw_tasks needs at least 8 actuated joints (hip yaw on each leg); the model has {got}"
+    )]
+    YawTasksNeedHipYaw {
+        /// Actuated joints found.
+        got: usize,
+    },
     /// A setting is out of range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
@@ -107,14 +126,15 @@ pub struct WbosOutput {
     pub status: WbosStatus,
     /// The stance this tick was computed for.
     pub stance: Support,
-    /// Number of tasks used (6 in single support, 5 in double support).
+    /// Number of tasks used (6 in single support, 8 with the yaw tasks; 5 in double support).
     pub n_tasks: usize,
-    /// Task errors `x_des − x` (first `n_tasks`, order of Eq. 44 / module docs of `tasks`) [m or rad].
-    pub task_error: [f64; 6],
+    /// Task errors `x_des − x` (first `n_tasks`, order of Eq. 44 / module docs of `tasks`; with the yaw
+    /// tasks torso yaw and swing-foot yaw follow the swing foot's x, y, z) [m or rad].
+    pub task_error: [f64; MAX_TASKS],
     /// Task rate errors `ẋ_des − ẋ` [m/s or rad/s].
-    pub task_error_rate: [f64; 6],
+    pub task_error_rate: [f64; MAX_TASKS],
     /// Commanded task accelerations `u` [m/s² or rad/s²].
-    pub u: [f64; 6],
+    pub u: [f64; MAX_TASKS],
     /// Contact force implied on the robot, world axes (left foot first in double support) `[N]`; first 3 or 6.
     pub contact_force: [f64; 6],
     /// Generalized acceleration predicted by the constrained model (nv).
@@ -159,9 +179,18 @@ impl WbosController {
         if act.len() < 6 {
             return Err(ControllerError::NotEnoughActuators { got: act.len() });
         }
+        if settings.yaw_tasks && act.len() < MAX_TASKS {
+            return Err(ControllerError::YawTasksNeedHipYaw { got: act.len() });
+        }
         let actuated_dofs: Vec<usize> = act.iter().map(|j| 6 + j).collect();
         let nv = model.nv();
-        let projection = Projection::new(nv, &actuated_dofs, 6, 6, settings.projection);
+        // Contact rows and tasks at most: 3 per foot and 6 tasks; 4 per foot and 8 with the yaw tasks.
+        let (kmax, mmax) = if settings.yaw_tasks {
+            (8, MAX_TASKS)
+        } else {
+            (6, 6)
+        };
+        let projection = Projection::new(nv, &actuated_dofs, kmax, mmax, settings.projection);
         let na = act.len();
         Ok(Self {
             data: DynamicsData::new(model),
@@ -171,11 +200,11 @@ impl WbosController {
             effort: act.iter().map(|&j| model.joint(j).effort).collect(),
             actuated_dofs,
             jfoot: DMatrix::zeros(6, nv),
-            jc: DMatrix::zeros(6, nv),
-            jc_dot_v: DVector::zeros(6),
-            jt: DMatrix::zeros(6, nv),
-            jt_dot_v: DVector::zeros(6),
-            u: DVector::zeros(6),
+            jc: DMatrix::zeros(kmax, nv),
+            jc_dot_v: DVector::zeros(kmax),
+            jt: DMatrix::zeros(mmax, nv),
+            jt_dot_v: DVector::zeros(mmax),
+            u: DVector::zeros(mmax),
             out: WbosOutput {
                 tau: DVector::zeros(na),
                 joint_torques: DVector::zeros(model.n_joints()),
@@ -185,9 +214,9 @@ impl WbosController {
                 },
                 stance: Support::Double,
                 n_tasks: 0,
-                task_error: [0.0; 6],
-                task_error_rate: [0.0; 6],
-                u: [0.0; 6],
+                task_error: [0.0; MAX_TASKS],
+                task_error_rate: [0.0; MAX_TASKS],
+                u: [0.0; MAX_TASKS],
                 contact_force: [0.0; 6],
                 qdd: DVector::zeros(nv),
             },
@@ -328,7 +357,12 @@ impl WbosController {
             feet.first().copied().unwrap_or(fl),
             feet.get(1).copied().unwrap_or(fr),
         ];
-        let k = 3 * feet.len();
+        let n_lin = 3 * feet.len();
+        let k = if self.settings.yaw_tasks {
+            4 * feet.len()
+        } else {
+            n_lin
+        };
         for (n, &foot) in feet_arr.iter().take(feet.len()).enumerate() {
             if point_jacobian(&self.model, &self.data, foot, &cp, &mut self.jfoot).is_err() {
                 return self.fail(FailReason::NonFinite, stance);
@@ -339,6 +373,9 @@ impl WbosController {
                     self.jc[(3 * n + r, c)] = self.jfoot[(r, c)];
                 }
                 self.jc_dot_v[3 * n + r] = jdv[r];
+            }
+            if self.settings.yaw_tasks {
+                self.hold_foot_yaw(n_lin + n, jdv[5]);
             }
         }
         // Tasks (Eq. 43–44).
@@ -413,6 +450,9 @@ impl WbosController {
                     );
                     m += 1;
                 }
+                if self.settings.yaw_tasks {
+                    m = self.yaw_tasks(m, v, swing, jdv[5], targets, yaw, omega_w.z);
+                }
             }
             Support::Double => {
                 // Torso yaw: world z angular velocity.
@@ -486,7 +526,7 @@ impl WbosController {
             self.out.joint_torques[dof - 6] = self.out.tau[i];
         }
         self.out.contact_force = [0.0; 6];
-        for i in 0..k {
+        for i in 0..n_lin {
             self.out.contact_force[i] = self.projection.contact_force[i];
         }
         self.out.qdd.copy_from(&self.projection.qdd);

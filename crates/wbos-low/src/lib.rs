@@ -26,7 +26,9 @@ pub use config::{
     base_pose, integrate, integrate_into, q_from_world, set_base_acceleration_from_world,
     v_from_world, world_acceleration_of_base, world_twist_of_base,
 };
-pub use controller::{ControllerError, WbosController, WbosOutput, WbosSettings, WbosStatus};
+pub use controller::{
+    ControllerError, MAX_TASKS, WbosController, WbosOutput, WbosSettings, WbosStatus, wrap_angle,
+};
 pub use dynamics::{
     DynamicsData, bias_forces, center_of_mass, com_jacobian, compute_all_terms, crba,
     forward_kinematics, gravity_forces, kinematics, link_rotation, point_jacobian,

@@ -8,6 +8,9 @@
 //!   current yaw and the desired pitch and roll (ZYX angles);
 //! - swing foot x, y, z: world position of the swing foot's contact point `[m]`.
 //!
+//! With the yaw tasks of a hip-yaw robot (`WbosSettings::yaw_tasks`, module `controller::yaw`) single
+//! support adds torso yaw and swing-foot yaw (world z angular velocities) after the swing foot's position.
+//!
 //! Double support keeps: CoM height, torso pitch, roll, yaw (world z angular velocity) and the CoM's lateral
 //! position along the heading y axis. The CoM's motion along the heading x axis is left passive (with point
 //! feet side by side it cannot be actuated: no internal torque changes the angular momentum about the line
@@ -61,12 +64,18 @@ pub struct TaskGains {
     pub torso_roll: Pd,
     /// Torso pitch. Default 200 / 30.
     pub torso_pitch: Pd,
-    /// Torso yaw (double support only). Default 100 / 20.
+    /// Torso yaw (double support; single support too with the yaw tasks). Default 100 / 20: ω_n = 10 rad/s,
+    /// critically damped (K_d = 2 √K_p), slower than roll and pitch (ω_n ≈ 14) because the sole's yaw friction
+    /// must carry the reaction.
     pub torso_yaw: Pd,
     /// CoM lateral position (double support only). Default 100 / 20.
     pub com_lateral: Pd,
     /// Swing-foot position, each axis. Default 1500 / 80.
     pub swing_foot: Pd,
+    /// Swing-foot yaw (single support with the yaw tasks only). Default 400 / 40: ω_n = 20 rad/s, critically
+    /// damped, so the foot turns to the step's heading within about a quarter of a 0.4 s swing (4/ω_n). Like
+    /// the others, scale K_p by g/l and K_d by √(g/l) for another leg length l (docs/robot.md).
+    pub swing_foot_yaw: Pd,
 }
 
 impl Default for TaskGains {
@@ -78,6 +87,7 @@ impl Default for TaskGains {
             torso_yaw: Pd::new(100.0, 20.0),
             com_lateral: Pd::new(100.0, 20.0),
             swing_foot: Pd::new(1500.0, 80.0),
+            swing_foot_yaw: Pd::new(400.0, 40.0),
         }
     }
 }
@@ -95,7 +105,9 @@ impl TaskGains {
         self.torso_yaw.validate("torso_yaw.kp", "torso_yaw.kd")?;
         self.com_lateral
             .validate("com_lateral.kp", "com_lateral.kd")?;
-        self.swing_foot.validate("swing_foot.kp", "swing_foot.kd")
+        self.swing_foot.validate("swing_foot.kp", "swing_foot.kd")?;
+        self.swing_foot_yaw
+            .validate("swing_foot_yaw.kp", "swing_foot_yaw.kd")
     }
 }
 
@@ -153,8 +165,10 @@ pub struct TaskTargets {
     pub torso_roll: ScalarTarget,
     /// Swing-foot contact point in the world (single support only) `[m]`.
     pub swing_foot: PointTarget,
-    /// Torso yaw (ZYX) `[rad]` (double support only).
+    /// Torso yaw (ZYX) `[rad]` (double support; single support too with the yaw tasks).
     pub torso_yaw: ScalarTarget,
+    /// Swing foot's yaw (ZYX of the foot link) `[rad]` (single support with the yaw tasks only).
+    pub swing_foot_yaw: ScalarTarget,
     /// CoM position along the heading frame's y axis, `(R_z(ψ)ᵀ p_world_com).y` `[m]` (double support only).
     pub com_lateral: ScalarTarget,
 }

@@ -177,6 +177,7 @@ fn state() -> impl Strategy<Value = (DVector<f64>, DVector<f64>, TaskTargets)> {
                     vel: t[1],
                     acc: t[2],
                 },
+                ..TaskTargets::default()
             };
             (q, DVector::from_vec(v), targets)
         })

@@ -107,6 +107,7 @@ fn case(model: &RobotModel) -> impl Strategy<Value = Case> {
                     torso_yaw: pd(3),
                     com_lateral: pd(4),
                     swing_foot: pd(5),
+                    ..TaskGains::default()
                 };
                 Case {
                     targets: targets_of(&t, xy[0], xy[1]),
@@ -154,6 +155,7 @@ fn targets_of(t: &[f64], x_base: f64, y_base: f64) -> TaskTargets {
             vel: 0.5 * t[22],
             acc: 5.0 * t[23],
         },
+        ..TaskTargets::default()
     }
 }
 
@@ -567,6 +569,7 @@ fn offset_targets(m: &Measured, stance: Support, c: &Case) -> TaskTargets {
             vel: cd_h.y + o(15),
             acc: t.com_lateral.acc,
         },
+        ..TaskTargets::default()
     }
 }
 

@@ -63,7 +63,8 @@ pub(super) fn estimator(
 }
 
 /// The WBOS settings of the scenario's robot: its feet and contact point (the robot description), the
-/// scenario's task gains, else the robot's, else wbos-low's defaults.
+/// scenario's task gains, else the robot's, else wbos-low's defaults; the yaw tasks as the scenario says, else
+/// on for a robot with hip yaw.
 pub(super) fn wbos_settings(s: &Scenario, robot: &Robot) -> WbosSettings {
     let d = &robot.description;
     WbosSettings {
@@ -71,6 +72,7 @@ pub(super) fn wbos_settings(s: &Scenario, robot: &Robot) -> WbosSettings {
         left_foot_link: d.feet.left.link.clone(),
         right_foot_link: d.feet.right.link.clone(),
         contact_point: Vector3::from(d.feet.left.contact_point_m),
+        yaw_tasks: s.yaw_tasks.unwrap_or(d.has_hip_yaw()),
         ..WbosSettings::default()
     }
 }

@@ -9,6 +9,8 @@ use biped_core::Range;
 use biped_sim::{IndexMask, Plant};
 use serde::{Deserialize, Serialize};
 
+use crate::joint_values::JointValues;
+
 /// The scenario table `[actuation]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -43,64 +45,73 @@ impl ActuationSettings {
     }
 }
 
-/// The actuators of the actuated joints.
+/// The actuators of the actuated joints (as many as the plant has, up to
+/// [`crate::joint_values::MAX_ACTUATED`]; every buffer is sized at construction).
 #[derive(Debug, Clone)]
 pub struct Actuator {
     /// The command of each tick, oldest first; the front reaches the lag after `latency` ticks.
-    queue: VecDeque<[f64; 6]>,
+    queue: VecDeque<JointValues>,
     /// The last good command of the controller.
-    command: [f64; 6],
+    command: JointValues,
     /// The lag's output, limited: what the plant gets.
-    tau: [f64; 6],
+    tau: JointValues,
     /// Fraction of the gap to the delayed command closed per tick (1: no lag).
     alpha: f64,
     /// Torque limits `[N·m]` of the actuated joints, plant order.
-    effort: [f64; 6],
+    effort: JointValues,
 }
 
 impl Default for Actuator {
-    /// No latency, no lag, no limits.
+    /// Six joints (the paper's robot): no latency, no lag, no limits.
     fn default() -> Self {
-        Self::new(&ActuationSettings::default(), 1e-3, [f64::INFINITY; 6])
+        Self::new(
+            &ActuationSettings::default(),
+            1e-3,
+            JointValues::filled(6, f64::INFINITY),
+        )
     }
 }
 
 impl Actuator {
     /// Actuators with `settings` for a loop of control period `dt` `[s]`, and the torque limits `effort`
-    /// `[N·m]` of the actuated joints in plant order.
-    pub fn new(settings: &ActuationSettings, dt: f64, effort: [f64; 6]) -> Self {
+    /// `[N·m]` of the actuated joints in plant order (their number is the actuator's).
+    pub fn new(settings: &ActuationSettings, dt: f64, effort: JointValues) -> Self {
         let latency = (settings.latency_s / dt).round() as usize;
         let alpha = if settings.bandwidth_hz.is_finite() {
             1.0 - (-2.0 * std::f64::consts::PI * settings.bandwidth_hz * dt).exp()
         } else {
             1.0
         };
+        let zero = JointValues::filled(effort.len(), 0.0);
         Self {
-            queue: std::iter::repeat_n([0.0; 6], latency).collect(),
-            command: [0.0; 6],
-            tau: [0.0; 6],
+            queue: std::iter::repeat_n(zero, latency).collect(),
+            command: zero,
+            tau: zero,
             alpha,
             effort,
         }
     }
 
-    /// The torque limits of a plant's actuated joints, plant order (∞ past the sixth).
-    pub fn efforts<P: Plant>(plant: &P) -> [f64; 6] {
-        let mut e = [f64::INFINITY; 6];
-        for (slot, j) in e
-            .iter_mut()
-            .zip(plant.joint_info().iter().filter(|j| j.actuated))
-        {
+    /// The torque limits of a plant's actuated joints, plant order; `None` when the plant has more than
+    /// [`crate::joint_values::MAX_ACTUATED`] of them.
+    pub fn efforts<P: Plant>(plant: &P) -> Option<JointValues> {
+        let actuated = plant.joint_info().iter().filter(|j| j.actuated);
+        let n = actuated.clone().count();
+        if n > crate::joint_values::MAX_ACTUATED {
+            return None;
+        }
+        let mut e = JointValues::filled(n, f64::INFINITY);
+        for (slot, j) in e.as_mut_slice().iter_mut().zip(actuated) {
             *slot = j.effort;
         }
-        e
+        Some(e)
     }
 
     /// Takes the controller's torques of this tick (actuated joints, plant order) `[N·m]`; `None` keeps the
     /// last good command (a tick whose WBOS solve failed). Advances the delay and the lag by one tick.
     pub fn command(&mut self, tau: Option<&[f64]>) {
         if let Some(tau) = tau {
-            for (slot, t) in self.command.iter_mut().zip(tau) {
+            for (slot, t) in self.command.as_mut_slice().iter_mut().zip(tau) {
                 *slot = *t;
             }
         }
@@ -111,7 +122,14 @@ impl Actuator {
             self.queue.push_back(self.command);
             self.queue.pop_front().unwrap_or(self.command)
         };
-        for ((t, d), e) in self.tau.iter_mut().zip(delayed).zip(self.effort) {
+        for ((t, d), e) in self
+            .tau
+            .as_mut_slice()
+            .iter_mut()
+            .zip(delayed.iter())
+            .zip(self.effort.iter())
+        {
+            let (d, e) = (*d, *e);
             let lagged = if self.alpha == 1.0 {
                 d
             } else {
@@ -121,8 +139,8 @@ impl Actuator {
         }
     }
 
-    /// The torques sent to the plant `[N·m]`.
-    pub fn torques(&self) -> &[f64; 6] {
+    /// The torques sent to the plant `[N·m]`, plant order.
+    pub fn torques(&self) -> &JointValues {
         &self.tau
     }
 
@@ -131,7 +149,7 @@ impl Actuator {
     /// # Errors
     /// The plant's error (a fault, or a torque vector it rejects).
     pub fn apply<P: Plant>(&self, plant: &mut P) -> Result<IndexMask, P::Error> {
-        plant.set_torques(&self.tau)
+        plant.set_torques(self.tau.as_slice())
     }
 }
 
@@ -171,7 +189,7 @@ mod tests {
                 latency_s: latency,
                 ..ActuationSettings::default()
             };
-            let out = step_input(&mut Actuator::new(&s, DT, [f64::INFINITY; 6]), 20);
+            let out = step_input(&mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)), 20);
             let first = out.iter().position(|&t| t == 1.0).expect("arrives");
             assert_eq!(first, ticks, "latency {latency} s: {out:?}");
             assert!(out[..ticks].iter().all(|&t| t == 0.0));
@@ -188,7 +206,7 @@ mod tests {
             bandwidth_hz: f,
             ..ActuationSettings::default()
         };
-        let out = step_input(&mut Actuator::new(&s, DT, [f64::INFINITY; 6]), 100);
+        let out = step_input(&mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)), 100);
         for (k, y) in out.iter().enumerate() {
             let want = 1.0 - (-2.0 * std::f64::consts::PI * f * (k + 1) as f64 * DT).exp();
             assert!((y - want).abs() < 1e-12, "tick {k}: {y} vs {want}");
@@ -204,9 +222,22 @@ mod tests {
     /// Torques are held inside the joints' limits, on both sides.
     #[test]
     fn limits_clamp_both_ways() {
-        let mut a = Actuator::new(&ActuationSettings::default(), DT, [50.0; 6]);
+        let mut a = Actuator::new(&ActuationSettings::default(), DT, JointValues::filled(6, 50.0));
         a.command(Some(&[80.0, -80.0, 10.0, 0.0, 50.0, -50.0]));
         assert_eq!(a.torques(), &[50.0, -50.0, 10.0, 0.0, 50.0, -50.0]);
+    }
+
+    /// Any number of joints: an eight-joint robot (the hip-yaw variant) has each joint clamped to its own
+    /// limit, and its last two joints are not dropped.
+    #[test]
+    fn eight_joints_each_with_its_own_limit() {
+        let limits = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0];
+        let effort = JointValues::from_slice(&limits).expect("fits");
+        let mut a = Actuator::new(&ActuationSettings::default(), DT, effort);
+        a.command(Some(&[100.0; 8]));
+        assert_eq!(a.torques(), &limits);
+        a.command(Some(&[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, 99.0]));
+        assert_eq!(a.torques(), &[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0]);
     }
 
     #[test]

@@ -26,6 +26,7 @@ mod pushes;
 mod sense;
 mod swing_clock;
 mod targets;
+mod yaw_target;
 
 pub use actuate::{ActuationSettings, Actuator};
 
@@ -53,3 +54,4 @@ pub use noise::Gaussian;
 pub use pushes::PushSchedule;
 pub use sense::{ContactSource, Measurements, SensingSettings, SensorModel};
 pub use targets::{TargetSettings, TargetStage, TargetsOut};
+pub use yaw_target::heading_ramp;

@@ -390,6 +390,15 @@ impl TargetStage {
                     }
                 };
                 tasks.swing_foot = sw;
+                // The yaw targets (used by the WBOS's yaw tasks of a hip-yaw robot only): from the last
+                // step's heading to this one's over the swing.
+                let from = if k == 0 {
+                    plan.start_heading
+                } else {
+                    plan.step(k - 1).heading
+                };
+                let yaw = super::heading_ramp(from, heading, t_in, self.clock.duration);
+                (tasks.torso_yaw, tasks.swing_foot_yaw) = (yaw, yaw);
                 TargetsOut {
                     tasks,
                     heading,
