@@ -228,17 +228,45 @@ fn off_the_yaw_targets_leave_the_torques_bit_for_bit() {
             assert_eq!(a.tau, b.tau, "{file}: yaw targets leaked into the torques");
         }
     }
+    // Negative control from a calm state (standing pose at rest, all other targets met), where no torque is
+    // at its effort limit: a 0.5 rad torso-yaw error commands K_p · 0.5 = 45 rad/s², which needs tens of N·m
+    // at the hips (torso and upper body yaw inertia ≈ 1 kg·m²); 1 N·m is far below that and far above rounding.
     let m = model("biped_yaw.urdf");
     let mut c = WbosController::new(&m, yaw_settings()).expect("controller");
-    let (q, v) = state(&m, &mut Rng(7));
-    let t = targets(&mut Rng(8));
-    let a = c.compute(&q, &v, Support::Left, &t).tau.clone();
+    let mut q = m.neutral_q();
+    q[2] = 0.762;
+    for (name, angle) in [("hip_pitch", -0.35), ("knee", 0.70), ("ankle", -0.35)] {
+        for side in ["left", "right"] {
+            q[7 + m.joint_id(&format!("{side}_{name}")).expect("joint")] = angle;
+        }
+    }
+    let v = DVector::zeros(m.nv());
+    let mut d = DynamicsData::new(&m);
+    wbos_low::forward_kinematics(&m, &mut d, &q).expect("fk");
+    let p_world_swing =
+        wbos_low::point_position(&m, &d, m.link_id("right_foot").expect("link"), &Vector3::zeros())
+            .expect("position");
+    let t = TaskTargets {
+        com_height: ScalarTarget::hold(wbos_low::center_of_mass(&m, &mut d, &q).expect("com").z),
+        swing_foot: PointTarget {
+            pos: p_world_swing,
+            ..PointTarget::default()
+        },
+        torso_pitch: ScalarTarget::hold(0.0),
+        torso_roll: ScalarTarget::hold(0.0),
+        torso_yaw: ScalarTarget::hold(0.0),
+        swing_foot_yaw: ScalarTarget::hold(0.0),
+        com_lateral: ScalarTarget::hold(0.0),
+    };
+    let a = c.compute(&q, &v, Support::Left, &t).clone();
+    assert!(!a.status.torque_clamped, "the calm state must not saturate: {:?}", a.status);
     let moved = TaskTargets {
-        torso_yaw: ScalarTarget { pos: t.torso_yaw.pos + 0.5, ..t.torso_yaw },
+        torso_yaw: ScalarTarget::hold(0.5),
         ..t
     };
     let b = c.compute(&q, &v, Support::Left, &moved).tau.clone();
-    assert!((a - b).amax() > 1.0, "with the yaw tasks on a 0.5 rad yaw error must move the torques");
+    let d = (&a.tau - &b).amax();
+    assert!(d > 1.0, "with the yaw tasks on a 0.5 rad yaw error must move the torques (moved {d} N·m)");
 }
 
 /// The yaw tasks on a robot without hip yaw (6 actuated joints) are refused with an error naming the need.
