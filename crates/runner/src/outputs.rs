@@ -125,6 +125,7 @@ mod tests {
                 p_world_touchdown: [0.0, if i % 2 == 0 { 0.1 } else { -0.1 }],
                 p_world_target: [0.0; 2],
                 p_world_planned: [0.0; 2],
+                heading_rad: 0.0,
                 in_free_space: None,
                 clearance_m: None,
             })

@@ -98,6 +98,9 @@ pub struct StepRecord {
     pub p_world_target: [f64; 2],
     /// The planned foothold of this step, world frame `[m]`.
     pub p_world_planned: [f64; 2],
+    /// The planned heading of this step (the path's tangent at its foothold, Eq. 6) `[rad]`: where a robot
+    /// with hip yaw turns its torso by this touchdown.
+    pub heading_rad: f64,
     /// Whether the touchdown lies in a free cell of the planner's inflated map (`None` without a map).
     pub in_free_space: Option<bool>,
     /// Distance of the touchdown's map cell from the nearest obstacle cell `[m]` (`None` without a map).

@@ -331,6 +331,10 @@ pub struct Expect {
     /// robot has no hip yaw, so it crabs through turns; this bounds how far).
     #[serde(default)]
     pub max_heading_drift_rad: Option<f64>,
+    /// Largest |torso yaw − the landing step's planned heading| at any touchdown `[rad]` (a robot with hip
+    /// yaw turns its torso to each step's heading by its touchdown; docs/robot.md, "The hip-yaw variant").
+    #[serde(default)]
+    pub max_heading_error_rad: Option<f64>,
     /// Least number of steps (touchdowns).
     #[serde(default)]
     pub min_steps: Option<u32>,
@@ -513,6 +517,7 @@ impl Scenario {
             ("expect.min_speed_mps", e.min_speed_mps),
             ("expect.max_lateral_drift_m", e.max_lateral_drift_m),
             ("expect.max_heading_drift_rad", e.max_heading_drift_rad),
+            ("expect.max_heading_error_rad", e.max_heading_error_rad),
             ("expect.max_swing_time_std_s", e.max_swing_time_std_s),
             ("expect.goal_tolerance_m", e.goal_tolerance_m),
             ("expect.recover_within_s", e.recover_within_s),

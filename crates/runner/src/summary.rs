@@ -72,6 +72,11 @@ pub struct Summary {
     pub heading_drift_max_abs_rad: f64,
     /// Mean |torso yaw − planned step heading| over the walk `[rad]`.
     pub heading_drift_mean_abs_rad: f64,
+    /// Largest |torso yaw − the landing step's planned heading| at a touchdown `[rad]` (the true torso yaw of
+    /// the first tick at or after the touchdown; 0 without touchdowns).
+    pub heading_error_touchdown_max_abs_rad: f64,
+    /// Mean of the same over the touchdowns `[rad]`.
+    pub heading_error_touchdown_mean_abs_rad: f64,
     /// Mean distance of the touchdowns from their planned footholds `[m]` (steps with a planned foothold).
     pub foothold_error_mean_m: f64,
     /// Largest distance of a touchdown from its planned foothold `[m]`.
@@ -151,6 +156,13 @@ pub struct RunFacts<'a> {
     pub replans: &'a [ReplanRecord],
     /// The planner's inflation radius, when the run had a map `[m]`.
     pub inflation_radius_m: Option<f64>,
+}
+
+/// |torso yaw − the step's planned heading| at the step's touchdown, wrapped `[rad]`: the true torso yaw of the
+/// first row at or after the touchdown (`None` when the log ends before it).
+fn heading_error_at_touchdown(rows: &[TickRow], s: &StepRecord) -> Option<f64> {
+    let k = rows.partition_point(|r| r.t < s.t_end);
+    rows.get(k).map(|r| wrap(r.rpy_torso[2] - s.heading_rad).abs())
 }
 
 /// Wraps an angle to (−π, π] `[rad]`.
@@ -280,6 +292,14 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
     let heading_drift_max_abs_rad = drift.iter().map(|d| d.abs()).fold(0.0, f64::max);
     let heading_drift_mean_abs_rad =
         drift.iter().map(|d| d.abs()).sum::<f64>() / drift.len().max(1) as f64;
+    let td_heading: Vec<f64> = f
+        .steps
+        .iter()
+        .filter_map(|s| heading_error_at_touchdown(rows, s))
+        .collect();
+    let heading_error_touchdown_max_abs_rad = td_heading.iter().copied().fold(0.0, f64::max);
+    let heading_error_touchdown_mean_abs_rad =
+        td_heading.iter().sum::<f64>() / td_heading.len().max(1) as f64;
     let errs: Vec<f64> = f
         .steps
         .iter()
@@ -356,6 +376,8 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
         heading_drift_final_rad,
         heading_drift_max_abs_rad,
         heading_drift_mean_abs_rad,
+        heading_error_touchdown_max_abs_rad,
+        heading_error_touchdown_mean_abs_rad,
         foothold_error_mean_m,
         foothold_error_max_m,
         replans: replan_times_s.len(),
@@ -429,6 +451,14 @@ pub fn check_expectations(s: &Scenario, m: &Summary) -> Vec<ExpectationResult> {
             "max_heading_drift_rad",
             complete && m.heading_drift_max_abs_rad <= lim,
             json!(m.heading_drift_max_abs_rad),
+            json!(lim),
+        );
+    }
+    if let Some(lim) = e.max_heading_error_rad {
+        push(
+            "max_heading_error_rad",
+            complete && m.heading_error_touchdown_max_abs_rad <= lim,
+            json!(m.heading_error_touchdown_max_abs_rad),
             json!(lim),
         );
     }
@@ -592,6 +622,7 @@ mod tests {
             p_world_touchdown: [0.0; 2],
             p_world_target: [0.0; 2],
             p_world_planned: [0.0; 2],
+            heading_rad: 0.0,
             in_free_space: None,
             clearance_m: None,
         };
@@ -660,6 +691,7 @@ mod tests {
             p_world_touchdown: touchdown,
             p_world_target: touchdown,
             p_world_planned: planned,
+            heading_rad: 0.0,
             in_free_space: free,
             clearance_m: free.map(|_| clearance),
         }
@@ -796,6 +828,42 @@ mod tests {
                 .expectations
                 .iter()
                 .find(|e| e.name == "max_heading_drift_rad")
+                .expect("evaluated");
+            assert_eq!(e.ok, ok, "limit {limit}: {e:?}");
+        }
+    }
+
+    /// `max_heading_error_rad` bounds |torso yaw − the landing step's heading| at the touchdowns only: the torso
+    /// is 0.5 rad off its heading between touchdowns (which must not count) and 0.15 rad (wrapped across ±π)
+    /// at the one touchdown, so 0.2 passes and 0.1 fails; the run-wide drift sees the 0.5 rad.
+    #[test]
+    fn heading_error_expectation_looks_at_the_touchdowns() {
+        use std::f64::consts::PI;
+        let mut rows = straight_rows(0.3, 4.0);
+        for r in &mut rows {
+            r.heading_plan = PI - 0.05;
+            // Off by 0.5 rad, except from the touchdown at 2.0 s on: −π + 0.1 is 0.15 rad from π − 0.05.
+            r.rpy_torso[2] = if r.t < 2.0 { PI - 0.55 } else { -PI + 0.1 };
+        }
+        let td = StepRecord {
+            t_start: 1.7,
+            t_end: 2.0,
+            heading_rad: PI - 0.05,
+            ..step([0.0; 2], [0.0; 2], None, 0.0)
+        };
+        for (limit, ok) in [(0.2, true), (0.1, false)] {
+            let s = scenario(&format!("[expect]\nmax_heading_error_rad = {limit}\n"));
+            let m = facts_summary(&s, &rows, &[td]);
+            assert!(
+                (m.heading_error_touchdown_max_abs_rad - 0.15).abs() < 1e-9,
+                "{}",
+                m.heading_error_touchdown_max_abs_rad
+            );
+            assert!((m.heading_drift_max_abs_rad - 0.5).abs() < 1e-9);
+            let e = m
+                .expectations
+                .iter()
+                .find(|e| e.name == "max_heading_error_rad")
                 .expect("evaluated");
             assert_eq!(e.ok, ok, "limit {limit}: {e:?}");
         }

@@ -60,11 +60,14 @@ impl Summary {
         rows.push((
             "heading".to_string(),
             format!(
-                "torso turned {:.3} rad; drift from the planned heading: end {:.3}, max {:.3}, mean {:.3} rad",
+                "torso turned {:.3} rad; drift from the planned heading: end {:.3}, max {:.3}, mean {:.3} rad; \
+                 at touchdowns max {:.3}, mean {:.3} rad",
                 s.heading_change_rad,
                 s.heading_drift_final_rad,
                 s.heading_drift_max_abs_rad,
-                s.heading_drift_mean_abs_rad
+                s.heading_drift_mean_abs_rad,
+                s.heading_error_touchdown_max_abs_rad,
+                s.heading_error_touchdown_mean_abs_rad
             ),
         ));
         let free_space = if s.footholds_checked > 0 {

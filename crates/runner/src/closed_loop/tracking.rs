@@ -95,6 +95,7 @@ impl<P: Plant> ClosedLoop<P> {
             p_world_touchdown: td,
             p_world_target: self.targets.landing_target(),
             p_world_planned: planned,
+            heading_rad: step.heading,
             in_free_space,
             clearance_m,
         });
