@@ -6,6 +6,7 @@ mod actuation;
 mod estimation;
 mod height_continuity;
 mod height_controllers_walk;
+mod hip_yaw_walk;
 mod hybrid_handover;
 mod model_error;
 mod mutated_inputs;
