@@ -101,7 +101,10 @@ mod tests {
         assert_eq!(v[2], 3.0);
         assert!(JointValues::from_slice(&[0.0; MAX_ACTUATED]).is_some());
         assert!(JointValues::from_slice(&[0.0; MAX_ACTUATED + 1]).is_none());
-        assert_eq!(JointValues::filled(MAX_ACTUATED + 5, 1.0).len(), MAX_ACTUATED);
+        assert_eq!(
+            JointValues::filled(MAX_ACTUATED + 5, 1.0).len(),
+            MAX_ACTUATED
+        );
     }
 
     /// Unused slots never take part in a comparison: two values of the same joints compare by those only.

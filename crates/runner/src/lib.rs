@@ -31,8 +31,8 @@ mod summary_rows;
 pub mod sweep;
 
 pub use error::{RunError, ScenarioError};
-pub use outputs::{OutputFiles, OutputInputs};
 pub use joint_values::{JointValues, MAX_ACTUATED};
+pub use outputs::{OutputFiles, OutputInputs};
 pub use record::{BaseState, ReplanRecord, StepRecord, TickRow};
 pub use run::{RunReport, run_scenario, summary_table};
 pub use scenario::{Expect, Scenario};

@@ -107,7 +107,8 @@ mod tests {
                     p_world_com: [0.0, 0.03 * (w * t).sin(), 0.78],
                     v_world_com: [0.0, 0.03 * w * (w * t).cos(), 0.0],
                     z_des: 0.78,
-                    tau: crate::JointValues::from_slice(&[1.0, -20.0, 40.0, -1.0, -20.0, 40.0]).expect("six joints"),
+                    tau: crate::JointValues::from_slice(&[1.0, -20.0, 40.0, -1.0, -20.0, 40.0])
+                        .expect("six joints"),
                     support: if (w * t).sin() > 0.0 {
                         Support::Left
                     } else {

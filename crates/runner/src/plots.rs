@@ -251,7 +251,10 @@ fn time_series(
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| out_err(path, e))?;
     let t_end = rows.last().map_or(1.0, |r| r.t.max(1e-3));
-    let yr = range(curves.iter().flat_map(|c| rows.iter().map(|r| (c.2)(r))), 0.02);
+    let yr = range(
+        curves.iter().flat_map(|c| rows.iter().map(|r| (c.2)(r))),
+        0.02,
+    );
     let mut chart = ChartBuilder::on(&root)
         .caption(caption, ("sans-serif", 20))
         .margin(12)
@@ -319,7 +322,10 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
     )?;
     let labels: Vec<String> = p.joints.iter().map(|j| j.replace('_', " ")).collect();
     let getters: Vec<Box<dyn Fn(&TickRow) -> f64>> = (0..p.joints.len())
-        .map(|i| Box::new(move |r: &TickRow| r.tau.as_slice().get(i).copied().unwrap_or(f64::NAN)) as Box<dyn Fn(&TickRow) -> f64>)
+        .map(|i| {
+            Box::new(move |r: &TickRow| r.tau.as_slice().get(i).copied().unwrap_or(f64::NAN))
+                as Box<dyn Fn(&TickRow) -> f64>
+        })
         .collect();
     let torque_curves: Vec<Curve<'_>> = labels
         .iter()
@@ -341,9 +347,15 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         "Torso position estimate: estimated - true (0 with estimator = ground_truth)",
         "error [m]",
         &[
-            ("x", RGBColor(31, 119, 180), &|r: &TickRow| position_error(r)[0]),
-            ("y", RGBColor(255, 127, 14), &|r: &TickRow| position_error(r)[1]),
-            ("z", RGBColor(44, 160, 44), &|r: &TickRow| position_error(r)[2]),
+            ("x", RGBColor(31, 119, 180), &|r: &TickRow| {
+                position_error(r)[0]
+            }),
+            ("y", RGBColor(255, 127, 14), &|r: &TickRow| {
+                position_error(r)[1]
+            }),
+            ("z", RGBColor(44, 160, 44), &|r: &TickRow| {
+                position_error(r)[2]
+            }),
         ],
     )?;
     time_series(

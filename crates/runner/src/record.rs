@@ -350,7 +350,11 @@ base_est_x,base_est_y,base_est_z,base_est_roll,base_est_pitch,base_est_yaw,base_
         let at = |name: &str| header.iter().position(|h| *h == name).expect(name);
         assert_eq!(fields[at("tau_left_hip_yaw")], "1.000000");
         assert_eq!(fields[at("tau_right_knee")], "8.000000");
-        assert_eq!(fields[at("tau_right_knee") + 1], "0.000000", "err_com_z follows");
+        assert_eq!(
+            fields[at("tau_right_knee") + 1],
+            "0.000000",
+            "err_com_z follows"
+        );
         let err = write_csv(&[TickRow::default()], &joints, &path).expect_err("6 torques for 8");
         assert!(err.to_string().contains("6 torques for 8"), "{err}");
         let _ = std::fs::remove_dir_all(&dir);

@@ -162,7 +162,8 @@ pub struct RunFacts<'a> {
 /// first row at or after the touchdown (`None` when the log ends before it).
 fn heading_error_at_touchdown(rows: &[TickRow], s: &StepRecord) -> Option<f64> {
     let k = rows.partition_point(|r| r.t < s.t_end);
-    rows.get(k).map(|r| wrap(r.rpy_torso[2] - s.heading_rad).abs())
+    rows.get(k)
+        .map(|r| wrap(r.rpy_torso[2] - s.heading_rad).abs())
 }
 
 /// Wraps an angle to (−π, π] `[rad]`.

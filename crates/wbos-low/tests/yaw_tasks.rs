@@ -18,8 +18,12 @@ use wbos_low::{DynamicsData, RobotModel, SolveStatus};
 const H: f64 = 1e-5;
 
 fn model(file: &str) -> RobotModel {
-    RobotModel::from_urdf_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(file))
-        .expect("loads")
+    RobotModel::from_urdf_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../robots")
+            .join(file),
+    )
+    .expect("loads")
 }
 
 /// A small deterministic generator (xorshift64*), uniform in [0, 1).
@@ -136,7 +140,11 @@ fn yaw_feedback_is_kp_e_plus_kd_e_dot() {
         let t = targets(&mut r);
         for (stance, swing_link) in [(Support::Left, "right_foot"), (Support::Right, "left_foot")] {
             let out = c.compute(&q, &v, stance, &t).clone();
-            assert!(!matches!(out.status.solve, SolveStatus::Failed(_)), "{:?}", out.status);
+            assert!(
+                !matches!(out.status.solve, SolveStatus::Failed(_)),
+                "{:?}",
+                out.status
+            );
             assert_eq!(out.n_tasks, 8, "single support with yaw: 8 tasks");
             for (task, link, target, pd) in [
                 (6, "torso", t.torso_yaw, g.torso_yaw),
@@ -148,13 +156,21 @@ fn yaw_feedback_is_kp_e_plus_kd_e_dot() {
                 let u = target.acc + pd.kp * e + pd.kd * e_dot;
                 let (tol_e, tol_r) = (1e-13, 1e-7);
                 let tol_u = pd.kp * tol_e + pd.kd * tol_r + 1e-12 * u.abs().max(1.0);
-                assert!((out.task_error[task] - e).abs() < tol_e, "{link}: e {} vs {e}", out.task_error[task]);
+                assert!(
+                    (out.task_error[task] - e).abs() < tol_e,
+                    "{link}: e {} vs {e}",
+                    out.task_error[task]
+                );
                 assert!(
                     (out.task_error_rate[task] - e_dot).abs() < tol_r,
                     "{link}: ė {} vs {e_dot}",
                     out.task_error_rate[task]
                 );
-                assert!((out.u[task] - u).abs() < tol_u, "{link}: u {} vs {u}", out.u[task]);
+                assert!(
+                    (out.u[task] - u).abs() < tol_u,
+                    "{link}: u {} vs {u}",
+                    out.u[task]
+                );
                 checked += 1;
             }
         }
@@ -181,7 +197,10 @@ fn the_model_realises_the_yaw_commands_and_holds_the_stance_foot() {
             (Support::Right, "right_foot", "left_foot"),
         ] {
             let out = c.compute(&q, &v, stance, &t).clone();
-            if !matches!(out.status.solve, SolveStatus::Exact | SolveStatus::PseudoInverse { .. }) {
+            if !matches!(
+                out.status.solve,
+                SolveStatus::Exact | SolveStatus::PseudoInverse { .. }
+            ) {
                 continue;
             }
             exact += 1;
@@ -191,14 +210,23 @@ fn the_model_realises_the_yaw_commands_and_holds_the_stance_foot() {
             let mut ang_z = |link: &str| {
                 let id = m.link_id(link).expect("link");
                 wbos_low::point_jacobian(&m, &d, id, &Vector3::zeros(), &mut j).expect("jacobian");
-                let drift = wbos_low::point_jacobian_dot_v(&m, &d, id, &Vector3::zeros()).expect("drift")[5];
+                let drift = wbos_low::point_jacobian_dot_v(&m, &d, id, &Vector3::zeros())
+                    .expect("drift")[5];
                 (0..m.nv()).map(|k| j[(5, k)] * out.qdd[k]).sum::<f64>() + drift
             };
             let scale = 1.0 + out.u[6].abs() + out.u[7].abs() + out.qdd.amax();
             let tol = 1e-7 * scale;
             let (torso, swing, held) = (ang_z("torso"), ang_z(swing_link), ang_z(stance_link));
-            assert!((torso - out.u[6]).abs() < tol, "torso ω̇z {torso} vs u {}", out.u[6]);
-            assert!((swing - out.u[7]).abs() < tol, "swing ω̇z {swing} vs u {}", out.u[7]);
+            assert!(
+                (torso - out.u[6]).abs() < tol,
+                "torso ω̇z {torso} vs u {}",
+                out.u[6]
+            );
+            assert!(
+                (swing - out.u[7]).abs() < tol,
+                "swing ω̇z {swing} vs u {}",
+                out.u[7]
+            );
             assert!(held.abs() < tol, "stance foot ω̇z {held}");
         }
     }
@@ -218,8 +246,16 @@ fn off_the_yaw_targets_leave_the_torques_bit_for_bit() {
             let (q, v) = state(&m, &mut r);
             let t = targets(&mut r);
             let moved = TaskTargets {
-                torso_yaw: ScalarTarget { pos: t.torso_yaw.pos + 0.5, vel: 1.0, acc: 3.0 },
-                swing_foot_yaw: ScalarTarget { pos: 1.0, vel: -1.0, acc: 2.0 },
+                torso_yaw: ScalarTarget {
+                    pos: t.torso_yaw.pos + 0.5,
+                    vel: 1.0,
+                    acc: 3.0,
+                },
+                swing_foot_yaw: ScalarTarget {
+                    pos: 1.0,
+                    vel: -1.0,
+                    acc: 2.0,
+                },
                 ..t
             };
             let a = c.compute(&q, &v, Support::Left, &t).clone();
@@ -243,9 +279,13 @@ fn off_the_yaw_targets_leave_the_torques_bit_for_bit() {
     let v = DVector::zeros(m.nv());
     let mut d = DynamicsData::new(&m);
     wbos_low::forward_kinematics(&m, &mut d, &q).expect("fk");
-    let p_world_swing =
-        wbos_low::point_position(&m, &d, m.link_id("right_foot").expect("link"), &Vector3::zeros())
-            .expect("position");
+    let p_world_swing = wbos_low::point_position(
+        &m,
+        &d,
+        m.link_id("right_foot").expect("link"),
+        &Vector3::zeros(),
+    )
+    .expect("position");
     let t = TaskTargets {
         com_height: ScalarTarget::hold(wbos_low::center_of_mass(&m, &mut d, &q).expect("com").z),
         swing_foot: PointTarget {
@@ -259,14 +299,21 @@ fn off_the_yaw_targets_leave_the_torques_bit_for_bit() {
         com_lateral: ScalarTarget::hold(0.0),
     };
     let a = c.compute(&q, &v, Support::Left, &t).clone();
-    assert!(!a.status.torque_clamped, "the calm state must not saturate: {:?}", a.status);
+    assert!(
+        !a.status.torque_clamped,
+        "the calm state must not saturate: {:?}",
+        a.status
+    );
     let moved = TaskTargets {
         torso_yaw: ScalarTarget::hold(0.5),
         ..t
     };
     let b = c.compute(&q, &v, Support::Left, &moved).tau.clone();
     let d = (&a.tau - &b).amax();
-    assert!(d > 1.0, "with the yaw tasks on a 0.5 rad yaw error must move the torques (moved {d} N·m)");
+    assert!(
+        d > 1.0,
+        "with the yaw tasks on a 0.5 rad yaw error must move the torques (moved {d} N·m)"
+    );
 }
 
 /// The yaw tasks on a robot without hip yaw (6 actuated joints) are refused with an error naming the need.

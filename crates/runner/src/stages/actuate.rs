@@ -189,7 +189,10 @@ mod tests {
                 latency_s: latency,
                 ..ActuationSettings::default()
             };
-            let out = step_input(&mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)), 20);
+            let out = step_input(
+                &mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)),
+                20,
+            );
             let first = out.iter().position(|&t| t == 1.0).expect("arrives");
             assert_eq!(first, ticks, "latency {latency} s: {out:?}");
             assert!(out[..ticks].iter().all(|&t| t == 0.0));
@@ -206,7 +209,10 @@ mod tests {
             bandwidth_hz: f,
             ..ActuationSettings::default()
         };
-        let out = step_input(&mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)), 100);
+        let out = step_input(
+            &mut Actuator::new(&s, DT, JointValues::filled(6, f64::INFINITY)),
+            100,
+        );
         for (k, y) in out.iter().enumerate() {
             let want = 1.0 - (-2.0 * std::f64::consts::PI * f * (k + 1) as f64 * DT).exp();
             assert!((y - want).abs() < 1e-12, "tick {k}: {y} vs {want}");
@@ -222,7 +228,11 @@ mod tests {
     /// Torques are held inside the joints' limits, on both sides.
     #[test]
     fn limits_clamp_both_ways() {
-        let mut a = Actuator::new(&ActuationSettings::default(), DT, JointValues::filled(6, 50.0));
+        let mut a = Actuator::new(
+            &ActuationSettings::default(),
+            DT,
+            JointValues::filled(6, 50.0),
+        );
         a.command(Some(&[80.0, -80.0, 10.0, 0.0, 50.0, -50.0]));
         assert_eq!(a.torques(), &[50.0, -50.0, 10.0, 0.0, 50.0, -50.0]);
     }
@@ -236,8 +246,13 @@ mod tests {
         let mut a = Actuator::new(&ActuationSettings::default(), DT, effort);
         a.command(Some(&[100.0; 8]));
         assert_eq!(a.torques(), &limits);
-        a.command(Some(&[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, 99.0]));
-        assert_eq!(a.torques(), &[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0]);
+        a.command(Some(&[
+            -1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0, 99.0,
+        ]));
+        assert_eq!(
+            a.torques(),
+            &[-1.0, -2.0, -3.0, -4.0, -5.0, -6.0, -7.0, -8.0]
+        );
     }
 
     #[test]

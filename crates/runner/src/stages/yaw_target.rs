@@ -64,8 +64,16 @@ mod tests {
             );
             let vel = (p.pos - m.pos) / (2.0 * h);
             let acc = (p.vel - m.vel) / (2.0 * h);
-            assert!((vel - c.vel).abs() < 1e-6 * (1.0 + c.vel.abs()), "t {t}: {vel} vs {}", c.vel);
-            assert!((acc - c.acc).abs() < 1e-5 * (1.0 + c.acc.abs()), "t {t}: {acc} vs {}", c.acc);
+            assert!(
+                (vel - c.vel).abs() < 1e-6 * (1.0 + c.vel.abs()),
+                "t {t}: {vel} vs {}",
+                c.vel
+            );
+            assert!(
+                (acc - c.acc).abs() < 1e-5 * (1.0 + c.acc.abs()),
+                "t {t}: {acc} vs {}",
+                c.acc
+            );
         }
     }
 
