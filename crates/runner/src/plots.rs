@@ -35,6 +35,9 @@ const SIZE: (u32, u32) = (900, 600);
 /// A named, coloured signal of the log.
 type Curve<'a> = (&'a str, RGBColor, &'a dyn Fn(&TickRow) -> f64);
 
+/// A signal of the log built at run time (one joint's torque).
+type Signal = Box<dyn Fn(&TickRow) -> f64>;
+
 /// The colours of the torque curves, one per joint in plant order (cycled past ten).
 const JOINT_COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
@@ -321,10 +324,10 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         ],
     )?;
     let labels: Vec<String> = p.joints.iter().map(|j| j.replace('_', " ")).collect();
-    let getters: Vec<Box<dyn Fn(&TickRow) -> f64>> = (0..p.joints.len())
+    let getters: Vec<Signal> = (0..p.joints.len())
         .map(|i| {
             Box::new(move |r: &TickRow| r.tau.as_slice().get(i).copied().unwrap_or(f64::NAN))
-                as Box<dyn Fn(&TickRow) -> f64>
+                as Signal
         })
         .collect();
     let torque_curves: Vec<Curve<'_>> = labels
