@@ -102,3 +102,20 @@ fn the_hip_yaw_robot_steps_in_place_and_walks_forward() {
         assert_faces_its_steps(name, &run);
     }
 }
+
+/// Asking for the yaw tasks on the paper's 6-joint robot is refused at setup with an error naming the need,
+/// not a panic or a silent run without them.
+#[test]
+fn the_yaw_tasks_are_refused_on_the_six_joint_robot() {
+    let path = repo_path("scenarios/stepping_in_place.toml");
+    let mut s = runner::Scenario::load(&path).expect("scenario");
+    s.yaw_tasks = Some(true);
+    let err = ClosedLoop::new(&s, &path)
+        .err()
+        .expect("refused: the robot has no hip yaw");
+    let message = err.to_string();
+    assert!(
+        message.contains("yaw_tasks") && message.contains("hip yaw"),
+        "{message}"
+    );
+}
