@@ -390,15 +390,18 @@ impl TargetStage {
                     }
                 };
                 tasks.swing_foot = sw;
-                // The yaw targets (used by the WBOS's yaw tasks of a hip-yaw robot only): from the last
-                // step's heading to this one's over the swing.
-                let from = if k == 0 {
-                    plan.start_heading
-                } else {
-                    plan.step(k - 1).heading
-                };
-                let yaw = super::heading_ramp(from, heading, t_in, self.clock.duration);
-                (tasks.torso_yaw, tasks.swing_foot_yaw) = (yaw, yaw);
+                // The yaw targets (used by the WBOS's yaw tasks of a hip-yaw robot only), ramped over the
+                // swing to this step's heading: the torso's from the last step's heading (the stance foot's),
+                // the swing foot's from the heading it landed with two steps ago, where it lifts off (starting
+                // it at the stance foot's heading instead asks for a jump of a step's turn at lift-off, whose
+                // reaction spins the stance foot).
+                let heading_of =
+                    |j: Option<usize>| j.map_or(plan.start_heading, |j| plan.step(j).heading);
+                let (torso_from, foot_from) =
+                    (heading_of(k.checked_sub(1)), heading_of(k.checked_sub(2)));
+                let d = self.clock.duration;
+                tasks.torso_yaw = super::heading_ramp(torso_from, heading, t_in, d);
+                tasks.swing_foot_yaw = super::heading_ramp(foot_from, heading, t_in, d);
                 TargetsOut {
                     tasks,
                     heading,
