@@ -1,6 +1,7 @@
-//! The yaw targets of a swing for a robot with hip yaw: the torso and the swing foot turn from the previous
-//! step's heading to this step's heading along a min-jerk ramp over the swing, so the desired yaw has no jump
-//! at a touchdown (the planned headings change step by step, Eq. 6's turning footholds).
+//! The yaw targets of a swing for a robot with hip yaw: the torso turns from the previous step's heading (the
+//! stance foot's) and the swing foot from the heading it landed with two steps before, both to this step's
+//! heading, along min-jerk ramps over the swing, so the desired yaws have no jump at a lift-off or a touchdown
+//! (the planned headings change step by step, Eq. 6's turning footholds).
 
 use wbos_low::{ScalarTarget, wrap_angle};
 
