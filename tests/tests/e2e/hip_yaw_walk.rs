@@ -110,9 +110,9 @@ fn the_yaw_tasks_are_refused_on_the_six_joint_robot() {
     let path = repo_path("scenarios/stepping_in_place.toml");
     let mut s = runner::Scenario::load(&path).expect("scenario");
     s.yaw_tasks = Some(true);
-    let err = ClosedLoop::new(&s, &path)
-        .err()
-        .expect("refused: the robot has no hip yaw");
+    let Err(err) = ClosedLoop::new(&s, &path) else {
+        panic!("accepted: yaw_tasks = true on a robot without hip yaw");
+    };
     let message = err.to_string();
     assert!(
         message.contains("yaw_tasks") && message.contains("hip yaw"),
