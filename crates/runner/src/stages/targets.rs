@@ -410,6 +410,18 @@ impl TargetStage {
                     }
                 };
                 tasks.swing_foot = sw;
+                // The yaw targets (used by the WBOS's yaw tasks of a hip-yaw robot only), ramped over the
+                // swing to this step's heading: the torso's from the last step's heading (the stance foot's),
+                // the swing foot's from the heading it landed with two steps ago, where it lifts off (starting
+                // it at the stance foot's heading instead asks for a jump of a step's turn at lift-off, whose
+                // reaction spins the stance foot).
+                let heading_of =
+                    |j: Option<usize>| j.map_or(plan.start_heading, |j| plan.step(j).heading);
+                let (torso_from, foot_from) =
+                    (heading_of(k.checked_sub(1)), heading_of(k.checked_sub(2)));
+                let d = self.clock.duration;
+                tasks.torso_yaw = super::heading_ramp(torso_from, heading, t_in, d);
+                tasks.swing_foot_yaw = super::heading_ramp(foot_from, heading, t_in, d);
                 TargetsOut {
                     tasks,
                     heading,
