@@ -5,7 +5,7 @@
 
 use runner::Scenario;
 use runner::closed_loop::ClosedLoop;
-use runner::estimation_error::{EstimationError, estimation_error};
+use runner::estimation_error::{EstimationError, estimation_error, position_error};
 use runner::stages::{Estimator, EstimatorKind, KinematicInertialSettings};
 
 /// The rows of a run with the timing columns zeroed (wall time differs between any two runs).
@@ -201,6 +201,107 @@ fn without_the_kinematic_correction_the_position_drifts_past_the_bound() {
         "horizontal error {} m within bound {bound} m",
         e.horizontal_max_m
     );
+}
+
+/// `scenarios/<name>.toml` edited by `edit`, with the kinematic-inertial estimator's settings `settings`,
+/// run to its end.
+fn run_with_settings(
+    name: &str,
+    edit: impl FnOnce(&mut Scenario),
+    settings: KinematicInertialSettings,
+) -> ClosedLoop {
+    let path = e2e_tests::repo_path(&format!("scenarios/{name}.toml"));
+    let mut s = Scenario::load(&path).expect("scenario");
+    edit(&mut s);
+    let mut lp = ClosedLoop::new(&s, &path).expect("setup");
+    match lp.estimator_mut() {
+        Estimator::KinematicInertial(k) => k.set_settings(settings),
+        Estimator::GroundTruth(_) => {
+            panic!("the scenario asks for the kinematic-inertial estimator")
+        }
+    }
+    lp.run(&mut |_| {});
+    lp
+}
+
+/// The settings without the flat-ground prior (the anchors' heights from the kinematics alone).
+fn without_ground_prior() -> KinematicInertialSettings {
+    KinematicInertialSettings {
+        ground_prior_sigma_m: None,
+        ..KinematicInertialSettings::default()
+    }
+}
+
+/// Largest |estimated − true| torso height over the run `[m]`.
+fn vertical_max(lp: &ClosedLoop) -> f64 {
+    lp.rows
+        .iter()
+        .map(|r| position_error(r)[2].abs())
+        .fold(0.0, f64::max)
+}
+
+/// With the flat-ground prior on the anchors' heights (the default) the vertical estimate over
+/// `walk_forward` with the goal's noise stays within the random-walk bound of the anchors, 3 σ √N — the
+/// same envelope the horizontal position is held to: the prior removes the systematic part (each new
+/// anchor is fused with the last one's height instead of inheriting the torso's error), and what remains
+/// is the anchors' random error. Negative control: without the prior the anchors carry the contact's
+/// sinking step after step and the same bound is exceeded within the run.
+#[test]
+fn the_ground_prior_holds_the_vertical_estimate_on_walk_forward() {
+    let sigma_k = KinematicInertialSettings::default().sigma_kin;
+    let sigma = (sigma_k.powi(2) + (0.8 * 1e-3 * 3f64.sqrt()).powi(2)).sqrt();
+    let lp = run_with_settings(
+        "walk_forward",
+        goal_sensing,
+        KinematicInertialSettings::default(),
+    );
+    let e = estimation_error(&lp.rows);
+    report("goal noise, ground prior", &e);
+    let s = lp.summary();
+    assert!(s.all_ok(), "{}", runner::summary_table(&s));
+    let bound = position_bound(&lp, sigma);
+    let z_max = vertical_max(&lp);
+    assert!(z_max < bound, "vertical error {z_max} m > bound {bound} m");
+
+    let off = run_with_settings("walk_forward", goal_sensing, without_ground_prior());
+    report("goal noise, no ground prior", &estimation_error(&off.rows));
+    let bound_off = position_bound(&off, sigma);
+    let z_max_off = vertical_max(&off);
+    assert!(
+        z_max_off > bound_off,
+        "without the prior the vertical error {z_max_off} m stays within {bound_off} m"
+    );
+}
+
+/// The vertical drift per metre walked with and without the flat-ground prior (docs/estimation.md).
+#[test]
+#[ignore = "measurement, minutes"]
+fn measure_vertical_drift() {
+    for name in ["walk_forward", "indoor_walk"] {
+        for (label, edit) in [
+            ("perfect", kinematic_inertial as fn(&mut Scenario)),
+            ("goal noise", goal_sensing),
+        ] {
+            for (prior, settings) in [
+                ("prior", KinematicInertialSettings::default()),
+                ("no prior", without_ground_prior()),
+            ] {
+                let lp = run_with_settings(name, edit, settings);
+                let e = estimation_error(&lp.rows);
+                let s = lp.summary();
+                println!(
+                    "{name} {label} {prior}: ok {} fell {} walked {:.2} m, z final {:+.4} m ({:+.5} m/m), z max {:.4} m, horizontal max {:.4} m",
+                    s.all_ok(),
+                    s.fell,
+                    e.walked_m,
+                    e.vertical_final_m,
+                    e.vertical_final_m / e.walked_m.max(1e-2),
+                    vertical_max(&lp),
+                    e.horizontal_max_m
+                );
+            }
+        }
+    }
 }
 
 /// One measured run: its estimation error, whether it met its expectations, the controller's mean time per

@@ -4,7 +4,9 @@
 //! contact is held where it was when its contact began, `p_foot = p̂ + R̂ p_torso_foot`, and from then on
 //! `p_foot − R̂ p_torso_foot(q_enc)` measures the torso's position. The leg's forward kinematics
 //! `p_torso_foot(q_enc)` is the controller's own URDF model (wbos-low) with the torso at the origin and the
-//! encoder angles. The start state is known (the run begins at the scenario's start pose, at rest).
+//! encoder angles. The start state is known (the run begins at the scenario's start pose, at rest). A new
+//! anchor's height is fused with the last anchor's by a gated flat-ground prior (`ground_prior.rs`),
+//! which keeps the vertical estimate from ratcheting up by the contact's sinking step after step.
 //!
 //! The controller's coordinates (wbos-low layout): `q = (p̂, R̂, q_enc)`, `v = (R̂ᵀ v̂, ω_m − b̂, q̇_enc)`.
 
@@ -15,6 +17,7 @@ use wbos_low::{DynamicsData, LinkId, RobotModel};
 use super::attitude::{Attitude, AttitudeGains};
 use super::base_filter::BaseFilter;
 use super::estimate::Estimate;
+use super::ground_prior::anchor_height;
 use super::sense::Measurements;
 
 /// Noise parameters and gains of the estimator (defaults in `docs/estimation.md`).
@@ -38,6 +41,19 @@ pub struct KinematicInertialSettings {
     /// Whether the feet in contact correct the position (false only for the negative control: the filter
     /// then integrates the accelerometer alone).
     pub kinematic_correction: bool,
+    /// The flat-ground prior on a new anchor's height (`ground_prior::anchor_height`): the standard
+    /// deviation σ_g `[m]` of the height difference between consecutive anchors, `None` for none (the
+    /// anchors' heights then come from the kinematics alone and drift up by the contact's sinking, ≈ 0.8 cm
+    /// a step — the negative control). Default 0.5 mm: the prior leaves (1 − w) = σ_g² / (σ_k² + σ_g²) ≈ 1 %
+    /// of each step's sinking in the anchors (≈ 0.1 mm a step); the true ankle height at the anchoring
+    /// instant scatters by ≈ 1 mm from step to step on flat ground (the contact's depth), an error that a
+    /// tight σ_g does not accumulate. An assumption: the ground is level within the gate.
+    pub ground_prior_sigma_m: Option<f64>,
+    /// The prior's gate γ (in standard deviations of the innovation): a new anchor further than
+    /// γ √(σ_p² + σ_k² + σ_g²) from the last one in height (≈ 15 mm with the defaults) is a real step up
+    /// or down and keeps its kinematic height. Default 3. Steps lower than the gate are taken for level
+    /// ground: their height is lost (docs/estimation.md).
+    pub ground_prior_gate: f64,
 }
 
 impl Default for KinematicInertialSettings {
@@ -48,6 +64,8 @@ impl Default for KinematicInertialSettings {
             sigma_kin: 0.005,
             settle_s: 0.05,
             kinematic_correction: true,
+            ground_prior_sigma_m: Some(5e-4),
+            ground_prior_gate: 3.0,
         }
     }
 }
@@ -70,6 +88,8 @@ pub struct KinematicInertial {
     anchors: [Option<Vector3<f64>>; 2],
     /// Time each foot's contact began `[s]` (`None` in the air).
     contact_since: [Option<f64>; 2],
+    /// Height of the last anchor set, either foot, world frame `[m]` (`None` before the first).
+    last_anchor_z: Option<f64>,
     est: Estimate,
 }
 
@@ -99,6 +119,7 @@ impl KinematicInertial {
             filter: BaseFilter::new(truth0.p_world_torso, v0_world, 1e-3, 1e-2),
             anchors: [None; 2],
             contact_since: [None; 2],
+            last_anchor_z: None,
             est: Estimate {
                 t: truth0.time,
                 q: DVector::zeros(model.nq()),
@@ -175,7 +196,24 @@ impl KinematicInertial {
             )?;
             let lever = r * p_torso_foot;
             match self.anchors[k] {
-                None => self.anchors[k] = Some(self.filter.position() + lever),
+                None => {
+                    let mut anchor = self.filter.position() + lever;
+                    if let (Some(sigma_g), Some(z_prev)) =
+                        (self.settings.ground_prior_sigma_m, self.last_anchor_z)
+                    {
+                        let s = self.filter.position_std()[2].powi(2)
+                            + self.settings.sigma_kin.powi(2);
+                        anchor.z = anchor_height(
+                            anchor.z,
+                            s,
+                            z_prev,
+                            sigma_g,
+                            self.settings.ground_prior_gate,
+                        );
+                    }
+                    self.last_anchor_z = Some(anchor.z);
+                    self.anchors[k] = Some(anchor);
+                }
                 Some(p_foot) if self.settings.kinematic_correction => {
                     self.filter
                         .correct(&(p_foot - lever), self.settings.sigma_kin);

@@ -16,6 +16,7 @@ mod attitude;
 mod base_filter;
 mod estimate;
 mod fall;
+mod ground_prior;
 mod height;
 mod height_blend;
 mod height_coupling;
