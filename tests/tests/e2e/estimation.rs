@@ -122,9 +122,8 @@ fn default_sensing_and_ground_truth_change_nothing() {
 
 /// With perfect sensors the kinematic-inertial estimator walks `walk_forward` to its expectations and its
 /// torso's horizontal position stays within the random-walk bound of its kinematic anchors, its tilt within
-/// the complementary filter's first-order bound. (The vertical estimate drifts upward by about a centimetre
-/// per step, a systematic error the random-walk bound does not describe — docs/estimation.md, "Weak
-/// points" — so it is not asserted here.)
+/// the complementary filter's first-order bound. (The vertical estimate is bounded by
+/// `the_ground_prior_holds_the_vertical_estimate_on_walk_forward`.)
 #[test]
 fn perfect_sensors_track_the_truth_on_walk_forward() {
     let lp = e2e_tests::run_scenario_edited("walk_forward", "", kinematic_inertial);
