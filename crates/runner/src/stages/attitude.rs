@@ -9,8 +9,8 @@
 //! ω̂ = ω_m − b̂ + k_p e,     R̂ ← R̂ exp([ω̂ dt]×),     b̂ ← b̂ − k_i e dt.
 //! ```
 //!
-//! The correction is skipped while `|f_m|` is off g by more than `accel_gate` (an impact or a fall), so that
-//! the filter then integrates the gyro alone. Yaw is the gyro's integral: gravity says nothing about it.
+//! The correction can be skipped while `|f_m|` is off g by more than `accel_gate`, the filter then integrating
+//! the gyro alone; by default it never is (skipping the impacts biases the tilt, see [`AttitudeGains`]). Yaw is the gyro's integral: gravity says nothing about it.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -23,8 +23,11 @@ pub struct AttitudeGains {
     /// Integral gain k_i `[rad/s²]` of the gyro bias estimate (roll and pitch axes only see it). Default
     /// 0.002 (the loop's damping ζ = k_p / (2√k_i) ≈ 1.1).
     pub ki: f64,
-    /// Largest relative departure of `|f_m|` from g at which the accelerometer still corrects, in [0, ∞).
-    /// Default 0.5.
+    /// Largest relative departure of `|f_m|` from g at which the accelerometer still corrects, in [0, ∞].
+    /// Default ∞ (no gate): skipping the touchdown impacts (which a gate of 0.5 did) takes their horizontal
+    /// impulse Δv out of the accelerometer's mean, so the tilt converges to a bias of ≈ Δv / (T g) — on
+    /// walk_forward a pitch error of 6–7 mrad against 2.4 mrad without the gate; and with k_p = 0.1 rad/s an
+    /// impact of a few g over ~20 ms turns the estimate by well under a milliradian (docs/estimation.md).
     pub accel_gate: f64,
 }
 
@@ -33,7 +36,7 @@ impl Default for AttitudeGains {
         Self {
             kp: 0.1,
             ki: 0.002,
-            accel_gate: 0.5,
+            accel_gate: f64::INFINITY,
         }
     }
 }
