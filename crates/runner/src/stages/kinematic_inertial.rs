@@ -54,6 +54,11 @@ pub struct KinematicInertialSettings {
     /// or down and keeps its kinematic height. Default 3. Steps lower than the gate are taken for level
     /// ground: their height is lost (docs/estimation.md).
     pub ground_prior_gate: f64,
+    /// Time constant τ `[s]` over which a held anchor's height moves from its kinematic value to the
+    /// prior's (0: at once). Default 0.1: the correction of a few millimetres then changes the vertical
+    /// velocity estimate by a few cm/s instead of a spike of ≈ 0.2 m/s, and is complete (e^{−3}) within the
+    /// 0.3 s of a stance.
+    pub ground_prior_tau_s: f64,
 }
 
 impl Default for KinematicInertialSettings {
@@ -66,6 +71,7 @@ impl Default for KinematicInertialSettings {
             kinematic_correction: true,
             ground_prior_sigma_m: Some(5e-4),
             ground_prior_gate: 3.0,
+            ground_prior_tau_s: 0.1,
         }
     }
 }
@@ -88,8 +94,11 @@ pub struct KinematicInertial {
     anchors: [Option<Vector3<f64>>; 2],
     /// Time each foot's contact began `[s]` (`None` in the air).
     contact_since: [Option<f64>; 2],
-    /// Height of the last anchor set, either foot, world frame `[m]` (`None` before the first).
+    /// Height of the last anchor set, either foot, after the prior, world frame `[m]` (`None` before the
+    /// first).
     last_anchor_z: Option<f64>,
+    /// The height each held anchor relaxes to (the prior's), world frame `[m]`.
+    anchor_target_z: [f64; 2],
     est: Estimate,
 }
 
@@ -120,6 +129,7 @@ impl KinematicInertial {
             anchors: [None; 2],
             contact_since: [None; 2],
             last_anchor_z: None,
+            anchor_target_z: [0.0; 2],
             est: Estimate {
                 t: truth0.time,
                 q: DVector::zeros(model.nq()),
@@ -195,15 +205,16 @@ impl KinematicInertial {
                 &self.contact_point,
             )?;
             let lever = r * p_torso_foot;
-            match self.anchors[k] {
+            match self.anchors[k].as_mut() {
                 None => {
-                    let mut anchor = self.filter.position() + lever;
+                    let anchor = self.filter.position() + lever;
+                    let mut z_target = anchor.z;
                     if let (Some(sigma_g), Some(z_prev)) =
                         (self.settings.ground_prior_sigma_m, self.last_anchor_z)
                     {
                         let s = self.filter.position_std()[2].powi(2)
                             + self.settings.sigma_kin.powi(2);
-                        anchor.z = anchor_height(
+                        z_target = anchor_height(
                             anchor.z,
                             s,
                             z_prev,
@@ -211,14 +222,21 @@ impl KinematicInertial {
                             self.settings.ground_prior_gate,
                         );
                     }
-                    self.last_anchor_z = Some(anchor.z);
+                    self.last_anchor_z = Some(z_target);
+                    self.anchor_target_z[k] = z_target;
                     self.anchors[k] = Some(anchor);
                 }
-                Some(p_foot) if self.settings.kinematic_correction => {
-                    self.filter
-                        .correct(&(p_foot - lever), self.settings.sigma_kin);
+                Some(p_foot) => {
+                    // The prior's correction enters over τ, not at once (a step of millimetres in the
+                    // anchor would be a spike of decimetres per second in the filter's vertical velocity).
+                    let tau = self.settings.ground_prior_tau_s;
+                    let gain = if tau > 0.0 { -(-dt / tau).exp_m1() } else { 1.0 };
+                    p_foot.z += gain * (self.anchor_target_z[k] - p_foot.z);
+                    if self.settings.kinematic_correction {
+                        self.filter
+                            .correct(&(*p_foot - lever), self.settings.sigma_kin);
+                    }
                 }
-                Some(_) => {}
             }
         }
         self.write_estimate(m, &r);
