@@ -212,8 +212,8 @@ impl KinematicInertial {
                     if let (Some(sigma_g), Some(z_prev)) =
                         (self.settings.ground_prior_sigma_m, self.last_anchor_z)
                     {
-                        let s = self.filter.position_std()[2].powi(2)
-                            + self.settings.sigma_kin.powi(2);
+                        let s =
+                            self.filter.position_std()[2].powi(2) + self.settings.sigma_kin.powi(2);
                         z_target = anchor_height(
                             anchor.z,
                             s,
@@ -230,7 +230,11 @@ impl KinematicInertial {
                     // The prior's correction enters over τ, not at once (a step of millimetres in the
                     // anchor would be a spike of decimetres per second in the filter's vertical velocity).
                     let tau = self.settings.ground_prior_tau_s;
-                    let gain = if tau > 0.0 { -(-dt / tau).exp_m1() } else { 1.0 };
+                    let gain = if tau > 0.0 {
+                        -(-dt / tau).exp_m1()
+                    } else {
+                        1.0
+                    };
                     p_foot.z += gain * (self.anchor_target_z[k] - p_foot.z);
                     if self.settings.kinematic_correction {
                         self.filter
