@@ -60,8 +60,9 @@ fn tilt_bound(lp: &ClosedLoop, step_time: f64) -> f64 {
             ax * ax + ay * ay
         })
         .collect();
-    // The impacts' spikes would dominate a plain RMS but the filter's gate drops them: the median of a² is
-    // the sway's, robust to them.
+    // The impacts' spikes would dominate a plain RMS, but each lasts a few milliseconds and turns the
+    // estimate by k_p · (its duration) · a/g, well under a milliradian: the median of a² is the sway's, robust
+    // to them.
     let mut sorted = a2.clone();
     sorted.sort_by(f64::total_cmp);
     let a_rms =
