@@ -27,8 +27,13 @@
 //!   model-vs-simulator residual test checks. RK4 would differ from rapier's step by more than
 //!   rapier's integrator differs from the exact flow, and `implicitfast` only adds implicit
 //!   damping, which is zero here but for the URDF's. The elliptic cone is Coulomb's circular
-//!   friction cone (the pyramidal default approximates it). Contact softness is MuJoCo's default
-//!   (`solref` 0.02 s, critically damped; `solimp` 0.9–0.95);
+//!   friction cone (the pyramidal default approximates it);
+//! - contact softness: every geom has `solref` = [`CONTACT_TIMECONST_S`], critically damped (rapier's
+//!   contact against a fixed body has natural frequency 60 Hz, MuJoCo's default time constant 0.02 s
+//!   is 7.5× softer), and the option `impratio` = [`IMPRATIO`] (rapier's friction rows are not
+//!   softened, MuJoCo's share the normal's impedance unless `impratio` > 1). `solimp` is MuJoCo's
+//!   default (0.9–0.95). With MuJoCo's defaults `unknown_obstacle` and `indoor_walk` fell
+//!   (docs/biped-sim.md, "The two plants side by side");
 //! - `noslip_iterations` = [`NOSLIP_ITERATIONS`]: MuJoCo's soft friction constraints let a loaded
 //!   contact creep, and the robot (no hip yaw; its heading is held only by the two contact points of
 //!   the sole line) turned 2.3 rad in the 20 s of `walk_forward` without it (0.018 rad on rapier);
@@ -47,6 +52,21 @@ use crate::world::World;
 /// Iterations of MuJoCo's noslip post-solver, which makes friction hold without the soft
 /// constraints' creep (see the module docs for what it changed).
 pub const NOSLIP_ITERATIONS: usize = 10;
+
+/// Time constant of MuJoCo's contact constraint `[s]` (`solref` = this, damping ratio 1): the
+/// reciprocal of rapier 0.36's natural frequency for contacts with a fixed body
+/// (`SpringCoefficients::contact_static_defaults`, 60 Hz), 1 / (2π · 60 Hz) = 2.65 ms. Rapier's
+/// damping ratio (10) cannot be carried over: MuJoCo's natural frequency is 1 / (timeconst ·
+/// dampratio), so it would need a time constant of 0.27 ms, below the 2 · dt MuJoCo clamps to.
+/// MuJoCo also clamps this one to 2 · dt when dt > 1.33 ms.
+pub const CONTACT_TIMECONST_S: f64 = 1.0 / (2.0 * std::f64::consts::PI * 60.0);
+
+/// MuJoCo's `impratio`: the friction rows' impedance over the normal's, > 1 makes friction stiffer
+/// than the normal (only with the elliptic cone). Rapier solves friction as an unsoftened velocity
+/// constraint; with MuJoCo's default 1 a loaded sole creeps in yaw (`walk_forward` turned 0.23 rad,
+/// `indoor_walk` 2.9 rad before it fell; with 10 and [`CONTACT_TIMECONST_S`]: 0.003 rad and
+/// −0.05 rad, rapier 0.018 rad and −0.11 rad).
+pub const IMPRATIO: f64 = 10.0;
 
 /// The MJCF of a robot in a world, and the geoms the plant must find again by name.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,7 +131,7 @@ pub fn write_mjcf(
     let _ = writeln!(
         x,
         "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"Euler\" cone=\"elliptic\" \
-         noslip_iterations=\"{NOSLIP_ITERATIONS}\"/>",
+         impratio=\"{IMPRATIO}\" noslip_iterations=\"{NOSLIP_ITERATIONS}\"/>",
         settings.dt, settings.gravity_z
     );
     x.push_str("  <worldbody>\n");
@@ -218,10 +238,11 @@ fn write_body(x: &mut String, ctx: &BodyContext<'_>, link: usize, indent: usize)
     for g in geoms.iter().filter(|g| g.link == link) {
         let _ = writeln!(
             x,
-            "{pad}  <geom name=\"{}\" {} {} contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"{mu} 0 0\"/>",
+            "{pad}  <geom name=\"{}\" {} {} contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"{mu} 0 0\" {}/>",
             g.name,
             shape(&g.shape),
-            pose(&g.iso_link_geom)
+            pose(&g.iso_link_geom),
+            solref()
         );
     }
     for j in spec.joints.iter().filter(|j| j.parent == link) {
@@ -232,7 +253,16 @@ fn write_body(x: &mut String, ctx: &BodyContext<'_>, link: usize, indent: usize)
 
 /// A world geom: meets only robot geoms.
 fn world_contact(mu: f64) -> String {
-    format!("contype=\"0\" conaffinity=\"1\" condim=\"3\" friction=\"{mu} 0 0\"")
+    format!(
+        "contype=\"0\" conaffinity=\"1\" condim=\"3\" friction=\"{mu} 0 0\" {}",
+        solref()
+    )
+}
+
+/// The contact softness every geom carries ([`CONTACT_TIMECONST_S`], critically damped); both
+/// geoms of a pair have the same, so MuJoCo's mix of the two is this.
+fn solref() -> String {
+    format!("solref=\"{CONTACT_TIMECONST_S} 1\"")
 }
 
 fn shape(s: &GeomShape) -> String {
@@ -347,6 +377,12 @@ mod tests {
         );
         assert!(x.contains("timestep=\"0.0005\""));
         assert!(x.contains("noslip_iterations=\"10\""));
+        assert!(x.contains("impratio=\"10\""), "{x}");
+        // Every geom (2 feet, the ground and the box) carries the contact softness.
+        let solref = format!("solref=\"{CONTACT_TIMECONST_S} 1\"");
+        assert_eq!(count(x, &solref), 2 + 2, "{x}");
+        assert_eq!(count(x, "<geom "), 2 + 2, "{x}");
+        assert!((CONTACT_TIMECONST_S - 0.00265).abs() < 1e-5);
     }
 
     #[test]
