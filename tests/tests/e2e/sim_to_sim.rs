@@ -1,6 +1,6 @@
 //! Sim-to-sim: the closed-loop scenarios that pass on rapier (their own tests) on the MuJoCo plant,
 //! with the same controller settings (feature `mujoco`; `.ci/run` turns it on). Four of the five
-//! pass with their `[expect]` tables; the one that does not is in [`KNOWN_GAPS`] with the finding
+//! pass with their `[expect]` tables, and so does the hip-yaw robot's `indoor_walk_yaw`; the one that does not is in [`KNOWN_GAPS`] with the finding
 //! (docs/biped-sim.md, "The two plants side by side"), and its test fails once it passes, so that
 //! the gap is closed on purpose rather than forgotten.
 #![cfg(feature = "mujoco")]
@@ -47,6 +47,14 @@ fn push_recovery_on_mujoco() {
 #[test]
 fn unknown_obstacle_on_mujoco() {
     on_mujoco("unknown_obstacle");
+}
+
+/// The hip-yaw variant of the robot (robots/biped_yaw.toml, issue 16) walks the same depot route on
+/// MuJoCo, facing the path at every touchdown within the scenario's 0.2 rad (measured 0.192 rad, goal
+/// 0.037 m): the 6-joint robot's gap on `indoor_walk` above is its missing hip yaw, not the plant.
+#[test]
+fn indoor_walk_yaw_on_mujoco() {
+    on_mujoco("indoor_walk_yaw");
 }
 
 /// Each known gap still misses at least one of its expectations on MuJoCo (and still meets them
