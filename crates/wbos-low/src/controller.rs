@@ -456,22 +456,7 @@ impl WbosController {
             }
             Support::Double => {
                 // Torso yaw: world z angular velocity.
-                for c in 0..nv {
-                    self.jt[(m, c)] = if (3..6).contains(&c) {
-                        r_torso[(2, c - 3)]
-                    } else {
-                        0.0
-                    };
-                }
-                let t = targets.torso_yaw;
-                self.set_task(
-                    m,
-                    0.0,
-                    wrap_angle(t.pos - yaw),
-                    t.vel - omega_w.z,
-                    t.acc,
-                    gains.torso_yaw,
-                );
+                self.torso_yaw_task(m, targets, yaw, omega_w.z);
                 m += 1;
                 // CoM lateral: heading-frame y row of the CoM Jacobian.
                 for c in 0..nv {

@@ -35,6 +35,36 @@ impl WbosController {
         self.jc_dot_v[row] = jdv_yaw;
     }
 
+    /// Task row `m`: the torso's yaw, its world-z angular velocity `(R_world_torso)_{z,·} ω_torso` against the
+    /// `torso_yaw` target (error wrapped to (−π, π]); `yaw` `[rad]` and `omega_z` [rad/s] are the torso's. Its
+    /// drift `J̇ v` is 0 (module docs). Used in double support always and in single support by the yaw tasks.
+    pub(super) fn torso_yaw_task(
+        &mut self,
+        m: usize,
+        targets: &TaskTargets,
+        yaw: f64,
+        omega_z: f64,
+    ) {
+        let r_torso = self.data.base_pose().rot;
+        for c in 0..self.model.nv() {
+            self.jt[(m, c)] = if (3..6).contains(&c) {
+                r_torso[(2, c - 3)]
+            } else {
+                0.0
+            };
+        }
+        let t = targets.torso_yaw;
+        let gains = self.settings.gains.torso_yaw;
+        self.set_task(
+            m,
+            0.0,
+            wrap_angle(t.pos - yaw),
+            t.vel - omega_z,
+            t.acc,
+            gains,
+        );
+    }
+
     /// Appends the torso-yaw and swing-foot-yaw tasks at rows `m`, `m + 1`; `jfoot` holds the swing foot's
     /// Jacobian and `jdv_yaw` its angular z drift [rad/s²]; `yaw` `[rad]` and `omega_z` [rad/s] are the torso's.
     /// Returns the number of tasks after them.
@@ -51,23 +81,7 @@ impl WbosController {
     ) -> usize {
         let nv = self.model.nv();
         let gains = self.settings.gains;
-        let r_torso = self.data.base_pose().rot;
-        for c in 0..nv {
-            self.jt[(m, c)] = if (3..6).contains(&c) {
-                r_torso[(2, c - 3)]
-            } else {
-                0.0
-            };
-        }
-        let t = targets.torso_yaw;
-        self.set_task(
-            m,
-            0.0,
-            wrap_angle(t.pos - yaw),
-            t.vel - omega_z,
-            t.acc,
-            gains.torso_yaw,
-        );
+        self.torso_yaw_task(m, targets, yaw, omega_z);
         let f = m + 1;
         for c in 0..nv {
             self.jt[(f, c)] = self.jfoot[(5, c)];
