@@ -117,7 +117,15 @@ pub fn build(s: &Scenario, path: &Path) -> Result<AnyController, RunError> {
         path,
     )?;
     let mut all = toml::Value::Table(all);
-    cap_band(&mut all, s.height_controller.coupling.max_band_m);
+    let coupling = &s.height_controller.coupling;
+    cap_band(&mut all, coupling.max_band_m);
+    crate::stance_load::cap_amplitude(
+        &mut all,
+        s.walking.step_time_s,
+        coupling.blend_time_s,
+        biped_core::GRAVITY,
+        coupling.min_stance_load,
+    );
     let set: ControllerSet = all
         .try_into()
         .map_err(|e: toml::de::Error| invalid(e.to_string()))?;

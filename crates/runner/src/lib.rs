@@ -26,6 +26,7 @@ pub mod run;
 pub mod scenario;
 pub mod shard;
 pub mod stages;
+pub mod stance_load;
 pub mod summary;
 mod summary_rows;
 pub mod sweep;

@@ -7,15 +7,10 @@ use com_mid::ControllerKind;
 use e2e_tests::run_scenario_edited;
 
 /// Expectations known to fail, as (scenario, controller, expectation), each with its reason; the test fails
-/// if one of them passes (then remove it here and in issue 14's notes).
-///
-/// - `push_recovery` with the oscillation does not fall, but its lateral touchdown state does not come back
-///   into `RECOVERY_BALL` (0.01 m, 0.03 m/s around the mean of the 2 s before the push) within 5 s: the
-///   oscillation's own gait is not period-2 in the closed loop (its touchdown velocities before the push
-///   already spread by ±0.05 m/s, Algorithm 1's σ flipping on s ≈ 0), so the ball is not a steady state it
-///   returns to. Measured after the push-envelope levers (step timing, limited return) were merged; before
-///   them it recovered in 4.94 s.
-const KNOWN_GAPS: &[(&str, &str, &str)] = &[("push_recovery", "oscillation", "recover_within_s")];
+/// if one of them passes (then remove it here and in issue 14's notes). None today: the oscillation's
+/// push_recovery gap (its closed-loop gait was not periodic, so its touchdown state never came back into
+/// `RECOVERY_BALL`) closed when its amplitude was bounded by the stance load (`runner::stance_load`).
+const KNOWN_GAPS: &[(&str, &str, &str)] = &[];
 
 fn walks_with_every_controller(name: &str) {
     let file = runner::Scenario::load(&e2e_tests::repo_path(&format!("scenarios/{name}.toml")))

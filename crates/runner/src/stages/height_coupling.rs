@@ -61,6 +61,15 @@ pub struct HeightCoupling {
     /// hybrid is pure oscillation, designed for millimetre errors on fixed footholds, and works against the
     /// placement (docs/robustness.md); this is the hybrid's η blending toward the placement's orbit.
     pub handover_m: Option<[f64; 2]>,
+    /// The least fraction f of its static load the stance foot keeps under the commanded height, in [0, 1):
+    /// every oscillation amplitude (the oscillation's and the hybrid's) is lowered until Algorithm 1's
+    /// sinusoid plus the continuity blend of its restarts and flips command at most (1 − f) g downward
+    /// ([`crate::stance_load`]). Default 0.5: the stance foot's friction must carry the lateral force
+    /// m g |y − p| / z_n, up to ≈ 0.26 m g after a 4.2 N·s push (|y − p| ≈ 0.2 m, z_n = 0.78 m), which at the
+    /// friction coefficient 0.5 (the low end of the Monte-Carlo's range) needs half the static load. With the
+    /// default ω, φ, T = 0.33 s and τ = 0.15 s the cap is 7.8 mm (f = 0: 15.6 mm); the 2 cm band's amplitude
+    /// could command up to 1.26 g, i.e. lift the foot off.
+    pub min_stance_load: f64,
 }
 
 impl Default for HeightCoupling {
@@ -71,6 +80,7 @@ impl Default for HeightCoupling {
             max_band_m: 0.02,
             ground_time_constant_s: 0.1,
             handover_m: None,
+            min_stance_load: 0.5,
         }
     }
 }
@@ -113,6 +123,10 @@ impl HeightCoupling {
         Range::closed(0.0, 1.0).check(
             "height_controller.coupling.ground_time_constant_s",
             self.ground_time_constant_s,
+        )?;
+        Range::closed_open(0.0, 1.0).check(
+            "height_controller.coupling.min_stance_load",
+            self.min_stance_load,
         )?;
         if let Some([a, b]) = self.handover_m {
             Range::closed(0.0, 1.0).check("height_controller.coupling.handover_m[0]", a)?;
