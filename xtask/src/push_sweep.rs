@@ -52,6 +52,13 @@ pub struct Args {
     /// Time after the push start that must pass without a fall [s].
     #[arg(long)]
     settle: Option<f64>,
+    /// Trials per impulse, their push starts spread over ±--jitter-s; an impulse survives when half of them
+    /// do (default 1: one trial). The closed loop is chaotic at the margin, so compare controllers with 5.
+    #[arg(long)]
+    jitter_trials: Option<usize>,
+    /// Half-width of the spread of push start times of --jitter-trials [s] (default 0.002).
+    #[arg(long)]
+    jitter_s: Option<f64>,
     /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude),
     /// in (0, 0.1]; it also raises the closed loop's band limit ([height_controller.coupling] max_band_m,
     /// default 0.02 m) to it.
@@ -195,6 +202,8 @@ pub fn run(args: Args) -> ExitCode {
         max_impulse_ns: args.max_impulse.unwrap_or(d.max_impulse_ns),
         tolerance_ns: args.tolerance.unwrap_or(d.tolerance_ns),
         settle_s: args.settle.unwrap_or(d.settle_s),
+        jitter_trials: args.jitter_trials.unwrap_or(d.jitter_trials),
+        jitter_s: args.jitter_s.unwrap_or(d.jitter_s),
         ..d
     };
     let out = args.out.clone().unwrap_or_else(|| {
@@ -307,6 +316,14 @@ fn table(r: &PushSweepReport) -> String {
         r.trials,
         r.wall_time_s
     );
+    if r.jitter_trials > 1 {
+        let _ = writeln!(
+            t,
+            "ensemble: {} trials per impulse, push starts within ±{:.1} ms; an impulse survives when half of them do",
+            r.jitter_trials,
+            r.jitter_s * 1e3
+        );
+    }
     let h = &r.pilot.height;
     let _ = writeln!(
         t,

@@ -96,6 +96,16 @@ pub struct PushResult {
     pub fraction_of_bound: f64,
 }
 
+/// Whether `survived` of `n` trials is at least half of them (an ensemble's median outcome is survival).
+fn at_least_half(survived: usize, n: usize) -> bool {
+    2 * survived >= n
+}
+
+/// One trial per impulse: the default of reports without `jitter_trials`.
+fn one() -> usize {
+    1
+}
+
 /// `push_sweep.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PushSweepReport {
@@ -113,6 +123,13 @@ pub struct PushSweepReport {
     pub bisection_max_ns: f64,
     /// See `bisection_max_ns`.
     pub tolerance_ns: f64,
+    /// Trials per impulse (an impulse survives when half of them do) and the spread of their push starts
+    /// `[s]` ([`PushSweepSettings::jitter_trials`]); 1 and 0 in reports from before the ensemble.
+    #[serde(default = "one")]
+    pub jitter_trials: usize,
+    /// See `jitter_trials`.
+    #[serde(default)]
+    pub jitter_s: f64,
     /// The swinging foot during the pushed step.
     pub swing_foot: String,
     /// The pilot run.
@@ -287,7 +304,41 @@ impl PushSweep {
         phase: f64,
         impulse_ns: f64,
     ) -> Result<TrialOutcome, SweepError> {
-        let scn = self.trial_scenario(direction_deg, phase, impulse_ns);
+        self.trial_at(direction_deg, phase, impulse_ns, 0.0)
+    }
+
+    /// Whether the impulse counts as survived: by at least half of the ensemble's trials (their push starts
+    /// offset by [`PushSweepSettings::jitter_offsets_s`]); one trial without an ensemble.
+    pub fn survives(
+        &self,
+        direction_deg: f64,
+        phase: f64,
+        impulse_ns: f64,
+    ) -> Result<bool, SweepError> {
+        let offsets = self.settings.jitter_offsets_s();
+        let mut survived = 0;
+        for dt in &offsets {
+            survived += usize::from(
+                self.trial_at(direction_deg, phase, impulse_ns, *dt)?
+                    .survived,
+            );
+        }
+        Ok(at_least_half(survived, offsets.len()))
+    }
+
+    /// Runs one trial with the push start offset by `dt_s` `[s]`.
+    fn trial_at(
+        &self,
+        direction_deg: f64,
+        phase: f64,
+        impulse_ns: f64,
+        dt_s: f64,
+    ) -> Result<TrialOutcome, SweepError> {
+        let mut scn = self.trial_scenario(direction_deg, phase, impulse_ns);
+        for p in &mut scn.pushes {
+            p.t_s += dt_s;
+        }
+        scn.duration_s += dt_s;
         let mut sim = ClosedLoop::new(&scn, &self.path)?;
         sim.run(&mut |_| {});
         Ok(TrialOutcome {
@@ -303,14 +354,14 @@ impl PushSweep {
         let s = &self.settings;
         let mut tried: Vec<(f64, bool)> = Vec::new();
         let b = bisect_largest(0.0, s.max_impulse_ns, s.tolerance_ns, |j| {
-            let ok = self.trial(direction_deg, phase, j)?.survived;
+            let ok = self.survives(direction_deg, phase, j)?;
             tried.push((j, ok));
             Ok::<bool, SweepError>(ok)
         })?;
         for frac in [0.25, 0.5, 0.75] {
             let j = frac * b.max_survived;
             if j > 0.0 {
-                tried.push((j, self.trial(direction_deg, phase, j)?.survived));
+                tried.push((j, self.survives(direction_deg, phase, j)?));
             }
         }
         tried.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -327,7 +378,7 @@ impl PushSweep {
             robust_impulse_ns,
             non_monotone: tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
             push_t_s,
-            trials: tried.len(),
+            trials: tried.len() * s.jitter_offsets_s().len(),
             capture_bound_ns,
             fraction_of_bound: b.max_survived / capture_bound_ns,
         })
@@ -385,6 +436,8 @@ impl PushSweep {
             settle_s: s.settle_s,
             bisection_max_ns: s.max_impulse_ns,
             tolerance_ns: s.tolerance_ns,
+            jitter_trials: s.jitter_trials,
+            jitter_s: if s.jitter_trials > 1 { s.jitter_s } else { 0.0 },
             swing_foot: "left".to_owned(),
             pilot: self.pilot.clone(),
             capture_bound: self.bound,
@@ -394,5 +447,25 @@ impl PushSweep {
             shard: (!shard.is_all()).then_some(shard),
             results,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::at_least_half;
+
+    #[test]
+    fn an_ensemble_survives_when_half_of_its_trials_do() {
+        for (survived, n, want) in [
+            (1, 1, true),
+            (0, 1, false),
+            (3, 5, true),
+            (2, 5, false),
+            (1, 2, true),
+            (0, 5, false),
+            (5, 5, true),
+        ] {
+            assert_eq!(at_least_half(survived, n), want, "{survived} of {n}");
+        }
     }
 }

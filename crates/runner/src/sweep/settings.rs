@@ -32,6 +32,15 @@ pub struct PushSweepSettings {
     /// the point-foot capture bound's horizontal reach `√(l² − h²)` (`sweep::capture_bound`). Default (`None`)
     /// the torso height of the robot's standing pose on the plant (0.7615 m for `biped`: 0.80 cos 0.35 + 0.01).
     pub hip_height_m: Option<f64>,
+    /// Trials per impulse, in [1, 15]: the push start is spread evenly over ±[`jitter_s`](Self::jitter_s)
+    /// around the phase's time and the impulse counts as survived when at least half of the trials survive
+    /// (their median outcome). Default 1 (one trial, no spread). The closed loop is chaotic at the margin:
+    /// a 10⁻¹³ s change of the push time moves a cell's bisection result by ±1 N·s (docs/robustness.md), so a
+    /// comparison of controllers cell by cell needs the ensemble.
+    pub jitter_trials: usize,
+    /// Half-width of the spread of push start times of an ensemble `[s]`, in [0, 0.05]. Default 0.002
+    /// (±2 ms, 0.6 % of a 0.31 s swing: the same phase to the eye).
+    pub jitter_s: f64,
 }
 
 impl Default for PushSweepSettings {
@@ -47,6 +56,8 @@ impl Default for PushSweepSettings {
             tolerance_ns: 0.25,
             p_torso_point_m: None,
             hip_height_m: None,
+            jitter_trials: 1,
+            jitter_s: 0.002,
         }
     }
 }
@@ -122,6 +133,20 @@ impl PushSweepSettings {
             v > 0.0 && v < self.max_impulse_ns,
             "must be in (0, max_impulse_ns) N·s",
         )?;
+        let k = self.jitter_trials as f64;
+        check(
+            "jitter_trials",
+            k,
+            (1.0..=15.0).contains(&k),
+            "must be in [1, 15]",
+        )?;
+        let v = self.jitter_s;
+        check(
+            "jitter_s",
+            v,
+            (0.0..=0.05).contains(&v),
+            "must be in [0, 0.05] s",
+        )?;
         for (i, v) in self.p_torso_point_m.iter().flatten().enumerate() {
             check(
                 [
@@ -158,6 +183,18 @@ impl PushSweepSettings {
             .map(|j| (j as f64 + 0.5) / self.phases as f64)
             .collect()
     }
+
+    /// Offsets of the push start of an ensemble's trials from the phase's time `[s]`: evenly spaced over
+    /// ±[`jitter_s`](Self::jitter_s), symmetric about 0 (one trial: 0).
+    pub fn jitter_offsets_s(&self) -> Vec<f64> {
+        let k = self.jitter_trials;
+        if k <= 1 {
+            return vec![0.0];
+        }
+        (0..k)
+            .map(|i| self.jitter_s * (2.0 * i as f64 / (k - 1) as f64 - 1.0))
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -181,6 +218,21 @@ mod tests {
     }
 
     #[test]
+    fn jitter_offsets_are_symmetric_and_span_the_spread() {
+        let one = PushSweepSettings::default();
+        assert_eq!(one.jitter_offsets_s(), vec![0.0]);
+        let five = PushSweepSettings {
+            jitter_trials: 5,
+            ..Default::default()
+        };
+        let o = five.jitter_offsets_s();
+        // 1e-18 s covers the rounding of 2i/(k − 1) − 1 times 2 ms.
+        for (got, want) in o.iter().zip([-0.002, -0.001, 0.0, 0.001, 0.002]) {
+            assert!((got - want).abs() < 1e-18, "{got} vs {want}");
+        }
+    }
+
+    #[test]
     fn each_bad_value_is_named() {
         let cases: Vec<(&str, PushSweepSettings)> = vec![
             (
@@ -194,6 +246,20 @@ mod tests {
                 "phases",
                 PushSweepSettings {
                     phases: 21,
+                    ..Default::default()
+                },
+            ),
+            (
+                "jitter_trials",
+                PushSweepSettings {
+                    jitter_trials: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "jitter_s",
+                PushSweepSettings {
+                    jitter_s: -0.001,
                     ..Default::default()
                 },
             ),
