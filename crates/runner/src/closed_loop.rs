@@ -14,7 +14,7 @@ use wbos_low::{GaitStateMachine, RobotModel, SolveStatus, WbosController};
 use crate::error::RunError;
 use crate::plan::{RoutePlanner, make_plan};
 use crate::plant_choice::{PlantKind, ScenarioPlant};
-use crate::record::{ReplanRecord, StepRecord, TickRow};
+use crate::record::{Recorder, ReplanRecord, StepRecord, TickRow};
 use crate::scenario::Scenario;
 use crate::stages::{
     Actuator, ContactSource, Estimator, GaitShape, HeightStage, Kinematics, PushSchedule,
@@ -53,8 +53,11 @@ pub struct ClosedLoop<P: Plant = ScenarioPlant> {
     pushes: PushSchedule,
     /// The contact events of the last plant step, for the next tick's gait state.
     last_events: ContactEvents,
-    /// Per-tick rows.
+    /// Per-tick rows, every one, when `record.keep_rows` (the default of [`ClosedLoop::new`]); empty
+    /// otherwise (the rows then only stream to the recorder's files).
     pub rows: Vec<TickRow>,
+    /// The record stage: running statistics, the plots' decimated copy, the streamed log files.
+    pub record: Recorder,
     /// Completed steps.
     pub steps: Vec<StepRecord>,
     /// Ticks whose WBOS solve failed.
@@ -248,12 +251,20 @@ impl<P: Plant> ClosedLoop<P> {
             actuator,
             pushes: PushSchedule::new(&s.pushes, &robot.description.torso_link),
             last_events: ContactEvents::NONE,
-            rows: Vec::with_capacity(n),
+            rows: Vec::new(),
+            record: Recorder::new(n, true),
             steps: Vec::with_capacity(setup::step_capacity(s)),
             controller_faults: 0,
             stop: None,
             wall_time_s: 0.0,
         })
+    }
+
+    /// Streams the rows to the record stage only (its files, statistics and plot copy), without keeping
+    /// them in [`ClosedLoop::rows`]: memory then stays bounded whatever the run's length. Call before the run.
+    pub fn stream_only(&mut self) {
+        self.record.keep_rows = false;
+        self.rows = Vec::new();
     }
 
     /// Simulated time reached `[s]`.
@@ -299,7 +310,8 @@ impl<P: Plant> ClosedLoop<P> {
             scenario: &self.scenario,
             controller: self.controller_name(),
             fall_reason: reason.as_deref(),
-            rows: &self.rows,
+            rows: &[],
+            ticks: Some(&self.record.stats),
             steps: &self.steps,
             wall_time_s: self.wall_time_s,
             controller_faults: self.controller_faults,
@@ -381,7 +393,7 @@ impl<P: Plant> ClosedLoop<P> {
         if let Some((c, cd)) = true_com {
             (of_stages.p_world_com, of_stages.v_world_com) = (c, cd);
         }
-        self.rows.push(TickRow {
+        let row = TickRow {
             t,
             support: self.gait.support(),
             contact: self.gait.contact(),
@@ -395,7 +407,8 @@ impl<P: Plant> ClosedLoop<P> {
             base_true,
             base_est,
             ..of_stages
-        });
+        };
+        self.record.record(row, &self.steps, &mut self.rows);
         if let Err(e) = pushed {
             self.stop = Some(Stop::SimFault(format!("push: {e}")));
         }
@@ -428,6 +441,9 @@ impl<P: Plant> ClosedLoop<P> {
     pub fn run(&mut self, progress: &mut dyn FnMut(f64)) {
         let start = Instant::now();
         let n = (self.scenario.duration_s / self.plant.dt()).round() as usize;
+        if self.record.keep_rows {
+            self.rows.reserve(n.saturating_sub(self.rows.len()) + 1);
+        }
         for k in 0..n {
             if !self.tick() {
                 break;

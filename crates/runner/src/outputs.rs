@@ -1,5 +1,5 @@
-//! Writes all outputs of a run into one folder: `summary.json`, `log.csv`, `steps.csv`, the PNG plots,
-//! `report.html`.
+//! Writes all outputs of a run into one folder: `summary.json`, `log.csv` (unless it was streamed during the
+//! run, see [`crate::record::Recorder`]), `steps.csv`, the PNG plots, `report.html`.
 
 use std::path::{Path, PathBuf};
 
@@ -14,8 +14,11 @@ use crate::summary::Summary;
 pub struct OutputFiles {
     /// `summary.json`.
     pub summary: PathBuf,
-    /// `log.csv`.
+    /// The per-tick log: `log.csv`, or `log.parquet` when only that was written (with no log at all, the
+    /// path `log.csv` would have, absent).
     pub log: PathBuf,
+    /// Every per-tick log file written (`log.csv`, `log.parquet`; none with `--no-log`).
+    pub logs: Vec<PathBuf>,
     /// `steps.csv` (one line per step).
     pub steps: PathBuf,
     /// The PNG plots.
@@ -31,8 +34,10 @@ pub struct OutputInputs<'a> {
     pub summary: &'a Summary,
     /// Scenario description (for the report).
     pub description: &'a str,
-    /// Per-tick rows.
+    /// The rows the plots draw: every row, or the record stage's decimated copy.
     pub rows: &'a [TickRow],
+    /// The per-tick log: rows to write as `log.csv` now, or the files already streamed.
+    pub log: LogOutput<'a>,
     /// Completed steps.
     pub steps: &'a [StepRecord],
     /// Planned CoM path `[m]`.
@@ -49,6 +54,15 @@ pub struct OutputInputs<'a> {
     pub joints: &'a [String],
 }
 
+/// Where the per-tick log of a run comes from.
+#[derive(Debug, Clone, Copy)]
+pub enum LogOutput<'a> {
+    /// Every row, to be written as `log.csv` in one go.
+    Rows(&'a [TickRow]),
+    /// The log files the record stage streamed during the run.
+    Streamed(&'a [PathBuf]),
+}
+
 /// Writes every output into `dir` (created if needed). The summary is written first, so that it exists
 /// even if a later file fails.
 pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunError> {
@@ -58,8 +72,15 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     })?;
     let summary = dir.join("summary.json");
     o.summary.write_json(&summary)?;
-    let log = dir.join("log.csv");
-    record::write_csv(o.rows, o.joints, &log)?;
+    let csv = dir.join("log.csv");
+    let logs = match o.log {
+        LogOutput::Rows(rows) => {
+            record::write_csv(rows, o.joints, &csv)?;
+            vec![csv.clone()]
+        }
+        LogOutput::Streamed(files) => files.to_vec(),
+    };
+    let log = logs.first().cloned().unwrap_or(csv);
     let steps = dir.join("steps.csv");
     record::write_steps_csv(o.steps, &steps)?;
     let plot_inputs = PlotInputs {
@@ -78,6 +99,7 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     Ok(OutputFiles {
         summary,
         log,
+        logs,
         steps,
         plots,
         report,
@@ -136,6 +158,7 @@ mod tests {
             controller: "constant",
             fall_reason: None,
             rows: &rows,
+            ticks: None,
             steps: &steps,
             wall_time_s: 0.05,
             controller_faults: 0,
@@ -149,6 +172,7 @@ mod tests {
                 summary: &summary,
                 description: "synthetic <test>",
                 rows: &rows,
+                log: LogOutput::Rows(&rows),
                 steps: &steps,
                 plan_com: &[[0.0, 0.0]],
                 plan_footholds: &[[0.0, 0.1], [0.0, -0.1]],

@@ -9,6 +9,17 @@ use crate::error::RunError;
 use crate::joint_values::JointValues;
 use crate::stages::{HeightOut, Kinematics, TargetsOut};
 
+mod csv;
+mod plot_rows;
+mod recorder;
+mod stats;
+pub mod units;
+
+pub use csv::{CsvSink, PAPER_JOINTS, csv_header, format_csv_row, write_csv};
+pub use plot_rows::{PLOT_ROWS_CAPACITY, PlotRows};
+pub use recorder::{LogFormat, LogSettings, Recorder, RowSink};
+pub use stats::{PATH_SAMPLE_EVERY, TOUCHDOWN_STATE_DELAY_S, TickStats, TouchdownState};
+
 /// The torso's (floating base's) state, world frame: one of the true or the estimated base states of a
 /// [`TickRow`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -152,120 +163,6 @@ impl StepRecord {
     pub fn swing_time(&self) -> f64 {
         self.t_end - self.t_start
     }
-}
-
-/// Column names of `log.csv` before the torques, in order.
-const CSV_HEAD: &str = "t,com_x,com_y,com_z,com_vx,com_vy,com_vz,z_des,lambda,s,V,y_rel,cop_x,cop_y,\
-stance,contact_left,contact_right,fz_left,fz_right";
-
-/// Column names of `log.csv` after the torques, in order.
-const CSV_TAIL: &str = "err_com_z,err_torso_pitch,err_torso_roll,err_swing_x,err_swing_y,err_swing_z,\
-swing_target_x,swing_target_y,swing_target_z,torso_roll,torso_pitch,torso_yaw,plan_heading,replan,\
-controller_us,plant_us,zddot_des,eta,height_limited,zdot_des,height_authority,\
-base_x,base_y,base_z,base_roll,base_pitch,base_yaw,base_vx,base_vy,base_vz,\
-base_est_x,base_est_y,base_est_z,base_est_roll,base_est_pitch,base_est_yaw,base_est_vx,base_est_vy,base_est_vz";
-
-/// The actuated joints of the paper's robot, plant order (the torque columns of its logs).
-pub const PAPER_JOINTS: [&str; 6] = [
-    "left_hip_roll",
-    "left_hip_pitch",
-    "left_knee",
-    "right_hip_roll",
-    "right_hip_pitch",
-    "right_knee",
-];
-
-/// Column names of `log.csv`, in order: one torque column `tau_<joint>` per actuated joint, named by the
-/// URDF's joint names in plant order.
-pub fn csv_header<S: AsRef<str>>(joints: &[S]) -> String {
-    let mut h = String::with_capacity(CSV_HEAD.len() + CSV_TAIL.len() + 24 * joints.len() + 2);
-    h.push_str(CSV_HEAD);
-    for j in joints {
-        h.push_str(",tau_");
-        h.push_str(j.as_ref());
-    }
-    h.push(',');
-    h.push_str(CSV_TAIL);
-    h
-}
-
-/// Writes the rows as CSV (one line per tick, [`csv_header`] of the actuated `joints` first). Every row must
-/// have one torque per joint.
-///
-/// # Errors
-/// [`RunError::Output`] when the file cannot be written or a row's torques do not match `joints`.
-pub fn write_csv<S: AsRef<str>>(
-    rows: &[TickRow],
-    joints: &[S],
-    path: &Path,
-) -> Result<(), RunError> {
-    let output_error = |message: String| RunError::Output {
-        path: path.to_path_buf(),
-        message,
-    };
-    if let Some(r) = rows.iter().find(|r| r.tau.len() != joints.len()) {
-        return Err(output_error(format!(
-            "a row at t = {} s has {} torques for {} actuated joints",
-            r.t,
-            r.tau.len(),
-            joints.len()
-        )));
-    }
-    let header = csv_header(joints);
-    let mut out = String::with_capacity(rows.len() * 400 + header.len() + 1);
-    out.push_str(&header);
-    out.push('\n');
-    for r in rows {
-        let mut fields: Vec<f64> = Vec::with_capacity(40);
-        fields.push(r.t);
-        fields.extend_from_slice(&r.p_world_com);
-        fields.extend_from_slice(&r.v_world_com);
-        fields.extend_from_slice(&[r.z_des, r.lambda, r.s, r.v_lyap, r.y_rel]);
-        fields.extend_from_slice(&r.p_world_cop);
-        let head = fields
-            .iter()
-            .map(|v| format!("{v:.6}"))
-            .collect::<Vec<_>>()
-            .join(",");
-        let _ = write!(
-            out,
-            "{head},{},{},{},{:.3},{:.3}",
-            r.support.name(),
-            u8::from(r.contact[0]),
-            u8::from(r.contact[1]),
-            r.f_normal[0],
-            r.f_normal[1]
-        );
-        for v in r
-            .tau
-            .iter()
-            .chain(&r.task_err)
-            .chain(&r.p_world_swing_target)
-            .chain(&r.rpy_torso)
-        {
-            let _ = write!(out, ",{v:.6}");
-        }
-        let _ = write!(
-            out,
-            ",{:.6},{},{:.2},{:.2},{:.6},{:.6},{},{:.6},{:.3}",
-            r.heading_plan,
-            u8::from(r.replanned),
-            r.controller_us,
-            r.plant_us,
-            r.zddot_des,
-            r.eta,
-            u8::from(r.height_limited),
-            r.zdot_des,
-            r.height_authority
-        );
-        for b in [&r.base_true, &r.base_est] {
-            for v in b.p.iter().chain(&b.rpy).chain(&b.v) {
-                let _ = write!(out, ",{v:.6}");
-            }
-        }
-        out.push('\n');
-    }
-    std::fs::write(path, out).map_err(|e| output_error(e.to_string()))
 }
 
 /// Writes one line per step: swing foot, times, touchdown, target, planned foothold, free-space check.

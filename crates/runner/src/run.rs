@@ -6,7 +6,8 @@ use std::path::Path;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
 use crate::map_plot::MapRaster;
-use crate::outputs::{self, OutputFiles, OutputInputs};
+use crate::outputs::{self, LogOutput, OutputFiles, OutputInputs};
+use crate::record::LogSettings;
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 
@@ -19,18 +20,41 @@ pub struct RunReport {
     pub files: OutputFiles,
 }
 
-/// Runs `scenario` (read from `scenario_path`) and writes its outputs into `out_dir`. `progress` receives
-/// the simulated time `[s]` as the run goes. A fall or a simulator fault is an outcome (`fell = true`), not an
-/// error: the outputs are written all the same. Errors are bad input (scenario, robot, map, settings) or
-/// outputs that cannot be written.
+/// Runs `scenario` (read from `scenario_path`) and writes its outputs into `out_dir`, with the default log
+/// (`log.csv`, every tick): [`run_scenario_logged`].
 pub fn run_scenario(
     scenario_path: &Path,
     scenario: &Scenario,
     out_dir: &Path,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunReport, RunError> {
+    run_scenario_logged(
+        scenario_path,
+        scenario,
+        out_dir,
+        &LogSettings::default(),
+        progress,
+    )
+}
+
+/// Runs `scenario` (read from `scenario_path`) and writes its outputs into `out_dir`, the per-tick log as
+/// `log` says. The rows stream to the log files as they are produced; the summary is computed from every
+/// tick on the way and the plots from a bounded decimated copy, so memory does not grow with the length of
+/// the run. `progress` receives the simulated time `[s]` as the run goes. A fall or a simulator fault is an
+/// outcome (`fell = true`), not an error: the outputs are written all the same. Errors are bad input
+/// (scenario, robot, map, settings, log rate) or outputs that cannot be written.
+pub fn run_scenario_logged(
+    scenario_path: &Path,
+    scenario: &Scenario,
+    out_dir: &Path,
+    log: &LogSettings,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunReport, RunError> {
     let mut sim = ClosedLoop::new(scenario, scenario_path)?;
+    sim.stream_only();
+    crate::log_files::attach(&mut sim, log, out_dir)?;
     sim.run(progress);
+    let logs = sim.record.finish()?;
     let summary = sim.summary();
     let push_times: Vec<f64> = scenario.pushes.iter().map(|p| p.t_s).collect();
     // The com_path plot shows the first plan's footholds as far as the walk got.
@@ -49,12 +73,13 @@ pub fn run_scenario(
         .route
         .as_ref()
         .filter(|r| r.has_map)
-        .map(|r| MapRaster::around(r.inflated(), &sim.plans, &sim.rows, 1.0));
+        .map(|r| MapRaster::around(r.inflated(), &sim.plans, sim.record.plot.rows(), 1.0));
     let files = outputs::write_all(
         &OutputInputs {
             summary: &summary,
             description: &scenario.description,
-            rows: &sim.rows,
+            rows: sim.record.plot.rows(),
+            log: LogOutput::Streamed(&logs),
             steps: &sim.steps,
             plan_com: &plan_com,
             plan_footholds: &footholds,

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::error::RunError;
 use biped_core::Side;
 
-use crate::record::{ReplanRecord, StepRecord, TickRow};
+use crate::record::{ReplanRecord, StepRecord, TickRow, TickStats, TouchdownState};
 use crate::scenario::Scenario;
 
 /// Outcome of one push.
@@ -142,8 +142,10 @@ pub struct RunFacts<'a> {
     pub controller: &'a str,
     /// Why the run stopped early, if it did.
     pub fall_reason: Option<&'a str>,
-    /// Per-tick rows.
+    /// Per-tick rows (read only when `ticks` is `None`; empty for a streamed run).
     pub rows: &'a [TickRow],
+    /// The running statistics of every tick (a streamed run's); `None`: computed from `rows`.
+    pub ticks: Option<&'a TickStats>,
     /// Completed steps.
     pub steps: &'a [StepRecord],
     /// Wall time of the loop `[s]`.
@@ -156,21 +158,6 @@ pub struct RunFacts<'a> {
     pub replans: &'a [ReplanRecord],
     /// The planner's inflation radius, when the run had a map `[m]`.
     pub inflation_radius_m: Option<f64>,
-}
-
-/// |torso yaw − the step's planned heading| at the step's touchdown, wrapped `[rad]`: the true torso yaw of the
-/// first row at or after the touchdown (`None` when the log ends before it).
-fn heading_error_at_touchdown(rows: &[TickRow], s: &StepRecord) -> Option<f64> {
-    let k = rows.partition_point(|r| r.t < s.t_end);
-    rows.get(k)
-        .map(|r| wrap(r.rpy_torso[2] - s.heading_rad).abs())
-}
-
-/// Wraps an angle to (−π, π] `[rad]`.
-fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let w = a - t * (a / t).round();
-    if w <= -std::f64::consts::PI { w + t } else { w }
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -192,26 +179,12 @@ pub const RECOVERY_BALL: (f64, f64) = (0.01, 0.03);
 /// The time after the end of `push_end` `[s]` at which the lateral state at touchdown came back near its
 /// pre-push value for two consecutive steps of the same walk: inside [`RECOVERY_BALL`]
 /// against the mean of the touchdowns of the same stance side in the 2 s before the push. `None` if it
-/// never did (or there were no touchdowns before the push to compare with).
-pub fn recovery_time(
-    rows: &[TickRow],
-    steps: &[StepRecord],
-    push_t: f64,
-    push_end: f64,
-) -> Option<f64> {
-    // Lateral state just after each touchdown, keyed by the new stance side.
-    let state_at = |t: f64| -> Option<(f64, f64)> {
-        let k = rows.partition_point(|r| r.t < t);
-        rows.get(k).map(|r| (r.y_rel, r.v_world_com[1]))
-    };
-    // The foot that landed is the new stance foot.
-    let tagged: Vec<(f64, Side, f64, f64)> = steps
+/// never did (or there were no touchdowns before the push to compare with). `touchdowns` are the lateral
+/// states 5 ms after each touchdown ([`TickStats::touchdown_states`]).
+pub fn recovery_time(touchdowns: &[TouchdownState], push_t: f64, push_end: f64) -> Option<f64> {
+    let tagged: Vec<(f64, Side, f64, f64)> = touchdowns
         .iter()
-        .filter_map(|s| {
-            let stance = s.swing;
-            let (y, v) = state_at(s.t_end + 0.005)?;
-            Some((s.t_end, stance, y, v))
-        })
+        .map(|x| (x.t_end, x.stance, x.y_rel, x.vy))
         .collect();
     let reference = |side: Side| -> Option<(f64, f64)> {
         let pre: Vec<_> = tagged
@@ -241,39 +214,30 @@ pub fn recovery_time(
 /// Builds the summary and checks the expectations.
 pub fn summarize(f: RunFacts<'_>) -> Summary {
     let s = f.scenario;
-    let rows = f.rows;
+    let computed;
+    let ticks = match f.ticks {
+        Some(t) => t,
+        None => {
+            computed = TickStats::of_rows(f.rows, f.steps);
+            &computed
+        }
+    };
     let fell = f.fall_reason.is_some();
     let sim_time_s = f.sim_time_s;
     let [_, _, yaw0] = s.route.start_pose();
     let (c, sn) = (yaw0.cos(), yaw0.sin());
-    let first = rows.first().map_or([0.0; 3], |r| r.p_world_com);
+    let first = ticks.first_com();
     // Positions averaged over the last second remove the lateral sway of stepping.
-    let tail_start = rows.partition_point(|r| r.t < sim_time_s - 1.0);
-    let tail = &rows[tail_start.min(rows.len())..];
-    let mut end = [0.0; 2];
-    for r in tail {
-        end[0] += r.p_world_com[0] / tail.len() as f64;
-        end[1] += r.p_world_com[1] / tail.len() as f64;
-    }
-    let last = rows.last().map_or(first, |r| r.p_world_com);
+    let (end, tail_len) = ticks.mean_com_xy_from(sim_time_s - 1.0);
+    let last = ticks.last_com();
     let (dx, dy) = (last[0] - first[0], last[1] - first[1]);
     let distance_m = dx * c + dy * sn;
-    let lateral_drift_m = if tail.is_empty() {
+    let lateral_drift_m = if tail_len == 0 {
         0.0
     } else {
         -(end[0] - first[0]) * sn + (end[1] - first[1]) * c
     };
-    let com_path_length_m = rows
-        .iter()
-        .step_by(100)
-        .chain(rows.last())
-        .collect::<Vec<_>>()
-        .windows(2)
-        .map(|w| {
-            (w[1].p_world_com[0] - w[0].p_world_com[0])
-                .hypot(w[1].p_world_com[1] - w[0].p_world_com[1])
-        })
-        .sum();
+    let com_path_length_m = ticks.com_path_length_m();
     let walking_time = (sim_time_s - s.gait.stand_time).max(1e-9);
     let mean_speed_mps = if sim_time_s > s.gait.stand_time {
         distance_m / walking_time
@@ -281,23 +245,10 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
         0.0
     };
     // Unwrapped torso yaw change; heading drift against the planned step heading.
-    let mut heading_change_rad = 0.0;
-    for w in rows.windows(2) {
-        heading_change_rad += wrap(w[1].rpy_torso[2] - w[0].rpy_torso[2]);
-    }
-    let drift: Vec<f64> = rows
-        .iter()
-        .map(|r| wrap(r.rpy_torso[2] - r.heading_plan))
-        .collect();
-    let heading_drift_final_rad = drift.last().copied().unwrap_or(0.0);
-    let heading_drift_max_abs_rad = drift.iter().map(|d| d.abs()).fold(0.0, f64::max);
-    let heading_drift_mean_abs_rad =
-        drift.iter().map(|d| d.abs()).sum::<f64>() / drift.len().max(1) as f64;
-    let td_heading: Vec<f64> = f
-        .steps
-        .iter()
-        .filter_map(|s| heading_error_at_touchdown(rows, s))
-        .collect();
+    let heading_change_rad = ticks.heading_change_rad();
+    let (heading_drift_final_rad, heading_drift_max_abs_rad, heading_drift_mean_abs_rad) =
+        ticks.heading_drift_rad();
+    let td_heading = ticks.touchdown_heading_errors_rad();
     let heading_error_touchdown_max_abs_rad = td_heading.iter().copied().fold(0.0, f64::max);
     let heading_error_touchdown_mean_abs_rad =
         td_heading.iter().sum::<f64>() / td_heading.len().max(1) as f64;
@@ -339,7 +290,7 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
             let rt = if fell {
                 None
             } else {
-                recovery_time(rows, f.steps, p.t_s, p.t_s + p.duration_s)
+                recovery_time(ticks.touchdown_states(), p.t_s, p.t_s + p.duration_s)
             };
             PushOutcome {
                 t: p.t_s,
@@ -349,13 +300,7 @@ pub fn summarize(f: RunFacts<'_>) -> Summary {
             }
         })
         .collect();
-    let n = rows.len().max(1) as f64;
-    let mean_controller_us = rows.iter().map(|r| r.controller_us).sum::<f64>() / n;
-    let mean_plant_us = rows.iter().map(|r| r.plant_us).sum::<f64>() / n;
-    let max_tick_us = rows
-        .iter()
-        .map(|r| r.controller_us + r.plant_us)
-        .fold(0.0, f64::max);
+    let (mean_controller_us, mean_plant_us, max_tick_us) = ticks.tick_times_us();
     let mut summary = Summary {
         scenario: s.name.clone(),
         controller: f.controller.to_owned(),
@@ -539,6 +484,7 @@ mod tests {
             controller: "constant",
             fall_reason,
             rows,
+            ticks: None,
             steps: &[],
             wall_time_s: 0.1,
             controller_faults: 0,
@@ -640,6 +586,7 @@ mod tests {
             controller: "constant",
             fall_reason: None,
             rows: &rows,
+            ticks: None,
             steps: &steps,
             wall_time_s: 1.0,
             controller_faults: 0,
@@ -666,6 +613,7 @@ mod tests {
             controller: "constant",
             fall_reason: None,
             rows: &rows,
+            ticks: None,
             steps: &[],
             wall_time_s: 1.0,
             controller_faults: 0,
@@ -704,6 +652,7 @@ mod tests {
             controller: "constant",
             fall_reason: None,
             rows,
+            ticks: None,
             steps,
             wall_time_s: 1.0,
             controller_faults: 0,

@@ -21,4 +21,5 @@ mod sim_gravity_hold;
 mod sim_model_vs_sim;
 mod sim_to_sim;
 mod small_robot;
+mod streamed_log;
 mod workspace_layout;
