@@ -1,4 +1,5 @@
-//! `cargo xtask monte-carlo SCENARIO --trials N [--seed S] [--shard I/N] [--trial i] [--out DIR]`: Monte-Carlo
+//! `cargo xtask monte-carlo SCENARIO --trials N [--seed S] [--shard I/N] [--trial i] [--out DIR] [--keep-logs
+//! [--log-rate HZ]]`: Monte-Carlo
 //! trials of a scenario's `[randomize]` table ([`runner::randomize`], [`runner::monte_carlo`]), in parallel
 //! (rayon). Writes `trials.jsonl`, `monte_carlo.json` and `success_vs_parameters.png` into the output folder.
 //! `cargo xtask monte-carlo-merge DIR... --out DIR` merges the folders of the shards of one batch.
@@ -40,6 +41,13 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Also write each trial's per-tick log, `trial_<i>/log.csv` in the output folder (by default a trial
+    /// leaves only its record).
+    #[arg(long)]
+    keep_logs: bool,
+    /// Rows per second of the kept logs [Hz] (default 1000: every tick; must divide 1000).
+    #[arg(long, default_value_t = 1000.0, requires = "keep_logs")]
+    log_rate: f64,
 }
 
 /// Arguments of `cargo xtask monte-carlo-merge`.
@@ -88,6 +96,10 @@ pub fn run(args: Args) -> ExitCode {
         ));
     }
     let batch = Batch::new(&r, args.seed, args.trials);
+    let log = runner::LogSettings {
+        rate_hz: args.log_rate,
+        ..runner::LogSettings::default()
+    };
     let default_out = runner::workspace_root()
         .join("runs/monte_carlo")
         .join(&batch.scenario);
@@ -95,7 +107,8 @@ pub fn run(args: Args) -> ExitCode {
         let out = args
             .out
             .unwrap_or_else(|| default_out.join(format!("trial_{i}")));
-        return rerun_one(&r, &batch, i, &out);
+        let keep_logs = args.keep_logs.then_some((out.as_path(), &log));
+        return rerun_one(&r, &batch, i, &out, keep_logs);
     }
     let out = args.out.unwrap_or_else(|| {
         if args.shard.is_all() {
@@ -110,11 +123,13 @@ pub fn run(args: Args) -> ExitCode {
     let indices = batch.indices(args.shard);
     let b = bar(args.quiet, indices.len(), &batch.scenario);
     let start = Instant::now();
-    let records =
-        match monte_carlo::run_trials(&r, args.seed, &indices, &|n| b.set_position(n as u64)) {
-            Ok(rs) => rs,
-            Err(e) => return crate::bad_input(e),
-        };
+    let keep_logs = args.keep_logs.then_some((out.as_path(), &log));
+    let records = match monte_carlo::run_trials_logged(&r, args.seed, &indices, keep_logs, &|n| {
+        b.set_position(n as u64)
+    }) {
+        Ok(rs) => rs,
+        Err(e) => return crate::bad_input(e),
+    };
     b.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let summary = MonteCarloSummary::of(&batch, args.shard, &records);
@@ -129,7 +144,13 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 /// `--trial i`: one trial, its record and its drawn scenario.
-fn rerun_one(r: &Randomized, batch: &Batch, i: u64, out: &Path) -> ExitCode {
+fn rerun_one(
+    r: &Randomized,
+    batch: &Batch,
+    i: u64,
+    out: &Path,
+    keep_logs: Option<(&Path, &runner::LogSettings)>,
+) -> ExitCode {
     if i >= batch.trials_total {
         return crate::bad_input(format!(
             "--trial {i} is not below --trials {}",
@@ -140,7 +161,7 @@ fn rerun_one(r: &Randomized, batch: &Batch, i: u64, out: &Path) -> ExitCode {
         Ok((_, s)) => s,
         Err(e) => return crate::bad_input(e),
     };
-    let record = match monte_carlo::run_trial(r, batch.seed, i) {
+    let record = match monte_carlo::run_trial_logged(r, batch.seed, i, keep_logs) {
         Ok(t) => t,
         Err(e) => return crate::bad_input(e),
     };

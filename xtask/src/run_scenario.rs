@@ -1,5 +1,6 @@
-//! `cargo xtask run-scenario <name | path> [--out DIR] [--plant rapier|mujoco]`: runs one closed-loop scenario through
-//! [`runner::run_scenario`] and writes `summary.json`, `log.csv`, the plots and `report.html`.
+//! `cargo xtask run-scenario <name | path> [--out DIR] [--plant rapier|mujoco] [--log-rate HZ] [--no-log]
+//! [--log-format csv|parquet|both]`: runs one closed-loop scenario through [`runner::run_scenario_logged`] and
+//! writes `summary.json`, `log.csv` (streamed as the run goes), the plots and `report.html`.
 //!
 //! Exit code 0 when every expectation of the scenario holds, 1 when one fails, 2 for bad input.
 
@@ -23,6 +24,32 @@ pub struct Args {
     /// `--features mujoco`).
     #[arg(long)]
     plant: Option<String>,
+    /// Rows per second in the per-tick log [Hz] (default 1000: every tick); must divide 1000, e.g. 100 for
+    /// long soaks. The summary and plots still see every tick.
+    #[arg(long, default_value_t = 1000.0)]
+    log_rate: f64,
+    /// Write no per-tick log (the summary, steps, plots and report only).
+    #[arg(long, conflicts_with = "log_format")]
+    no_log: bool,
+    /// The per-tick log's format: csv (default), parquet, or both (parquet needs a build with
+    /// `--features parquet`).
+    #[arg(long)]
+    log_format: Option<String>,
+}
+
+impl Args {
+    /// The log settings of the flags.
+    fn log_settings(&self) -> Result<runner::LogSettings, String> {
+        let format = match (&self.log_format, self.no_log) {
+            (_, true) => runner::LogFormat::None,
+            (Some(f), false) => runner::LogFormat::parse(f)?,
+            (None, false) => runner::LogFormat::Csv,
+        };
+        Ok(runner::LogSettings {
+            rate_hz: self.log_rate,
+            format,
+        })
+    }
 }
 
 /// Runs the scenario, prints the summary as a short table and maps the outcome to the exit code.
@@ -38,6 +65,10 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = crate::plant_flag::apply(&mut scenario, args.plant.as_deref()) {
         return crate::bad_input(e);
     }
+    let log = match args.log_settings() {
+        Ok(l) => l,
+        Err(e) => return crate::bad_input(e),
+    };
     let out = args
         .out
         .unwrap_or_else(|| runner::workspace_root().join("runs").join(&scenario.name));
@@ -57,7 +88,7 @@ pub fn run(args: Args) -> ExitCode {
         bar.set_position(((t / duration).clamp(0.0, 1.0) * 1000.0) as u64);
         bar.set_message(format!("t = {t:.1} / {duration:.1} s"));
     };
-    let result = runner::run_scenario(&path, &scenario, &out, &mut progress);
+    let result = runner::run_scenario_logged(&path, &scenario, &out, &log, &mut progress);
     bar.finish_and_clear();
     let report = match result {
         Ok(r) => r,

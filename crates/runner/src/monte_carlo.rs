@@ -72,14 +72,36 @@ fn fall_category(stop: &Stop) -> &'static str {
     }
 }
 
-/// Runs trial `trial` of seed `seed` to its end (duration or fall), headless.
+/// Runs trial `trial` of seed `seed` to its end (duration or fall), headless, without a per-tick log:
+/// [`run_trial_logged`].
 ///
 /// # Errors
 /// A drawn scenario that is invalid, or a closed loop that cannot be set up.
 pub fn run_trial(r: &Randomized, seed: u64, trial: u64) -> Result<TrialRecord, RunError> {
+    run_trial_logged(r, seed, trial, None)
+}
+
+/// Runs trial `trial` of seed `seed` to its end (duration or fall), headless; its rows are not kept (the
+/// record comes from the running statistics), so a trial's memory does not grow with its length. With
+/// `keep_logs = Some((dir, log))` the trial's per-tick log is streamed into `dir/trial_<trial>/`
+/// (`--keep-logs`); by default a trial writes no file.
+///
+/// # Errors
+/// A drawn scenario that is invalid, a closed loop that cannot be set up, a log that cannot be written.
+pub fn run_trial_logged(
+    r: &Randomized,
+    seed: u64,
+    trial: u64,
+    keep_logs: Option<(&Path, &crate::LogSettings)>,
+) -> Result<TrialRecord, RunError> {
     let (parameters, scenario) = r.trial(seed, trial)?;
     let mut sim = ClosedLoop::new(&scenario, &r.path)?;
+    sim.stream_only();
+    if let Some((dir, log)) = keep_logs {
+        crate::log_files::attach(&mut sim, log, &dir.join(format!("trial_{trial}")))?;
+    }
     sim.run(&mut |_| {});
+    sim.record.finish()?;
     let s = sim.summary();
     let failed: Vec<String> = s
         .expectations
@@ -119,11 +141,25 @@ pub fn run_trials(
     indices: &[u64],
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<TrialRecord>, RunError> {
+    run_trials_logged(r, seed, indices, None, done)
+}
+
+/// [`run_trials`], each trial's per-tick log kept as [`run_trial_logged`] says.
+///
+/// # Errors
+/// The first trial that cannot run.
+pub fn run_trials_logged(
+    r: &Randomized,
+    seed: u64,
+    indices: &[u64],
+    keep_logs: Option<(&Path, &crate::LogSettings)>,
+    done: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<TrialRecord>, RunError> {
     let count = AtomicUsize::new(0);
     let mut out = indices
         .par_iter()
         .map(|&i| {
-            let rec = run_trial(r, seed, i);
+            let rec = run_trial_logged(r, seed, i, keep_logs);
             done(count.fetch_add(1, Ordering::Relaxed) + 1);
             rec
         })

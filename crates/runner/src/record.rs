@@ -10,12 +10,16 @@ use crate::joint_values::JointValues;
 use crate::stages::{HeightOut, Kinematics, TargetsOut};
 
 mod csv;
+#[cfg(feature = "parquet")]
+mod parquet;
 mod plot_rows;
 mod recorder;
 mod stats;
 pub mod units;
 
 pub use csv::{CsvSink, PAPER_JOINTS, csv_header, format_csv_row, write_csv};
+#[cfg(feature = "parquet")]
+pub use parquet::{ParquetSink, ROW_GROUP_ROWS};
 pub use plot_rows::{PLOT_ROWS_CAPACITY, PlotRows};
 pub use recorder::{LogFormat, LogSettings, Recorder, RowSink};
 pub use stats::{PATH_SAMPLE_EVERY, TOUCHDOWN_STATE_DELAY_S, TickStats, TouchdownState};

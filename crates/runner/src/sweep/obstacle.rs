@@ -181,6 +181,8 @@ fn with_boxes(base: &Scenario, h: f64, shift: f64, dir: [f64; 2]) -> Scenario {
 /// One closed-loop run of `scn` (boxes `h` `[m]` high) and what it shows of the boxes.
 fn one_run(scn: Scenario, path: &Path, h: f64) -> Result<ObstacleOutcome, SweepError> {
     let mut sim = ClosedLoop::new(&scn, path)?;
+    // The steps are all this run needs: its rows are not kept (no per-tick log for sweep trials).
+    sim.stream_only();
     sim.run(&mut |_| {});
     let on: Vec<_> = sim
         .steps

@@ -289,6 +289,8 @@ impl PushSweep {
     ) -> Result<TrialOutcome, SweepError> {
         let scn = self.trial_scenario(direction_deg, phase, impulse_ns);
         let mut sim = ClosedLoop::new(&scn, &self.path)?;
+        // The outcome is all a trial needs: its rows are not kept (no per-tick log for sweep trials).
+        sim.stream_only();
         sim.run(&mut |_| {});
         Ok(TrialOutcome {
             survived: sim.stop.is_none(),
