@@ -45,7 +45,8 @@ pub fn attach<P: Plant>(
     }
     #[cfg(feature = "parquet")]
     if log.format.parquet() {
-        let sink = crate::record::ParquetSink::create(&out_dir.join("log.parquet"), &joints, every)?;
+        let sink =
+            crate::record::ParquetSink::create(&out_dir.join("log.parquet"), &joints, every)?;
         sim.record.add_sink(Box::new(sink));
     }
     Ok(())

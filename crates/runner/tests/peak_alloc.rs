@@ -53,9 +53,10 @@ fn peak_during(f: impl FnOnce()) -> usize {
 
 /// `stepping_in_place` cut to `seconds`, written into `dir`.
 fn scenario(dir: &Path, seconds: u32) -> (PathBuf, runner::Scenario) {
-    let text = std::fs::read_to_string(runner::workspace_root().join("scenarios/stepping_in_place.toml"))
-        .expect("scenario file")
-        .replace("duration_s = 20.0", &format!("duration_s = {seconds}.0"));
+    let text =
+        std::fs::read_to_string(runner::workspace_root().join("scenarios/stepping_in_place.toml"))
+            .expect("scenario file")
+            .replace("duration_s = 20.0", &format!("duration_s = {seconds}.0"));
     let path = dir.join(format!("stepping_{seconds}.toml"));
     std::fs::write(&path, text).expect("scenario written");
     let s = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
@@ -89,7 +90,9 @@ fn peak_allocation_does_not_grow_with_the_length_of_the_run() {
     };
     let (short, short_steps) = streamed(10);
     let (long, long_steps) = streamed(60);
-    eprintln!("streamed: peak {short} B at 10 s ({short_steps} steps), {long} B at 60 s ({long_steps} steps)");
+    eprintln!(
+        "streamed: peak {short} B at 10 s ({short_steps} steps), {long} B at 60 s ({long_steps} steps)"
+    );
     assert!(long_steps > 5 * short_steps, "the long run stepped on");
     let ratio = long as f64 / short as f64;
     assert!(

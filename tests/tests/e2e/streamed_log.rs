@@ -146,7 +146,11 @@ fn the_streamed_csv_is_the_whole_log_writers_byte_for_byte() {
     let streamed = std::fs::read(dir.join("log.csv")).expect("log.csv streamed");
     let golden = csv_of_before(&sim.rows, &sim.actuated_joint_names());
     assert_eq!(sim.rows.len(), 2000, "one row per tick of 2 s");
-    assert!(sim.steps.len() >= 4, "it stepped: {} steps", sim.steps.len());
+    assert!(
+        sim.steps.len() >= 4,
+        "it stepped: {} steps",
+        sim.steps.len()
+    );
     assert_eq!(golden.lines().count(), 2001);
     if streamed != golden.as_bytes() {
         let text = String::from_utf8_lossy(&streamed);

@@ -180,7 +180,7 @@ fn output_error(path: &Path, message: String) -> RunError {
 
 impl RowSink for CsvSink {
     fn push(&mut self, r: &TickRow) -> Result<(), RunError> {
-        let keep = self.seen % self.every == 0;
+        let keep = self.seen.is_multiple_of(self.every);
         self.seen += 1;
         if !keep {
             return Ok(());

@@ -117,7 +117,10 @@ impl ParquetSink {
         let mut columns = Vec::with_capacity(units.len());
         for (name, _) in &units {
             let (ty, col) = if name == "stance" {
-                ("BYTE_ARRAY", Column::Text(Vec::with_capacity(ROW_GROUP_ROWS)))
+                (
+                    "BYTE_ARRAY",
+                    Column::Text(Vec::with_capacity(ROW_GROUP_ROWS)),
+                )
             } else if FLAGS.contains(&name.as_str()) {
                 ("BOOLEAN", Column::Bool(Vec::with_capacity(ROW_GROUP_ROWS)))
             } else {
@@ -205,7 +208,7 @@ impl ParquetSink {
 
 impl RowSink for ParquetSink {
     fn push(&mut self, r: &TickRow) -> Result<(), RunError> {
-        let keep = self.seen % self.every == 0;
+        let keep = self.seen.is_multiple_of(self.every);
         self.seen += 1;
         if !keep {
             return Ok(());
@@ -279,9 +282,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("runner-parquet-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("temp dir");
-        let text = std::fs::read_to_string(crate::workspace_root().join("scenarios/stepping_in_place.toml"))
-            .expect("scenario")
-            .replace("duration_s = 20.0", "duration_s = 1.5");
+        let text = std::fs::read_to_string(
+            crate::workspace_root().join("scenarios/stepping_in_place.toml"),
+        )
+        .expect("scenario")
+        .replace("duration_s = 20.0", "duration_s = 1.5");
         let path = dir.join("short.toml");
         std::fs::write(&path, text).expect("written");
         let s = crate::Scenario::load(&path).expect("loads");
@@ -336,7 +341,9 @@ mod tests {
                             "row {k} {name}: parquet {v}, csv {text}"
                         );
                     }
-                    Field::Bool(b) => assert_eq!(text, if *b { "1" } else { "0" }, "row {k} {name}"),
+                    Field::Bool(b) => {
+                        assert_eq!(text, if *b { "1" } else { "0" }, "row {k} {name}")
+                    }
                     Field::Str(s) => assert_eq!(text, s, "row {k} {name}"),
                     other => panic!("row {k} {name}: unexpected field {other:?}"),
                 }

@@ -37,18 +37,18 @@ impl PlotRows {
     pub fn push(&mut self, r: &TickRow) {
         let k = self.seen;
         self.seen += 1;
-        if k % self.stride != 0 {
+        if !k.is_multiple_of(self.stride) {
             return;
         }
         if self.rows.len() == self.capacity {
             // Keep rows 0, 2, 4, … of the copy: the rows at multiples of the doubled stride.
-            let mut i = 0;
+            let mut i = 0usize;
             self.rows.retain(|_| {
                 i += 1;
-                (i - 1) % 2 == 0
+                (i - 1).is_multiple_of(2)
             });
             self.stride *= 2;
-            if k % self.stride != 0 {
+            if !k.is_multiple_of(self.stride) {
                 return;
             }
         }
@@ -99,7 +99,11 @@ mod tests {
             let s = p.stride();
             for (i, r) in kept.iter().enumerate() {
                 let want = (i * s) as f64 * 1e-3;
-                assert!((r.t - want).abs() < 1e-12, "{n}: row {i} at {} not {want}", r.t);
+                assert!(
+                    (r.t - want).abs() < 1e-12,
+                    "{n}: row {i} at {} not {want}",
+                    r.t
+                );
             }
             // The last kept row is within one stride of the end.
             let last = kept.last().map_or(0.0, |r| r.t);

@@ -96,8 +96,8 @@ impl LogSettings {
         let control_hz = 1.0 / dt;
         let ratio = control_hz / self.rate_hz;
         let n = ratio.round();
-        if !(self.rate_hz > 0.0) || !ratio.is_finite() || n < 1.0 || (ratio - n).abs() > 1e-9 * n
-        {
+        let positive = self.rate_hz > 0.0;
+        if !positive || !ratio.is_finite() || n < 1.0 || (ratio - n).abs() > 1e-9 * n {
             return Err(format!(
                 "log rate {} Hz: must be positive and divide the control rate {control_hz} Hz \
                  (e.g. 1000, 500, 200, 100, 10, 1)",

@@ -133,7 +133,7 @@ impl TickStats {
             self.first_com = Some(com);
         }
         self.last_com = Some(com);
-        if k % PATH_SAMPLE_EVERY == 0 {
+        if k.is_multiple_of(PATH_SAMPLE_EVERY) {
             let p = [com[0], com[1]];
             if let Some(q) = self.path_sample {
                 self.path_length_m += (p[0] - q[0]).hypot(p[1] - q[1]);
@@ -159,11 +159,7 @@ impl TickStats {
             y_rel: r.y_rel,
             vy: r.v_world_com[1],
         });
-        while self
-            .recent
-            .front()
-            .is_some_and(|f| f.t < r.t - RECENT_S)
-        {
+        while self.recent.front().is_some_and(|f| f.t < r.t - RECENT_S) {
             self.recent.pop_front();
         }
         self.resolve_touchdowns(steps);

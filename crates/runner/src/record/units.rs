@@ -4,8 +4,8 @@
 /// The units of the columns before the torques (`CSV_HEAD`), in order. `1`: dimensionless; `bool`: 0/1
 /// flag; `enum`: a name (`stance`: left, right or double).
 const HEAD_UNITS: [&str; 19] = [
-    "s", "m", "m", "m", "m/s", "m/s", "m/s", "m", "1/s^2", "m^2", "m^4", "m", "m", "m", "enum", "bool",
-    "bool", "N", "N",
+    "s", "m", "m", "m", "m/s", "m/s", "m/s", "m", "1/s^2", "m^2", "m^4", "m", "m", "m", "enum",
+    "bool", "bool", "N", "N",
 ];
 
 /// The units of the columns after the torques (`CSV_TAIL`), in order.
@@ -14,7 +14,8 @@ const TAIL_UNITS: [&str; 39] = [
     "m", "m", "m", // swing target
     "rad", "rad", "rad", "rad", // torso rpy, plan heading
     "bool", "us", "us", // replan, wall times
-    "m/s^2", "1", "bool", "m/s", "1", // zddot_des, eta, height_limited, zdot_des, height_authority
+    "m/s^2", "1", "bool", "m/s",
+    "1", // zddot_des, eta, height_limited, zdot_des, height_authority
     "m", "m", "m", "rad", "rad", "rad", "m/s", "m/s", "m/s", // base (true)
     "m", "m", "m", "rad", "rad", "rad", "m/s", "m/s", "m/s", // base (estimated)
 ];
