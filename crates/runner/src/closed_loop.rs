@@ -252,7 +252,7 @@ impl<P: Plant> ClosedLoop<P> {
             pushes: PushSchedule::new(&s.pushes, &robot.description.torso_link),
             last_events: ContactEvents::NONE,
             rows: Vec::new(),
-            record: Recorder::new(n, true),
+            record: Recorder::new(n, setup::step_capacity(s), true),
             steps: Vec::with_capacity(setup::step_capacity(s)),
             controller_faults: 0,
             stop: None,
@@ -441,9 +441,6 @@ impl<P: Plant> ClosedLoop<P> {
     pub fn run(&mut self, progress: &mut dyn FnMut(f64)) {
         let start = Instant::now();
         let n = (self.scenario.duration_s / self.plant.dt()).round() as usize;
-        if self.record.keep_rows {
-            self.rows.reserve(n.saturating_sub(self.rows.len()) + 1);
-        }
         for k in 0..n {
             if !self.tick() {
                 break;

@@ -120,17 +120,21 @@ pub struct Recorder {
     pub plot: PlotRows,
     sinks: Vec<Box<dyn RowSink>>,
     error: Option<RunError>,
+    expected_rows: usize,
 }
 
 impl Recorder {
-    /// A recorder for a run of about `expected_rows` rows, keeping them (`keep_rows`) or not, without sinks.
-    pub fn new(expected_rows: usize, keep_rows: bool) -> Self {
+    /// A recorder for a run of about `expected_rows` rows and at most `max_steps` steps, keeping the rows
+    /// (`keep_rows`) or not, without sinks. Everything it fills during the run is allocated up front (the kept
+    /// rows at the first row), so that recording allocates nothing per tick.
+    pub fn new(expected_rows: usize, max_steps: usize, keep_rows: bool) -> Self {
         Self {
             keep_rows,
-            stats: TickStats::new(),
+            stats: TickStats::with_step_capacity(max_steps),
             plot: PlotRows::new(expected_rows, PLOT_ROWS_CAPACITY),
             sinks: Vec::new(),
             error: None,
+            expected_rows,
         }
     }
 
@@ -156,6 +160,9 @@ impl Recorder {
             self.error.get_or_insert(e);
         }
         if self.keep_rows {
+            if rows.capacity() == 0 {
+                rows.reserve_exact(self.expected_rows);
+            }
             rows.push(row);
         }
     }

@@ -92,6 +92,11 @@ impl Default for TickStats {
 impl TickStats {
     /// No rows yet.
     pub fn new() -> Self {
+        Self::with_step_capacity(0)
+    }
+
+    /// No rows yet, with room for the touchdowns of `steps` steps (so that a run allocates nothing per step).
+    pub fn with_step_capacity(steps: usize) -> Self {
         Self {
             rows: 0,
             first_com: None,
@@ -104,9 +109,9 @@ impl TickStats {
             drift_last_rad: None,
             drift_max_abs_rad: 0.0,
             drift_sum_abs_rad: sum_start(),
-            td_heading_rad: Vec::new(),
+            td_heading_rad: Vec::with_capacity(steps),
             td_heading_done: 0,
-            td_states: Vec::new(),
+            td_states: Vec::with_capacity(steps),
             controller_us_sum: sum_start(),
             plant_us_sum: sum_start(),
             max_tick_us: 0.0,
