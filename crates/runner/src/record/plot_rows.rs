@@ -5,8 +5,8 @@ use super::TickRow;
 
 /// The most rows [`PlotRows`] holds. The plots draw at most ~4000 points per curve (`plots::thinned`) on
 /// 900 px wide charts; 8192 rows keep every tick of runs up to 8.19 s at 1 kHz (their plots are drawn from
-/// the very rows of the log) and at least 4096 evenly spaced rows of any longer run (≈ 2.3 MB at 6
-/// actuated joints... see [`PlotRows::bytes`]).
+/// the very rows of the log) and at least 4096 evenly spaced rows of any longer run, in ≈ 4.7 MB (a row is
+/// ≈ 570 bytes, see [`PlotRows::bytes`]).
 pub const PLOT_ROWS_CAPACITY: usize = 8192;
 
 /// Every `stride`-th row of the run (the first included), the stride doubling each time the copy fills up
@@ -65,7 +65,7 @@ impl PlotRows {
         self.stride
     }
 
-    /// The memory the copy holds `[bytes]`.
+    /// The memory the copy holds (bytes).
     pub fn bytes(&self) -> usize {
         self.rows.capacity() * std::mem::size_of::<TickRow>()
     }

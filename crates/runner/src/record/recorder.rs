@@ -70,7 +70,7 @@ impl LogFormat {
 /// How a run's per-tick log is written.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LogSettings {
-    /// Rows per second in the log files [Hz]; default 1000 (every tick of the 1 kHz loop). Must divide the
+    /// Rows per second in the log files `[Hz]`; default 1000 (every tick of the 1 kHz loop). Must divide the
     /// control rate (the log keeps every n-th tick, the first included). The summary and the plots do not
     /// depend on it: they see every tick.
     pub rate_hz: f64,

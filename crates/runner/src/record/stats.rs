@@ -215,7 +215,7 @@ impl TickStats {
     }
 
     /// Mean horizontal CoM of the rows with t ≥ `from_t` `[m]`, and how many there are (the summary's
-    /// "last second"; `from_t` must lie within the last [`RECENT_S`] of the log).
+    /// "last second"; `from_t` must lie within the last 1.5 s of the log).
     pub fn mean_com_xy_from(&self, from_t: f64) -> ([f64; 2], usize) {
         let k = self.recent.partition_point(|x| x.t < from_t);
         let n = self.recent.len() - k;
