@@ -172,6 +172,40 @@ fn two_shards_merged_equal_one_run_and_a_trial_reruns_alone() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// Trials write no per-tick log by default (their records only); `--keep-logs --log-rate 100` streams each
+/// trial's `log.csv` (1 s at 100 Hz: 100 rows) into `trial_<i>/`, and the records are the same either way.
+#[test]
+fn trials_keep_their_logs_only_when_asked() {
+    let d = temp("logs");
+    let scn = scenario(&d, RANGES);
+    let (plain, kept) = (d.join("plain"), d.join("kept"));
+    let base = ["monte-carlo", scn.as_str(), "--trials", "2", "--quiet"];
+    ok(&[&base[..], &["--out", s(&plain)]].concat());
+    ok(&[
+        &base[..],
+        &["--out", s(&kept), "--keep-logs", "--log-rate", "100"],
+    ]
+    .concat());
+    let trial_dirs = |p: &Path| {
+        std::fs::read_dir(p)
+            .expect("output folder")
+            .filter_map(Result::ok)
+            .filter(|e| e.file_name().to_string_lossy().starts_with("trial_"))
+            .count()
+    };
+    assert_eq!(trial_dirs(&plain), 0, "no per-trial output by default");
+    assert_eq!(trial_dirs(&kept), 2);
+    for i in 0..2 {
+        let log = read(kept.join(format!("trial_{i}/log.csv")));
+        assert_eq!(log.lines().count(), 101, "trial {i}: header + 100 rows");
+    }
+    assert_eq!(
+        read(kept.join("trials.jsonl")),
+        read(plain.join("trials.jsonl"))
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn bad_randomize_tables_exit_2_naming_the_path() {
     let d = temp("bad");

@@ -54,7 +54,11 @@ pub fn run_scenario_logged(
     sim.stream_only();
     crate::log_files::attach(&mut sim, log, out_dir)?;
     sim.run(progress);
-    let logs = sim.record.finish()?;
+    // A log that could not be written is reported after the other outputs, which are written all the same.
+    let (logs, log_error) = match sim.record.finish() {
+        Ok(files) => (files, None),
+        Err(e) => (Vec::new(), Some(e)),
+    };
     let summary = sim.summary();
     let push_times: Vec<f64> = scenario.pushes.iter().map(|p| p.t_s).collect();
     // The com_path plot shows the first plan's footholds as far as the walk got.
@@ -90,7 +94,10 @@ pub fn run_scenario_logged(
         },
         out_dir,
     )?;
-    Ok(RunReport { summary, files })
+    match log_error {
+        Some(e) => Err(e),
+        None => Ok(RunReport { summary, files }),
+    }
 }
 
 /// The summary as a short text table (what `cargo xtask run-scenario` prints).

@@ -22,9 +22,10 @@ use super::TickRow;
 use super::recorder::RowSink;
 use crate::error::RunError;
 
-/// Rows per row group: 16384 (16.4 s at 1 kHz). The sink buffers one group: ≈ 8 kB per column, ≈ 0.6 MB for
-/// the paper's robot; the writer keeps a few hundred bytes of metadata per column and group until it closes
-/// the file (≈ 50 kB per simulated minute at 1 kHz).
+/// Rows per row group: 16384 (16.4 s at 1 kHz). The sink buffers one group: 128 kB per DOUBLE column, ≈ 9 MB
+/// for the paper's robot (70 columns). The writer keeps each closed group's metadata until it closes the file:
+/// measured, the peak RSS of `stepping_in_place` grows by ≈ 3.8 kB per simulated second with this log (27 MB
+/// at 60 s, 33 MB at 1800 s), against none with `log.csv`.
 pub const ROW_GROUP_ROWS: usize = 16384;
 
 /// The columns that are BOOLEAN in the Parquet log (0/1 in `log.csv`).
