@@ -79,6 +79,8 @@ pub struct ParquetSink {
     path: PathBuf,
     writer: Option<SerializedFileWriter<BufWriter<File>>>,
     columns: Vec<Column>,
+    /// The stance names as Parquet strings, made once (a clone shares the bytes: no allocation per row).
+    stances: [(&'static str, ByteArray); 3],
     joints: usize,
     buffered: usize,
     every: usize,
@@ -164,6 +166,7 @@ impl ParquetSink {
             path: path.to_path_buf(),
             writer: Some(writer),
             columns,
+            stances: ["left", "right", "double"].map(|n| (n, ByteArray::from(n))),
             joints: joints.len(),
             buffered: 0,
             every: every.max(1),
@@ -227,12 +230,17 @@ impl RowSink for ParquetSink {
         }
         let mut k = 0;
         let mut mismatch = false;
-        let columns = &mut self.columns;
+        let (columns, stances) = (&mut self.columns, &self.stances);
         cells(r, |c| {
             match (columns.get_mut(k), c) {
                 (Some(Column::Double(v)), Cell::F(x)) => v.push(x),
                 (Some(Column::Bool(v)), Cell::B(x)) => v.push(x),
-                (Some(Column::Text(v)), Cell::S(x)) => v.push(ByteArray::from(x)),
+                (Some(Column::Text(v)), Cell::S(x)) => v.push(
+                    stances
+                        .iter()
+                        .find(|(n, _)| *n == x)
+                        .map_or_else(|| ByteArray::from(x), |(_, b)| b.clone()),
+                ),
                 _ => mismatch = true,
             }
             k += 1;
