@@ -83,6 +83,10 @@ pub struct Args {
     /// `--features mujoco`). The default output folder gets a `_mujoco` suffix on MuJoCo.
     #[arg(long)]
     plant: Option<String>,
+    /// Push sweep: also write each trial's per-tick log, `trials/trial_d<deg>_p<phase>_i<impulse>/log.csv`
+    /// in the output folder (by default the trials leave only their results in push_sweep.json).
+    #[arg(long)]
+    keep_logs: bool,
 }
 
 /// Arguments of `cargo xtask push-sweep-merge`.
@@ -184,6 +188,9 @@ pub fn run(args: Args) -> ExitCode {
     if args.obstacle && !args.shard.is_all() {
         return crate::bad_input("--shard applies to the push sweep, not to --obstacle");
     }
+    if args.obstacle && args.keep_logs {
+        return crate::bad_input("--keep-logs applies to the push sweep, not to --obstacle");
+    }
     if args.obstacle {
         return run_obstacle(&args, &scenario, &path, controller, kind);
     }
@@ -202,7 +209,7 @@ pub fn run(args: Args) -> ExitCode {
             .join(sweep_folder("push_sweep", &scenario))
             .join(kind.name())
     });
-    let sweep = match PushSweep::new(&scenario, &path, controller, settings) {
+    let mut sweep = match PushSweep::new(&scenario, &path, controller, settings) {
         Ok(s) => s,
         Err(e @ SweepError::PilotFell { .. }) => {
             println!("{e}");
@@ -210,6 +217,9 @@ pub fn run(args: Args) -> ExitCode {
         }
         Err(e) => return crate::bad_input(e),
     };
+    if args.keep_logs {
+        sweep.keep_logs(out.join("trials"));
+    }
     let pb = bar(args.quiet, format!("push-sweep {}", kind.name()));
     pb.set_length((args.directions * args.phases) as u64);
     let pb_lock = Mutex::new(pb);

@@ -255,3 +255,44 @@ fn a_log_rate_that_does_not_divide_the_control_rate_is_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A push-sweep trial writes no per-tick log unless asked; with `keep_logs(dir)` (`push-sweep --keep-logs`)
+/// it streams one row per tick of the trial into its own folder, named by direction, phase and impulse.
+#[test]
+fn a_push_sweep_trial_keeps_its_log_only_when_asked() {
+    use runner::sweep::{PushSweep, PushSweepSettings};
+    let dir = temp_dir("sweep");
+    let path = e2e_tests::repo_path("scenarios/stepping_in_place.toml");
+    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let settings = PushSweepSettings {
+        directions: 1,
+        phases: 1,
+        push_after_s: 1.0,
+        pilot_s: 2.0,
+        settle_s: 1.0,
+        ..PushSweepSettings::default()
+    };
+    let mut sweep =
+        PushSweep::new(&scenario, &path, None, settings).unwrap_or_else(|e| panic!("pilot: {e}"));
+    let plain = sweep
+        .trial(0.0, 0.5, 1.0)
+        .unwrap_or_else(|e| panic!("trial: {e}"));
+    assert!(
+        std::fs::read_dir(&dir).expect("dir").next().is_none(),
+        "nothing written"
+    );
+    sweep.keep_logs(dir.clone());
+    let kept = sweep
+        .trial(0.0, 0.5, 1.0)
+        .unwrap_or_else(|e| panic!("trial: {e}"));
+    assert_eq!(
+        kept.survived, plain.survived,
+        "the log does not change the trial"
+    );
+    assert!(kept.survived, "a 1 N·s push is survived");
+    let log = std::fs::read_to_string(dir.join("trial_d0.0_p0.500_i1.0000/log.csv"))
+        .expect("the trial's log");
+    let ticks = (kept.t_end_s * 1000.0).round() as usize;
+    assert_eq!(log.lines().count(), ticks + 1, "header + one row per tick");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -150,6 +150,8 @@ pub struct PushSweep {
     pilot: PilotFacts,
     pilot_wall_s: f64,
     bound: CaptureBound,
+    /// Where each trial's per-tick log goes (`--keep-logs`); `None` (the default): trials write no log.
+    keep_logs: Option<PathBuf>,
 }
 
 impl PushSweep {
@@ -237,7 +239,14 @@ impl PushSweep {
             settings,
             pilot: facts,
             pilot_wall_s: start.elapsed().as_secs_f64(),
+            keep_logs: None,
         })
+    }
+
+    /// Streams each trial's `log.csv` (every tick) into
+    /// `dir/trial_d<direction_deg>_p<phase>_i<impulse_ns>/` (`--keep-logs`); by default a trial writes no log.
+    pub fn keep_logs(&mut self, dir: PathBuf) {
+        self.keep_logs = Some(dir);
     }
 
     /// The point-foot capture bound of the cells.
@@ -291,7 +300,12 @@ impl PushSweep {
         let mut sim = ClosedLoop::new(&scn, &self.path)?;
         // The outcome is all a trial needs: its rows are not kept (no per-tick log for sweep trials).
         sim.stream_only();
+        if let Some(dir) = &self.keep_logs {
+            let trial = format!("trial_d{direction_deg:.1}_p{phase:.3}_i{impulse_ns:.4}");
+            crate::log_files::attach(&mut sim, &crate::LogSettings::default(), &dir.join(trial))?;
+        }
         sim.run(&mut |_| {});
+        sim.record.finish()?;
         Ok(TrialOutcome {
             survived: sim.stop.is_none(),
             fall_reason: sim.stop.as_ref().map(ToString::to_string),
