@@ -352,7 +352,11 @@ impl PushSweep {
         // The outcome is all a trial needs: its rows are not kept (no per-tick log for sweep trials).
         sim.stream_only();
         if let Some(dir) = &self.keep_logs {
-            let trial = format!("trial_d{direction_deg:.1}_p{phase:.3}_i{impulse_ns:.4}");
+            let mut trial = format!("trial_d{direction_deg:.1}_p{phase:.3}_i{impulse_ns:.4}");
+            if dt_s != 0.0 {
+                // An ensemble's trials differ only by their push start.
+                trial.push_str(&format!("_t{:+.2}ms", dt_s * 1e3));
+            }
             crate::log_files::attach(&mut sim, &crate::LogSettings::default(), &dir.join(trial))?;
         }
         sim.run(&mut |_| {});
