@@ -7,6 +7,7 @@ use nalgebra::DVector;
 
 pub mod config;
 pub mod controller;
+pub mod deflation;
 pub mod dynamics;
 pub mod error;
 pub mod foot_placement;

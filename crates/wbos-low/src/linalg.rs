@@ -47,13 +47,13 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
     Some((min_p, max_p))
 }
 
-/// Solves `L Lᵀ x = y` in place on the first `n` entries of `b`, with `L` stored column-major (leading
-/// dimension `ld`). Leading zeros of `b` are skipped (unit vectors and sparse right-hand sides are cheap).
+/// Forward substitution `L y = b` in place on the first `n` entries of `b`, with `L` from
+/// [`cholesky_in_place`] stored column-major (leading dimension `ld`). `b[..start]` must be zero: those rows
+/// are skipped (a unit vector `e_d` costs `(n − d)²/2` instead of `n²/2`), and so is every later zero.
 #[inline]
-fn solve_slice(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
+pub fn forward_solve(l: &[f64], ld: usize, n: usize, b: &mut [f64], start: usize) {
     let b = &mut b[..n];
-    // Forward: L y = b, column-oriented.
-    for k in 0..n {
+    for k in start..n {
         let bk = b[k];
         if bk == 0.0 {
             continue;
@@ -65,7 +65,13 @@ fn solve_slice(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
             *x -= lik * yk;
         }
     }
-    // Backward: Lᵀ x = y, dot products with columns of L.
+}
+
+/// Backward substitution `Lᵀ x = y` in place on the first `n` entries of `b` (dot products with the
+/// columns of `L`, stored as in [`forward_solve`]).
+#[inline]
+pub fn backward_solve(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
+    let b = &mut b[..n];
     for i in (0..n).rev() {
         let col = &l[i * ld..i * ld + n];
         let mut s = b[i];
@@ -74,6 +80,14 @@ fn solve_slice(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
         }
         b[i] = s / col[i];
     }
+}
+
+/// Solves `L Lᵀ x = y` in place on the first `n` entries of `b`, with `L` stored column-major (leading
+/// dimension `ld`). Leading zeros of `b` are skipped (unit vectors and sparse right-hand sides are cheap).
+#[inline]
+fn solve_slice(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
+    forward_solve(l, ld, n, b, 0);
+    backward_solve(l, ld, n, b);
 }
 
 /// Solves `L Lᵀ x = b` in place for columns `0..ncols` of `b` (first `n` rows), `L` from

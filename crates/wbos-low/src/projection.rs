@@ -24,9 +24,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SettingsError;
 
+use crate::deflation::{DeflationWork, rank_one_deficient_pinv};
 use crate::linalg::{
-    cholesky_in_place, cholesky_inverse, cholesky_solve_in_place, cholesky_solve_vec,
-    symmetric_pinv, symmetrize,
+    backward_solve, cholesky_in_place, cholesky_inverse, forward_solve, symmetric_pinv, symmetrize,
 };
 
 /// How the last projection was solved.
@@ -130,28 +130,41 @@ pub struct ProjectionInput<'a> {
 }
 
 /// Workspace and results of the projection. Results are valid for the first `k`, `m` rows of the last call.
+///
+/// **How it is computed.** With `A = L Lᵀ`, every product `Xᵀ A⁻¹ Y` of the equations above is the inner
+/// product `(L⁻¹ X)ᵀ (L⁻¹ Y)` of two forward substitutions ("half solves", written `X̂`): `Ĵ_cᵀ`, `Ŝᵀ`
+/// (unit vectors `e_d`, whose forward substitution starts at row `d`), `Ĵᵀ`, `ĥ`, `ĝ`. Then
+/// `G = Ĵ_cᵀ Ĵ_c`, `C = J_c A⁻¹ Sᵀ = Ĵ_cᵀ Ŝ`, `Φ = Ŝᵀ Ŝ − Cᵀ Λ_c C`, `J W = Ĵᵀ Ŝ − (Ĵ_cᵀ Ĵ)ᵀ Λ_c C`, the
+/// drifts `J q̈₀ = −Ĵᵀ ĥ + (Ĵ_cᵀ Ĵ)ᵀ Λ_c (Ĵ_cᵀ ĥ − J̇_c v)` and `J q̈_g = −Ĵᵀ ĝ + (Ĵ_cᵀ Ĵ)ᵀ Λ_c Ĵ_cᵀ ĝ`, and
+/// the one full solve left is the prediction `q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f)` (from `A q̈ + h = Sᵀ τ + J_cᵀ f`).
+/// No `nv × nv` inverse and no `nv × n_a` matrix `W` is formed.
 #[derive(Debug, Clone)]
 pub struct Projection {
     nv: usize,
     actuated: Vec<usize>,
     settings: ProjectionSettings,
     l_a: DMatrix<f64>,
-    y: DMatrix<f64>,
+    /// Half solves, column-major with leading dimension `nv`: `Ĵ_c` (k columns), `Ŝ` (n_a), `Ĵ` (m).
+    jc_hat: Vec<f64>,
+    s_hat: Vec<f64>,
+    jt_hat: Vec<f64>,
+    h_hat: Vec<f64>,
+    g_hat: Vec<f64>,
     g_c: DMatrix<f64>,
     /// `Λ_c` (k × k) `[kg]`.
     pub lambda_c: DMatrix<f64>,
-    w: DMatrix<f64>,
+    /// `C = Ĵ_cᵀ Ŝ` (k × n_a, leading dimension k_max), `P = Λ_c C`, `Ĵ_cᵀ Ĵ` (k × m).
+    c_mat: Vec<f64>,
+    p_mat: Vec<f64>,
+    ct_mat: Vec<f64>,
     /// `Φ` (n_a × n_a).
     pub phi: DMatrix<f64>,
     /// `Φ⁺` (n_a × n_a).
     pub phi_pinv: DMatrix<f64>,
     scratch: DMatrix<f64>,
     vecs: DMatrix<f64>,
-    jw: DMatrix<f64>,
-    /// `Jcᵀ` (nv × k), `Jᵀ` (nv × m), `(J W)ᵀ` (n_a × m), `J*ᵀ` (n_a × m): transposed copies so that every
-    /// inner product below runs over contiguous columns.
-    jct: DMatrix<f64>,
-    jtt: DMatrix<f64>,
+    deflation: DeflationWork,
+    /// `(J W)ᵀ` (n_a × m) and `J*ᵀ` (n_a × m): transposed copies so that the sums run down columns.
     jwt: DMatrix<f64>,
     jst: DMatrix<f64>,
     /// `J*` (m × n_a).
@@ -171,10 +184,10 @@ pub struct Projection {
     pub qdd: DVector<f64>,
     /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` `[N]`.
     pub contact_force: DVector<f64>,
-    z: Vec<f64>,
-    zg: Vec<f64>,
-    qdd0: DVector<f64>,
-    qddg: DVector<f64>,
+    hc: Vec<f64>,
+    gc: Vec<f64>,
+    a0: Vec<f64>,
+    ag: Vec<f64>,
     xdd0: DVector<f64>,
     tmpk: DVector<f64>,
     tmpm: DVector<f64>,
@@ -199,17 +212,21 @@ impl Projection {
             actuated: actuated.to_vec(),
             settings,
             l_a: DMatrix::zeros(nv, nv),
-            y: DMatrix::zeros(nv, kk),
+            jc_hat: vec![0.0; nv * kk],
+            s_hat: vec![0.0; nv * na],
+            jt_hat: vec![0.0; nv * mm],
+            h_hat: vec![0.0; nv],
+            g_hat: vec![0.0; nv],
             g_c: DMatrix::zeros(kk, kk),
             lambda_c: DMatrix::zeros(kk, kk),
-            w: DMatrix::zeros(nv, na),
+            c_mat: vec![0.0; kk * na],
+            p_mat: vec![0.0; kk * na],
+            ct_mat: vec![0.0; kk * mm],
             phi: DMatrix::zeros(na, na),
             phi_pinv: DMatrix::zeros(na, na),
             scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
             vecs: DMatrix::zeros(na, na),
-            jw: DMatrix::zeros(mm, na),
-            jct: DMatrix::zeros(nv, kk),
-            jtt: DMatrix::zeros(nv, mm),
+            deflation: DeflationWork::new(na),
             jwt: DMatrix::zeros(na, mm),
             jst: DMatrix::zeros(na, mm),
             j_star: DMatrix::zeros(mm, na),
@@ -221,10 +238,10 @@ impl Projection {
             tau: DVector::zeros(na),
             qdd: DVector::zeros(nv),
             contact_force: DVector::zeros(kk),
-            z: vec![0.0; nv],
-            zg: vec![0.0; nv],
-            qdd0: DVector::zeros(nv),
-            qddg: DVector::zeros(nv),
+            hc: vec![0.0; kk],
+            gc: vec![0.0; kk],
+            a0: vec![0.0; kk],
+            ag: vec![0.0; kk],
             xdd0: DVector::zeros(mm),
             tmpk: DVector::zeros(kk),
             tmpm: DVector::zeros(mm),
@@ -248,6 +265,7 @@ impl Projection {
         let nv = self.nv;
         let na = self.actuated.len();
         let (k, m) = (inp.k, inp.m);
+        let kk = self.g_c.nrows();
         // A = L Lᵀ.
         for c in 0..nv {
             for r in c..nv {
@@ -257,20 +275,25 @@ impl Projection {
         if cholesky_in_place(&mut self.l_a, nv).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
         }
-        // Y = A⁻¹ J_cᵀ (nv × k); G = J_c Y; Λ_c = G⁻¹ (Eq. 40). Only the lower triangle of G is formed: it is
-        // all the Cholesky factorisation reads.
-        for c in 0..k {
-            for r in 0..nv {
-                let x = inp.jc[(c, r)];
-                self.jct[(r, c)] = x;
-                self.y[(r, c)] = x;
-            }
+        // Half solves L⁻¹ (·): contact rows, actuated unit vectors, task rows, h and g.
+        let l = self.l_a.as_slice();
+        half_solve_rows(l, nv, inp.jc, k, &mut self.jc_hat);
+        for (c, &dof) in self.actuated.iter().enumerate() {
+            let col = &mut self.s_hat[c * nv..(c + 1) * nv];
+            col.fill(0.0);
+            col[dof] = 1.0;
+            forward_solve(l, nv, nv, col, dof);
         }
-        cholesky_solve_in_place(&self.l_a, nv, &mut self.y, k);
+        half_solve_rows(l, nv, inp.jt, m, &mut self.jt_hat);
+        self.h_hat.copy_from_slice(&inp.bias.as_slice()[..nv]);
+        forward_solve(l, nv, nv, &mut self.h_hat, 0);
+        self.g_hat.copy_from_slice(&inp.gravity.as_slice()[..nv]);
+        forward_solve(l, nv, nv, &mut self.g_hat, 0);
+        // G = J_c A⁻¹ J_cᵀ = Ĵ_cᵀ Ĵ_c; Λ_c = G⁻¹ (Eq. 40). Only the lower triangle: all the Cholesky reads.
         for j in 0..k {
-            let yj = col(&self.y, j, nv);
+            let cj = &self.jc_hat[j * nv..(j + 1) * nv];
             for i in j..k {
-                self.g_c[(i, j)] = dot(col(&self.jct, i, nv), yj);
+                self.g_c[(i, j)] = dot(&self.jc_hat[i * nv..(i + 1) * nv], cj);
             }
         }
         if k > 0 {
@@ -279,42 +302,47 @@ impl Projection {
             }
             cholesky_inverse(&self.g_c, k, &mut self.lambda_c);
         }
-        // W = N_c A⁻¹ Sᵀ = A⁻¹ Sᵀ − Y Λ_c (S Y)ᵀ (nv × n_a).
+        // C = Ĵ_cᵀ Ŝ (column c of Ŝ is zero above its dof), P = Λ_c C, Ĵ_cᵀ Ĵ.
         for (c, &dof) in self.actuated.iter().enumerate() {
-            for r in 0..nv {
-                self.w[(r, c)] = if r == dof { 1.0 } else { 0.0 };
+            let sc = &self.s_hat[c * nv + dof..(c + 1) * nv];
+            for i in 0..k {
+                self.c_mat[i + c * kk] = dot(&self.jc_hat[i * nv + dof..(i + 1) * nv], sc);
             }
-        }
-        cholesky_solve_in_place(&self.l_a, nv, &mut self.w, na);
-        for (c, &dof) in self.actuated.iter().enumerate() {
-            // tmpk = Λ_c (row `dof` of Y)ᵀ; column c of W −= Y tmpk.
             for i in 0..k {
                 let mut s = 0.0;
                 for j in 0..k {
-                    s += self.lambda_c[(i, j)] * self.y[(dof, j)];
+                    s += self.lambda_c[(i, j)] * self.c_mat[j + c * kk];
                 }
-                self.tmpk[i] = s;
+                self.p_mat[i + c * kk] = s;
             }
-            let ldw = self.w.nrows();
-            let wc = &mut self.w.as_mut_slice()[c * ldw..c * ldw + nv];
+        }
+        for t in 0..m {
+            let jt = &self.jt_hat[t * nv..(t + 1) * nv];
             for i in 0..k {
-                let t = self.tmpk[i];
-                for (x, &yr) in wc.iter_mut().zip(col(&self.y, i, nv)) {
-                    *x -= yr * t;
+                self.ct_mat[i + t * kk] = dot(&self.jc_hat[i * nv..(i + 1) * nv], jt);
+            }
+        }
+        // Φ = S W = Ŝᵀ Ŝ − Cᵀ Λ_c C (Eq. 42), lower triangle mirrored.
+        for j in 0..na {
+            let dj = self.actuated[j];
+            for i in j..na {
+                let from = dj.max(self.actuated[i]);
+                let mut x = dot(
+                    &self.s_hat[i * nv + from..(i + 1) * nv],
+                    &self.s_hat[j * nv + from..(j + 1) * nv],
+                );
+                for r in 0..k {
+                    x -= self.c_mat[r + i * kk] * self.p_mat[r + j * kk];
                 }
+                self.phi[(i, j)] = x;
+                self.phi[(j, i)] = x;
             }
         }
-        // Φ = S W (Eq. 42): rows of W at the actuated dofs.
-        for (i, &dof) in self.actuated.iter().enumerate() {
-            for j in 0..na {
-                self.phi[(i, j)] = self.w[(dof, j)];
-            }
-        }
-        symmetrize(&mut self.phi, na);
         if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
-        // Φ⁺: Cholesky when well conditioned, else the eigen-decomposition pseudo-inverse.
+        // Φ⁺: Cholesky when well conditioned; else rank n_a − 1 by deflation (double support) when that is
+        // certain, else the eigen-decomposition pseudo-inverse.
         let mut phi_rank = na;
         for c in 0..na {
             for r in 0..na {
@@ -326,6 +354,14 @@ impl Projection {
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
         if well {
             cholesky_inverse(&self.scratch, na, &mut self.phi_pinv);
+        } else if rank_one_deficient_pinv(
+            &self.phi,
+            na,
+            self.settings.phi_rank_tol,
+            &mut self.deflation,
+            &mut self.phi_pinv,
+        ) {
+            phi_rank = na - 1;
         } else {
             for c in 0..na {
                 for r in 0..na {
@@ -343,19 +379,15 @@ impl Projection {
                 return SolveStatus::Failed(FailReason::NoActuation);
             }
         }
-        // JW = J W (m × n_a); J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ. Transposed copies
-        // (Jᵀ, (J W)ᵀ, J*ᵀ) are kept next to the public row-major results so that the sums run down columns.
+        // J W = Ĵᵀ Ŝ − (Ĵ_cᵀ Ĵ)ᵀ P (m × n_a), kept transposed; J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ.
         for i in 0..m {
-            for r in 0..nv {
-                self.jtt[(r, i)] = inp.jt[(i, r)];
-            }
-        }
-        for i in 0..m {
-            let ji = col(&self.jtt, i, nv);
-            for c in 0..na {
-                let x = dot(ji, col(&self.w, c, nv));
+            let ji = &self.jt_hat[i * nv..(i + 1) * nv];
+            for (c, &dof) in self.actuated.iter().enumerate() {
+                let mut x = dot(&ji[dof..], &self.s_hat[c * nv + dof..(c + 1) * nv]);
+                for r in 0..k {
+                    x -= self.ct_mat[r + i * kk] * self.p_mat[r + c * kk];
+                }
                 self.jwt[(c, i)] = x;
-                self.jw[(i, c)] = x;
             }
         }
         for i in 0..m {
@@ -403,25 +435,34 @@ impl Projection {
             status = SolveStatus::Damped { conditioning: cond };
         }
         cholesky_inverse(&self.scratch, m, &mut self.lambda_star);
-        // Drift: q̈₀ = −A⁻¹h + Y Λ_c (J_c A⁻¹ h − J̇_c v); gravity part q̈_g = −A⁻¹g + Y Λ_c J_c A⁻¹ g.
-        for r in 0..nv {
-            self.z[r] = inp.bias[r];
-            self.zg[r] = inp.gravity[r];
+        // Drifts: a₀ = Λ_c (Ĵ_cᵀ ĥ − J̇_c v), a_g = Λ_c Ĵ_cᵀ ĝ; then ẍ₀ = J q̈₀ + J̇ v and J q̈_g.
+        for i in 0..k {
+            let ci = &self.jc_hat[i * nv..(i + 1) * nv];
+            self.hc[i] = dot(ci, &self.h_hat);
+            self.gc[i] = dot(ci, &self.g_hat);
         }
-        cholesky_solve_vec(&self.l_a, nv, &mut self.z);
-        cholesky_solve_vec(&self.l_a, nv, &mut self.zg);
-        self.constrained_drift(inp, false);
-        self.constrained_drift(inp, true);
-        // ẍ₀ = J q̈₀ + J̇ v; p* = −Λ* J q̈_g; μ* = −Λ* ẍ₀ − p*; F = Λ* u + μ* + p* (Eq. 41–42).
-        for i in 0..m {
-            let mut s0 = inp.jt_dot_v[i];
-            let mut sg = 0.0;
-            for r in 0..nv {
-                s0 += inp.jt[(i, r)] * self.qdd0[r];
-                sg += inp.jt[(i, r)] * self.qddg[r];
+        for i in 0..k {
+            let (mut a0, mut ag) = (0.0, 0.0);
+            for j in 0..k {
+                let lij = self.lambda_c[(i, j)];
+                a0 += lij * (self.hc[j] - inp.jc_dot_v[j]);
+                ag += lij * self.gc[j];
             }
-            self.xdd0[i] = s0;
-            self.tmpm[i] = sg;
+            self.a0[i] = a0;
+            self.ag[i] = ag;
+        }
+        // ẍ₀ = J q̈₀ + J̇ v; p* = −Λ* J q̈_g; μ* = −Λ* ẍ₀ − p*; F = Λ* u + μ* + p* (Eq. 41–42).
+        for t in 0..m {
+            let jt = &self.jt_hat[t * nv..(t + 1) * nv];
+            let mut s0 = inp.jt_dot_v[t] - dot(jt, &self.h_hat);
+            let mut sg = -dot(jt, &self.g_hat);
+            for i in 0..k {
+                let cit = self.ct_mat[i + t * kk];
+                s0 += cit * self.a0[i];
+                sg += cit * self.ag[i];
+            }
+            self.xdd0[t] = s0;
+            self.tmpm[t] = sg;
         }
         for i in 0..m {
             let (mut p, mut x0, mut lu) = (0.0, 0.0, 0.0);
@@ -443,23 +484,14 @@ impl Projection {
             }
             self.tau[c] = s;
         }
-        // Predictions: q̈ = W τ + q̈₀; f = −Λ_c ((S Y)ᵀ τ − J_c A⁻¹ h + J̇_c v).
-        for r in 0..nv {
-            self.qdd[r] = self.qdd0[r];
+        if !self.tau.iter().all(|x| x.is_finite()) {
+            return SolveStatus::Failed(FailReason::NonFinite);
         }
-        for c in 0..na {
-            let t = self.tau[c];
-            for (x, &wr) in self.qdd.iter_mut().zip(col(&self.w, c, nv)) {
-                *x += wr * t;
-            }
-        }
+        // Predictions: f = −Λ_c (C τ − Ĵ_cᵀ ĥ + J̇_c v); q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f).
         for i in 0..k {
-            let mut s = inp.jc_dot_v[i];
-            for (c, &dof) in self.actuated.iter().enumerate() {
-                s += self.y[(dof, i)] * self.tau[c];
-            }
-            for r in 0..nv {
-                s -= inp.jc[(i, r)] * self.z[r];
+            let mut s = inp.jc_dot_v[i] - self.hc[i];
+            for c in 0..na {
+                s += self.c_mat[i + c * kk] * self.tau[c];
             }
             self.tmpk[i] = s;
         }
@@ -470,41 +502,46 @@ impl Projection {
             }
             self.contact_force[i] = s;
         }
-        if !self.tau.iter().all(|x| x.is_finite()) {
-            return SolveStatus::Failed(FailReason::NonFinite);
+        let qdd = &mut self.qdd.as_mut_slice()[..nv];
+        for (x, &h) in qdd.iter_mut().zip(&self.h_hat) {
+            *x = -h;
         }
+        for (c, &dof) in self.actuated.iter().enumerate() {
+            let t = self.tau[c];
+            for (x, &s) in qdd[dof..]
+                .iter_mut()
+                .zip(&self.s_hat[c * nv + dof..(c + 1) * nv])
+            {
+                *x += s * t;
+            }
+        }
+        for i in 0..k {
+            let f = self.contact_force[i];
+            for (x, &j) in qdd.iter_mut().zip(&self.jc_hat[i * nv..(i + 1) * nv]) {
+                *x += j * f;
+            }
+        }
+        backward_solve(self.l_a.as_slice(), nv, nv, qdd);
         status
     }
+}
 
-    /// `q̈₀` (velocity and gravity terms) or `q̈_g` (gravity only) of the constrained dynamics at `τ = 0`.
-    fn constrained_drift(&mut self, inp: &ProjectionInput<'_>, gravity_only: bool) {
-        let nv = self.nv;
-        let k = inp.k;
-        let src = if gravity_only { &self.zg } else { &self.z };
-        for i in 0..k {
-            let mut s = if gravity_only { 0.0 } else { -inp.jc_dot_v[i] };
-            for r in 0..nv {
-                s += inp.jc[(i, r)] * src[r];
-            }
-            self.tmpk[i] = s;
-        }
-        let out = if gravity_only {
-            &mut self.qddg
-        } else {
-            &mut self.qdd0
-        };
-        for r in 0..nv {
-            out[r] = -src[r];
-        }
-        for i in 0..k {
-            let mut e = 0.0;
-            for j in 0..k {
-                e += self.lambda_c[(i, j)] * self.tmpk[j];
-            }
-            for r in 0..nv {
-                out[r] += self.y[(r, i)] * e;
+/// Half solves of the first `rows` rows of `a` (each a vector of length `nv`): column `i` of `out`
+/// (leading dimension `nv`) becomes `L⁻¹ a[i, :]ᵀ`, the substitution starting at the row's first non-zero.
+fn half_solve_rows(l: &[f64], nv: usize, a: &DMatrix<f64>, rows: usize, out: &mut [f64]) {
+    let lda = a.nrows();
+    let src = a.as_slice();
+    for i in 0..rows {
+        let col = &mut out[i * nv..(i + 1) * nv];
+        let mut start = nv;
+        for (r, x) in col.iter_mut().enumerate() {
+            let v = src[i + r * lda];
+            *x = v;
+            if v != 0.0 && start == nv {
+                start = r;
             }
         }
+        forward_solve(l, nv, nv, col, start);
     }
 }
 
