@@ -12,6 +12,7 @@ pub mod dynamics;
 pub mod error;
 pub mod foot_placement;
 pub mod gait;
+mod gram;
 pub mod linalg;
 pub mod load;
 pub mod model;

@@ -25,8 +25,11 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::SettingsError;
 
 use crate::deflation::{DeflationWork, rank_one_deficient_pinv};
+use crate::gram::{
+    Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
+};
 use crate::linalg::{
-    backward_solve, cholesky_in_place, cholesky_inverse, forward_solve, symmetric_pinv, symmetrize,
+    backward_solve, cholesky_in_place, cholesky_solve_vec, forward_solve, symmetric_pinv,
 };
 
 /// How the last projection was solved.
@@ -131,47 +134,39 @@ pub struct ProjectionInput<'a> {
 
 /// Workspace and results of the projection. Results are valid for the first `k`, `m` rows of the last call.
 ///
-/// **How it is computed.** With `A = L Lᵀ`, every product `Xᵀ A⁻¹ Y` of the equations above is the inner
-/// product `(L⁻¹ X)ᵀ (L⁻¹ Y)` of two forward substitutions ("half solves", written `X̂`): `Ĵ_cᵀ`, `Ŝᵀ`
-/// (unit vectors `e_d`, whose forward substitution starts at row `d`), `Ĵᵀ`, `ĥ`, `ĝ`. Then
-/// `G = Ĵ_cᵀ Ĵ_c`, `C = J_c A⁻¹ Sᵀ = Ĵ_cᵀ Ŝ`, `Φ = Ŝᵀ Ŝ − Cᵀ Λ_c C`, `J W = Ĵᵀ Ŝ − (Ĵ_cᵀ Ĵ)ᵀ Λ_c C`, the
-/// drifts `J q̈₀ = −Ĵᵀ ĥ + (Ĵ_cᵀ Ĵ)ᵀ Λ_c (Ĵ_cᵀ ĥ − J̇_c v)` and `J q̈_g = −Ĵᵀ ĝ + (Ĵ_cᵀ Ĵ)ᵀ Λ_c Ĵ_cᵀ ĝ`, and
-/// the one full solve left is the prediction `q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f)` (from `A q̈ + h = Sᵀ τ + J_cᵀ f`).
-/// No `nv × nv` inverse and no `nv × n_a` matrix `W` is formed.
+/// **How it is computed.** Every product `X A⁻¹ Yᵀ` of the equations above is an entry of the Gram matrix
+/// `M = R A⁻¹ Rᵀ` of the stack `R = [J_c; S; J; hᵀ; gᵀ]`, formed by one batched forward substitution with
+/// `A = L Lᵀ` ([`crate::gram`]). `k` Cholesky steps on `M` give `M' = R N_c A⁻¹ Rᵀ`, so `Φ = M'_SS`,
+/// `J W = M'_JS`, `J q̈_g = −M'_Jg`, `J q̈₀ = −M'_Jh − Zᵀ L_G⁻¹ J̇_c v` (`G = J_c A⁻¹ J_cᵀ = L_G L_Gᵀ`,
+/// `Z = L_G⁻¹ M_c·`), the contact force `f = −L_G⁻ᵀ (Z_S τ − Z_h + L_G⁻¹ J̇_c v)`, and the one full solve
+/// left is the prediction `q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f)` (from `A q̈ + h = Sᵀ τ + J_cᵀ f`). No `nv × nv`
+/// inverse, no `nv × n_a` matrix `W` and no `Λ_c` is formed.
 #[derive(Debug, Clone)]
 pub struct Projection {
     nv: usize,
     actuated: Vec<usize>,
     settings: ProjectionSettings,
     l_a: DMatrix<f64>,
-    /// Half solves, column-major with leading dimension `nv`: `Ĵ_c` (k columns), `Ŝ` (n_a), `Ĵ` (m).
-    jc_hat: Vec<f64>,
-    s_hat: Vec<f64>,
-    jt_hat: Vec<f64>,
-    h_hat: Vec<f64>,
-    g_hat: Vec<f64>,
-    g_c: DMatrix<f64>,
-    /// `Λ_c` (k × k) `[kg]`.
-    pub lambda_c: DMatrix<f64>,
-    /// `C = Ĵ_cᵀ Ŝ` (k × n_a, leading dimension k_max), `P = Λ_c C`, `Ĵ_cᵀ Ĵ` (k × m).
-    c_mat: Vec<f64>,
-    p_mat: Vec<f64>,
-    ct_mat: Vec<f64>,
+    /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
+    stride: usize,
+    /// `R̂ = L⁻¹ Rᵀ` (nv × r, row-major).
+    r_hat: Vec<f64>,
+    /// Needed entries of `M`, then of its partial Cholesky factorisation (r × r, row-major upper triangle).
+    gram: Vec<f64>,
+    /// `L_G⁻¹ J̇_c v` (k).
+    w_c: Vec<f64>,
     /// `Φ` (n_a × n_a).
     pub phi: DMatrix<f64>,
-    /// `Φ⁺` (n_a × n_a).
-    pub phi_pinv: DMatrix<f64>,
+    /// `L_Φ` (`Φ = L_Φ L_Φᵀ`) when `Φ` is well conditioned, else `Φ⁺` (n_a × n_a).
+    phi_fact: DMatrix<f64>,
     scratch: DMatrix<f64>,
     vecs: DMatrix<f64>,
     deflation: DeflationWork,
-    /// `(J W)ᵀ` (n_a × m) and `J*ᵀ` (n_a × m): transposed copies so that the sums run down columns.
+    /// `(J W)ᵀ` (n_a × m), and `L_Φ⁻¹ (J W)ᵀ` or `J*ᵀ` (n_a × m): columns are tasks.
     jwt: DMatrix<f64>,
     jst: DMatrix<f64>,
-    /// `J*` (m × n_a).
-    pub j_star: DMatrix<f64>,
+    /// `Ω = J* Φ J*ᵀ` (m × m), whose inverse is `Λ*` (Eq. 42).
     omega: DMatrix<f64>,
-    /// `Λ*` (m × m).
-    pub lambda_star: DMatrix<f64>,
     /// `μ*` (m).
     pub mu_star: DVector<f64>,
     /// `p*` (m).
@@ -184,10 +179,6 @@ pub struct Projection {
     pub qdd: DVector<f64>,
     /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` `[N]`.
     pub contact_force: DVector<f64>,
-    hc: Vec<f64>,
-    gc: Vec<f64>,
-    a0: Vec<f64>,
-    ag: Vec<f64>,
     xdd0: DVector<f64>,
     tmpk: DVector<f64>,
     tmpm: DVector<f64>,
@@ -207,41 +198,30 @@ impl Projection {
     ) -> Self {
         let na = actuated.len();
         let (kk, mm) = (max_contacts.max(1), max_tasks.max(1));
+        let stride = kk + na + mm + 2;
         Self {
             nv,
             actuated: actuated.to_vec(),
             settings,
             l_a: DMatrix::zeros(nv, nv),
-            jc_hat: vec![0.0; nv * kk],
-            s_hat: vec![0.0; nv * na],
-            jt_hat: vec![0.0; nv * mm],
-            h_hat: vec![0.0; nv],
-            g_hat: vec![0.0; nv],
-            g_c: DMatrix::zeros(kk, kk),
-            lambda_c: DMatrix::zeros(kk, kk),
-            c_mat: vec![0.0; kk * na],
-            p_mat: vec![0.0; kk * na],
-            ct_mat: vec![0.0; kk * mm],
+            stride,
+            r_hat: vec![0.0; nv * stride],
+            gram: vec![0.0; stride * stride],
+            w_c: vec![0.0; kk],
             phi: DMatrix::zeros(na, na),
-            phi_pinv: DMatrix::zeros(na, na),
+            phi_fact: DMatrix::zeros(na, na),
             scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
             vecs: DMatrix::zeros(na, na),
             deflation: DeflationWork::new(na),
             jwt: DMatrix::zeros(na, mm),
             jst: DMatrix::zeros(na, mm),
-            j_star: DMatrix::zeros(mm, na),
             omega: DMatrix::zeros(mm, mm),
-            lambda_star: DMatrix::zeros(mm, mm),
             mu_star: DVector::zeros(mm),
             p_star: DVector::zeros(mm),
             force: DVector::zeros(mm),
             tau: DVector::zeros(na),
             qdd: DVector::zeros(nv),
             contact_force: DVector::zeros(kk),
-            hc: vec![0.0; kk],
-            gc: vec![0.0; kk],
-            a0: vec![0.0; kk],
-            ag: vec![0.0; kk],
             xdd0: DVector::zeros(mm),
             tmpk: DVector::zeros(kk),
             tmpm: DVector::zeros(mm),
@@ -265,7 +245,6 @@ impl Projection {
         let nv = self.nv;
         let na = self.actuated.len();
         let (k, m) = (inp.k, inp.m);
-        let kk = self.g_c.nrows();
         // A = L Lᵀ.
         for c in 0..nv {
             for r in c..nv {
@@ -275,65 +254,39 @@ impl Projection {
         if cholesky_in_place(&mut self.l_a, nv).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
         }
-        // Half solves L⁻¹ (·): contact rows, actuated unit vectors, task rows, h and g.
-        let l = self.l_a.as_slice();
-        half_solve_rows(l, nv, inp.jc, k, &mut self.jc_hat);
+        if k > self.w_c.len() || m > self.xdd0.len() {
+            return SolveStatus::Failed(FailReason::NonFinite);
+        }
+        // R̂ = L⁻¹ Rᵀ for R = [J_c; S; J; hᵀ; gᵀ], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
+        // steps on it (module `gram`): the trailing block is M' = R N_c A⁻¹ Rᵀ.
+        let blocks = Blocks { k, na, m };
+        let (st, r) = (self.stride, blocks.r());
+        for i in 0..nv {
+            let row = &mut self.r_hat[i * st..i * st + r];
+            for c in 0..k {
+                row[c] = inp.jc[(c, i)];
+            }
+            row[blocks.s0()..blocks.t0()].fill(0.0);
+            for t in 0..m {
+                row[blocks.t0() + t] = inp.jt[(t, i)];
+            }
+            row[blocks.h()] = inp.bias[i];
+            row[blocks.g()] = inp.gravity[i];
+        }
         for (c, &dof) in self.actuated.iter().enumerate() {
-            let col = &mut self.s_hat[c * nv..(c + 1) * nv];
-            col.fill(0.0);
-            col[dof] = 1.0;
-            forward_solve(l, nv, nv, col, dof);
+            self.r_hat[dof * st + blocks.s0() + c] = 1.0;
         }
-        half_solve_rows(l, nv, inp.jt, m, &mut self.jt_hat);
-        self.h_hat.copy_from_slice(&inp.bias.as_slice()[..nv]);
-        forward_solve(l, nv, nv, &mut self.h_hat, 0);
-        self.g_hat.copy_from_slice(&inp.gravity.as_slice()[..nv]);
-        forward_solve(l, nv, nv, &mut self.g_hat, 0);
-        // G = J_c A⁻¹ J_cᵀ = Ĵ_cᵀ Ĵ_c; Λ_c = G⁻¹ (Eq. 40). Only the lower triangle: all the Cholesky reads.
-        for j in 0..k {
-            let cj = &self.jc_hat[j * nv..(j + 1) * nv];
-            for i in j..k {
-                self.g_c[(i, j)] = dot(&self.jc_hat[i * nv..(i + 1) * nv], cj);
-            }
+        forward_solve_rows(&self.l_a, nv, &mut self.r_hat, st, r);
+        gram_upper(&self.r_hat, nv, &blocks, &mut self.gram, st);
+        // G = J_c A⁻¹ J_cᵀ (Eq. 40) must be positive definite.
+        if !partial_cholesky(&mut self.gram, st, &blocks) {
+            return SolveStatus::Failed(FailReason::ContactSpace);
         }
-        if k > 0 {
-            if cholesky_in_place(&mut self.g_c, k).is_none() {
-                return SolveStatus::Failed(FailReason::ContactSpace);
-            }
-            cholesky_inverse(&self.g_c, k, &mut self.lambda_c);
-        }
-        // C = Ĵ_cᵀ Ŝ (column c of Ŝ is zero above its dof), P = Λ_c C, Ĵ_cᵀ Ĵ.
-        for (c, &dof) in self.actuated.iter().enumerate() {
-            let sc = &self.s_hat[c * nv + dof..(c + 1) * nv];
-            for i in 0..k {
-                self.c_mat[i + c * kk] = dot(&self.jc_hat[i * nv + dof..(i + 1) * nv], sc);
-            }
-            for i in 0..k {
-                let mut s = 0.0;
-                for j in 0..k {
-                    s += self.lambda_c[(i, j)] * self.c_mat[j + c * kk];
-                }
-                self.p_mat[i + c * kk] = s;
-            }
-        }
-        for t in 0..m {
-            let jt = &self.jt_hat[t * nv..(t + 1) * nv];
-            for i in 0..k {
-                self.ct_mat[i + t * kk] = dot(&self.jc_hat[i * nv..(i + 1) * nv], jt);
-            }
-        }
-        // Φ = S W = Ŝᵀ Ŝ − Cᵀ Λ_c C (Eq. 42), lower triangle mirrored.
+        // Φ = S N_c A⁻¹ Sᵀ = M'_SS (Eq. 42).
+        let gm = &self.gram;
         for j in 0..na {
-            let dj = self.actuated[j];
-            for i in j..na {
-                let from = dj.max(self.actuated[i]);
-                let mut x = dot(
-                    &self.s_hat[i * nv + from..(i + 1) * nv],
-                    &self.s_hat[j * nv + from..(j + 1) * nv],
-                );
-                for r in 0..k {
-                    x -= self.c_mat[r + i * kk] * self.p_mat[r + j * kk];
-                }
+            for i in 0..=j {
+                let x = gm[(blocks.s0() + i) * st + blocks.s0() + j];
                 self.phi[(i, j)] = x;
                 self.phi[(j, i)] = x;
             }
@@ -341,73 +294,79 @@ impl Projection {
         if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
-        // Φ⁺: Cholesky when well conditioned; else rank n_a − 1 by deflation (double support) when that is
-        // certain, else the eigen-decomposition pseudo-inverse.
+        // Φ = L_Φ L_Φᵀ when well conditioned; else Φ⁺ (rank n_a − 1 by deflation in double support when that
+        // is certain, else the eigen-decomposition pseudo-inverse). Both land in `phi_fact`.
         let mut phi_rank = na;
         for c in 0..na {
-            for r in 0..na {
-                self.scratch[(r, c)] = self.phi[(r, c)];
+            for r in c..na {
+                self.phi_fact[(r, c)] = self.phi[(r, c)];
             }
         }
-        let chol = cholesky_in_place(&mut self.scratch, na);
+        let chol = cholesky_in_place(&mut self.phi_fact, na);
         let well =
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
-        if well {
-            cholesky_inverse(&self.scratch, na, &mut self.phi_pinv);
-        } else if rank_one_deficient_pinv(
-            &self.phi,
-            na,
-            self.settings.phi_rank_tol,
-            &mut self.deflation,
-            &mut self.phi_pinv,
-        ) {
-            phi_rank = na - 1;
-        } else {
-            for c in 0..na {
-                for r in 0..na {
-                    self.scratch[(r, c)] = self.phi[(r, c)];
-                }
-            }
-            phi_rank = symmetric_pinv(
-                &mut self.scratch,
+        if !well {
+            if rank_one_deficient_pinv(
+                &self.phi,
                 na,
                 self.settings.phi_rank_tol,
-                &mut self.vecs,
-                &mut self.phi_pinv,
-            );
-            if phi_rank == 0 {
-                return SolveStatus::Failed(FailReason::NoActuation);
-            }
-        }
-        // J W = Ĵᵀ Ŝ − (Ĵ_cᵀ Ĵ)ᵀ P (m × n_a), kept transposed; J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ.
-        for i in 0..m {
-            let ji = &self.jt_hat[i * nv..(i + 1) * nv];
-            for (c, &dof) in self.actuated.iter().enumerate() {
-                let mut x = dot(&ji[dof..], &self.s_hat[c * nv + dof..(c + 1) * nv]);
-                for r in 0..k {
-                    x -= self.ct_mat[r + i * kk] * self.p_mat[r + c * kk];
+                &mut self.deflation,
+                &mut self.phi_fact,
+            ) {
+                phi_rank = na - 1;
+            } else {
+                for c in 0..na {
+                    for r in 0..na {
+                        self.scratch[(r, c)] = self.phi[(r, c)];
+                    }
                 }
-                self.jwt[(c, i)] = x;
+                phi_rank = symmetric_pinv(
+                    &mut self.scratch,
+                    na,
+                    self.settings.phi_rank_tol,
+                    &mut self.vecs,
+                    &mut self.phi_fact,
+                );
+                if phi_rank == 0 {
+                    return SolveStatus::Failed(FailReason::NoActuation);
+                }
             }
         }
+        // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
+        // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
+        // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
+        for c in 0..na {
+            let row = &self.gram[(blocks.s0() + c) * st..];
+            for i in 0..m {
+                self.jwt[(c, i)] = row[blocks.t0() + i];
+            }
+        }
+        let ldf = self.phi_fact.nrows();
+        let lds = self.jst.nrows();
         for i in 0..m {
             let jwi = col(&self.jwt, i, na);
-            for c in 0..na {
-                let x = dot(jwi, col(&self.phi_pinv, c, na));
-                self.jst[(c, i)] = x;
-                self.j_star[(i, c)] = x;
+            if well {
+                let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
+                yi.copy_from_slice(jwi);
+                forward_solve(self.phi_fact.as_slice(), ldf, na, yi, 0);
+            } else {
+                for c in 0..na {
+                    self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+                }
             }
         }
         for j in 0..m {
-            let jwj = col(&self.jwt, j, na);
-            for i in 0..m {
-                self.omega[(i, j)] = dot(col(&self.jst, i, na), jwj);
+            let other = if well { &self.jst } else { &self.jwt };
+            let oj = col(other, j, na);
+            for i in j..m {
+                let x = dot(col(&self.jst, i, na), oj);
+                self.omega[(i, j)] = x;
+                self.omega[(j, i)] = x;
             }
         }
-        symmetrize(&mut self.omega, m);
-        // Λ* = Ω⁻¹, damped when near singular.
+        // Λ* = Ω⁻¹, damped when near singular: kept as the Cholesky factor of Ω (+ δ² I) in `scratch`.
         for c in 0..m {
-            for r in 0..m {
+            for r in c..m {
                 self.scratch[(r, c)] = self.omega[(r, c)];
             }
         }
@@ -425,7 +384,7 @@ impl Projection {
             }
             let delta2 = self.settings.damping * dmax.max(f64::MIN_POSITIVE);
             for c in 0..m {
-                for r in 0..m {
+                for r in c..m {
                     self.scratch[(r, c)] = self.omega[(r, c)] + if r == c { delta2 } else { 0.0 };
                 }
             }
@@ -434,114 +393,73 @@ impl Projection {
             }
             status = SolveStatus::Damped { conditioning: cond };
         }
-        cholesky_inverse(&self.scratch, m, &mut self.lambda_star);
-        // Drifts: a₀ = Λ_c (Ĵ_cᵀ ĥ − J̇_c v), a_g = Λ_c Ĵ_cᵀ ĝ; then ẍ₀ = J q̈₀ + J̇ v and J q̈_g.
-        for i in 0..k {
-            let ci = &self.jc_hat[i * nv..(i + 1) * nv];
-            self.hc[i] = dot(ci, &self.h_hat);
-            self.gc[i] = dot(ci, &self.g_hat);
-        }
-        for i in 0..k {
-            let (mut a0, mut ag) = (0.0, 0.0);
-            for j in 0..k {
-                let lij = self.lambda_c[(i, j)];
-                a0 += lij * (self.hc[j] - inp.jc_dot_v[j]);
-                ag += lij * self.gc[j];
-            }
-            self.a0[i] = a0;
-            self.ag[i] = ag;
-        }
-        // ẍ₀ = J q̈₀ + J̇ v; p* = −Λ* J q̈_g; μ* = −Λ* ẍ₀ − p*; F = Λ* u + μ* + p* (Eq. 41–42).
+        // Drifts: w = L_G⁻¹ J̇_c v; J q̈₀ = −M'_Jh − Zᵀ w, so ẍ₀ = J q̈₀ + J̇ v; J q̈_g = −M'_Jg.
+        let gm = &self.gram;
+        self.w_c[..k].copy_from_slice(&inp.jc_dot_v.as_slice()[..k]);
+        contact_forward(gm, st, k, &mut self.w_c);
         for t in 0..m {
-            let jt = &self.jt_hat[t * nv..(t + 1) * nv];
-            let mut s0 = inp.jt_dot_v[t] - dot(jt, &self.h_hat);
-            let mut sg = -dot(jt, &self.g_hat);
-            for i in 0..k {
-                let cit = self.ct_mat[i + t * kk];
-                s0 += cit * self.a0[i];
-                sg += cit * self.ag[i];
+            let a = blocks.t0() + t;
+            let mut s0 = inp.jt_dot_v[t] - gm[a * st + blocks.h()];
+            for p in 0..k {
+                s0 -= gm[p * st + a] * self.w_c[p];
             }
             self.xdd0[t] = s0;
-            self.tmpm[t] = sg;
+            self.tmpm[t] = -gm[a * st + blocks.g()];
         }
+        // p* = −Λ* J q̈_g, μ* = −Λ* ẍ₀ − p*, F = Λ* u + μ* + p* = Λ* (u − ẍ₀) (Eq. 41–42), by solves.
+        let ms = ..m;
+        self.p_star.as_mut_slice()[ms].copy_from_slice(&self.tmpm.as_slice()[ms]);
+        cholesky_solve_vec(&self.scratch, m, self.p_star.as_mut_slice());
+        self.mu_star.as_mut_slice()[ms].copy_from_slice(&self.xdd0.as_slice()[ms]);
+        cholesky_solve_vec(&self.scratch, m, self.mu_star.as_mut_slice());
         for i in 0..m {
-            let (mut p, mut x0, mut lu) = (0.0, 0.0, 0.0);
-            for j in 0..m {
-                let l = self.lambda_star[(i, j)];
-                p -= l * self.tmpm[j];
-                x0 -= l * self.xdd0[j];
-                lu += l * inp.u[j];
-            }
-            self.p_star[i] = p;
-            self.mu_star[i] = x0 - p;
-            self.force[i] = lu + x0;
+            self.p_star[i] = -self.p_star[i];
+            self.mu_star[i] = -self.mu_star[i] - self.p_star[i];
+            self.force[i] = inp.u[i] - self.xdd0[i];
         }
-        // τ = J*ᵀ F.
-        for c in 0..na {
-            let mut s = 0.0;
-            for i in 0..m {
-                s += self.jst[(c, i)] * self.force[i];
+        cholesky_solve_vec(&self.scratch, m, self.force.as_mut_slice());
+        // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
+        self.tau.fill(0.0);
+        for i in 0..m {
+            let f = self.force[i];
+            for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
+                *t += y * f;
             }
-            self.tau[c] = s;
+        }
+        if well {
+            backward_solve(self.phi_fact.as_slice(), ldf, na, self.tau.as_mut_slice());
         }
         if !self.tau.iter().all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
-        // Predictions: f = −Λ_c (C τ − Ĵ_cᵀ ĥ + J̇_c v); q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f).
-        for i in 0..k {
-            let mut s = inp.jc_dot_v[i] - self.hc[i];
+        // Predictions: f = −L_G⁻ᵀ (Z_S τ − Z_h + w); q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f).
+        let gm = &self.gram;
+        for p in 0..k {
+            let row = &gm[p * st..p * st + r];
+            let mut s = self.w_c[p] - row[blocks.h()];
             for c in 0..na {
-                s += self.c_mat[i + c * kk] * self.tau[c];
+                s += row[blocks.s0() + c] * self.tau[c];
             }
-            self.tmpk[i] = s;
+            self.tmpk[p] = s;
         }
-        for i in 0..k {
-            let mut s = 0.0;
-            for j in 0..k {
-                s -= self.lambda_c[(i, j)] * self.tmpk[j];
-            }
-            self.contact_force[i] = s;
+        contact_backward(gm, st, k, self.tmpk.as_mut_slice());
+        for p in 0..k {
+            self.contact_force[p] = -self.tmpk[p];
         }
         let qdd = &mut self.qdd.as_mut_slice()[..nv];
-        for (x, &h) in qdd.iter_mut().zip(&self.h_hat) {
-            *x = -h;
-        }
-        for (c, &dof) in self.actuated.iter().enumerate() {
-            let t = self.tau[c];
-            for (x, &s) in qdd[dof..]
-                .iter_mut()
-                .zip(&self.s_hat[c * nv + dof..(c + 1) * nv])
-            {
-                *x += s * t;
+        for (i, x) in qdd.iter_mut().enumerate() {
+            let row = &self.r_hat[i * st..i * st + r];
+            let mut s = -row[blocks.h()];
+            for c in 0..na {
+                s += row[blocks.s0() + c] * self.tau[c];
             }
-        }
-        for i in 0..k {
-            let f = self.contact_force[i];
-            for (x, &j) in qdd.iter_mut().zip(&self.jc_hat[i * nv..(i + 1) * nv]) {
-                *x += j * f;
+            for p in 0..k {
+                s += row[p] * self.contact_force[p];
             }
+            *x = s;
         }
         backward_solve(self.l_a.as_slice(), nv, nv, qdd);
         status
-    }
-}
-
-/// Half solves of the first `rows` rows of `a` (each a vector of length `nv`): column `i` of `out`
-/// (leading dimension `nv`) becomes `L⁻¹ a[i, :]ᵀ`, the substitution starting at the row's first non-zero.
-fn half_solve_rows(l: &[f64], nv: usize, a: &DMatrix<f64>, rows: usize, out: &mut [f64]) {
-    let lda = a.nrows();
-    let src = a.as_slice();
-    for i in 0..rows {
-        let col = &mut out[i * nv..(i + 1) * nv];
-        let mut start = nv;
-        for (r, x) in col.iter_mut().enumerate() {
-            let v = src[i + r * lda];
-            *x = v;
-            if v != 0.0 && start == nv {
-                start = r;
-            }
-        }
-        forward_solve(l, nv, nv, col, start);
     }
 }
 

@@ -403,6 +403,14 @@ fn unknown_foot_link_is_a_setup_error() {
 /// zero eigenvalue came out of rounding at ≈ 1e-9 of the largest, passed the former rank tolerance 1e-9, and
 /// its inverse put a spurious internal force into the torques — the tasks were missed by up to 2 rad/s²
 /// while the status said `Exact`. With the tolerance 1e-6 the null direction is cut and the tasks are met.
+///
+/// The negative control this test had (the former tolerance 1e-9 misses the tasks by 0.38 and 2.1 rad/s²)
+/// was a property of the former arithmetic, which formed `Φ = S W` from the columns of `W = N_c A⁻¹ Sᵀ`.
+/// Since the projection forms `Φ` and `J W` as blocks of one Schur complement of the Gram matrix
+/// (`crate::gram`, issue 17 item 5) the zero eigenvalue comes out at 1.8e-17 of the largest here, and the
+/// task rows' component along it carries the same rounding, so no tolerance in the allowed range, down to
+/// 1e-300, misses the tasks at this state any more (checked 20 Dec 2026): the control can no longer fail
+/// and was removed. The state stays as a regression for the default tolerance.
 #[test]
 fn regression_rounding_level_eigenvalue_of_phi_is_not_inverted() {
     let model = biped();
@@ -429,20 +437,6 @@ fn regression_rounding_level_eigenvalue_of_phi_is_not_inverted() {
         ..TaskTargets::default()
     };
     let contacts = contacts_of(&model, Support::Double);
-    // Negative control: with the former tolerance the tasks are missed (by 0.38 and 2.1 rad/s² here).
-    let mut former = unclamped();
-    former.projection.phi_rank_tol = 1e-9;
-    let mut c = WbosController::new(&model, former).expect("controller");
-    let out = c.compute(&q, &v, Support::Double, &targets).clone();
-    let (qdd, _) = constrained_forward_dynamics(&model, &q, &v, &out.joint_torques, &contacts);
-    let acc = task_accelerations(&model, &q, &v, &qdd, Support::Double);
-    let missed = (0..out.n_tasks)
-        .map(|i| (acc[i] - out.u[i]).abs())
-        .fold(0.0, f64::max);
-    assert!(
-        missed > 0.1,
-        "the former tolerance should miss the tasks: {missed}"
-    );
     let mut c = WbosController::new(&model, unclamped()).expect("controller");
     let out = c.compute(&q, &v, Support::Double, &targets).clone();
     assert_eq!(

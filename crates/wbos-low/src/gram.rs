@@ -1,0 +1,224 @@
+//! The Gram matrix `M = R A⁻¹ Rᵀ` of a stack of rows `R` (contact rows, actuated unit rows, task rows, `h`,
+//! `g`) and its partial Cholesky factorisation, the batched kernels of [`crate::projection`].
+//!
+//! With `A = L Lᵀ`, `M = R̂ᵀ R̂` for `R̂ = L⁻¹ Rᵀ` (nv × r). `R̂` is stored **row-major** (row `i` holds entry
+//! `i` of every right-hand side), so one forward substitution serves all `r` right-hand sides and its inner
+//! loop runs over contiguous memory; the same holds for the sum of outer products that forms `M`. At the
+//! controller's sizes (nv = 14, r ≈ 17–26) this replaces ~17 separate substitutions and dot products.
+//!
+//! `k` steps of Cholesky on `M` (contact rows first) leave in the trailing block the Schur complement
+//! `M' = M − M_·c G⁻¹ M_c·` with `G = J_c A⁻¹ J_cᵀ`, i.e. `X N_c A⁻¹ Yᵀ` for any two rows `X`, `Y` of `R`
+//! (`N_c A⁻¹ = A⁻¹ − A⁻¹ J_cᵀ G⁻¹ J_c A⁻¹`, Eq. 40), and in the first `k` rows `L_Gᵀ` and `Z = L_G⁻¹ M_c·`
+//! (`G = L_G L_Gᵀ`).
+//!
+//! Only the blocks the projection reads are formed (see [`Blocks::cols`]).
+
+use std::ops::Range;
+
+use nalgebra::DMatrix;
+
+/// Column layout of the stack `R = [J_c; S; J; hᵀ; gᵀ]` and which entries of the upper triangle of `M`
+/// are needed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Blocks {
+    /// Contact rows `k`.
+    pub k: usize,
+    /// Actuated rows `n_a`.
+    pub na: usize,
+    /// Task rows `m`.
+    pub m: usize,
+}
+
+impl Blocks {
+    /// First actuated column.
+    pub fn s0(&self) -> usize {
+        self.k
+    }
+    /// First task column.
+    pub fn t0(&self) -> usize {
+        self.k + self.na
+    }
+    /// Column of `h = b + g`.
+    pub fn h(&self) -> usize {
+        self.k + self.na + self.m
+    }
+    /// Column of `g`.
+    pub fn g(&self) -> usize {
+        self.h() + 1
+    }
+    /// Number of columns `r`.
+    pub fn r(&self) -> usize {
+        self.h() + 2
+    }
+    /// The columns `b ≥ a` of row `a` of `M` that are needed: a contact row pairs with everything (its
+    /// entries feed every Schur update); an actuated row with actuated and task rows (`Φ`, `J W`); a task
+    /// row with `h` and `g` (the drifts); `h` and `g` with nothing.
+    pub fn cols(&self, a: usize) -> Range<usize> {
+        if a < self.s0() {
+            a..self.r()
+        } else if a < self.t0() {
+            a..self.h()
+        } else if a < self.h() {
+            self.h()..self.r()
+        } else {
+            0..0
+        }
+    }
+}
+
+/// Forward substitution `L X = B` for `r` right-hand sides at once, `B` (nv × r) stored row-major in `x`
+/// with row stride `stride`, `L` the lower Cholesky factor (leading `nv × nv`) of [`crate::linalg`].
+pub(crate) fn forward_solve_rows(
+    l: &DMatrix<f64>,
+    nv: usize,
+    x: &mut [f64],
+    stride: usize,
+    r: usize,
+) {
+    let ld = l.nrows();
+    let ls = l.as_slice();
+    for j in 0..nv {
+        let (head, tail) = x.split_at_mut((j + 1) * stride);
+        let row_j = &mut head[j * stride..j * stride + r];
+        let col = &ls[j * ld..j * ld + nv];
+        let inv = 1.0 / col[j];
+        for v in row_j.iter_mut() {
+            *v *= inv;
+        }
+        for (n, &lij) in col[j + 1..].iter().enumerate() {
+            if lij == 0.0 {
+                continue;
+            }
+            let row_i = &mut tail[n * stride..n * stride + r];
+            for (v, &y) in row_i.iter_mut().zip(row_j.iter()) {
+                *v -= lij * y;
+            }
+        }
+    }
+}
+
+/// The needed upper-triangle entries of `M = R̂ᵀ R̂` (row-major, stride `stride`) from `R̂` (nv × r,
+/// row-major, the same stride).
+pub(crate) fn gram_upper(x: &[f64], nv: usize, blocks: &Blocks, m: &mut [f64], stride: usize) {
+    let r = blocks.r();
+    for a in 0..r {
+        let c = blocks.cols(a);
+        m[a * stride + c.start..a * stride + c.end].fill(0.0);
+    }
+    for i in 0..nv {
+        let row = &x[i * stride..i * stride + r];
+        for (a, &xa) in row.iter().enumerate() {
+            let c = blocks.cols(a);
+            if xa == 0.0 || c.is_empty() {
+                continue;
+            }
+            let dst = &mut m[a * stride + c.start..a * stride + c.end];
+            for (v, &xb) in dst.iter_mut().zip(&row[c]) {
+                *v += xa * xb;
+            }
+        }
+    }
+}
+
+/// `k` steps of Cholesky on the needed entries of `M` (upper triangle, row-major): afterwards row `p < k`
+/// holds `L_G[p, p]`, `L_G[q, p]` (columns `p < q < k`) and `Z[p, ·]` (columns ≥ k), and the trailing block
+/// holds `M'` (module docs). Returns false if a pivot is not positive and finite (`G` singular).
+pub(crate) fn partial_cholesky(m: &mut [f64], stride: usize, blocks: &Blocks) -> bool {
+    let r = blocks.r();
+    for p in 0..blocks.k {
+        let d = m[p * stride + p];
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let l = d.sqrt();
+        m[p * stride + p] = l;
+        let inv = 1.0 / l;
+        let (head, tail) = m.split_at_mut((p + 1) * stride);
+        let row_p = &mut head[p * stride..p * stride + r];
+        for v in &mut row_p[p + 1..] {
+            *v *= inv;
+        }
+        for a in p + 1..r {
+            let f = row_p[a];
+            let c = blocks.cols(a);
+            if f == 0.0 || c.is_empty() {
+                continue;
+            }
+            let off = (a - p - 1) * stride;
+            let dst = &mut tail[off + c.start..off + c.end];
+            for (v, &y) in dst.iter_mut().zip(&row_p[c]) {
+                *v -= f * y;
+            }
+        }
+    }
+    true
+}
+
+/// Solves `L_G w = v` in place (first `k` entries), `L_G` from [`partial_cholesky`].
+pub(crate) fn contact_forward(m: &[f64], stride: usize, k: usize, w: &mut [f64]) {
+    for i in 0..k {
+        let mut s = w[i];
+        for p in 0..i {
+            s -= m[p * stride + i] * w[p];
+        }
+        w[i] = s / m[i * stride + i];
+    }
+}
+
+/// Solves `L_Gᵀ x = y` in place (first `k` entries), `L_G` from [`partial_cholesky`].
+pub(crate) fn contact_backward(m: &[f64], stride: usize, k: usize, x: &mut [f64]) {
+    for i in (0..k).rev() {
+        let mut s = x[i];
+        for q in i + 1..k {
+            s -= m[i * stride + q] * x[q];
+        }
+        x[i] = s / m[i * stride + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::cholesky_in_place;
+
+    /// The batched kernels against dense nalgebra: `M'` = `X N_c A⁻¹ Yᵀ` on random data.
+    #[test]
+    fn schur_block_is_the_constrained_gram_matrix() {
+        let nv = 9;
+        let blocks = Blocks { k: 2, na: 3, m: 2 };
+        let r = blocks.r();
+        let b = DMatrix::from_fn(nv, nv, |i, j| ((i * 7 + j * 5 + 3) % 13) as f64 / 6.0 - 1.0);
+        let a = &b * b.transpose() + DMatrix::identity(nv, nv);
+        let rows = DMatrix::from_fn(r, nv, |i, j| ((i * 3 + j * 11 + 1) % 17) as f64 / 8.0 - 1.0);
+        let mut l = a.clone();
+        assert!(cholesky_in_place(&mut l, nv).is_some());
+        let stride = r + 1;
+        let mut x = vec![0.0; nv * stride];
+        for i in 0..nv {
+            for c in 0..r {
+                x[i * stride + c] = rows[(c, i)];
+            }
+        }
+        forward_solve_rows(&l, nv, &mut x, stride, r);
+        let mut m = vec![0.0; r * stride];
+        gram_upper(&x, nv, &blocks, &mut m, stride);
+        assert!(partial_cholesky(&mut m, stride, &blocks));
+        let ainv = a.clone().try_inverse().expect("SPD");
+        let jc = rows.rows(0, blocks.k).into_owned();
+        let g = &jc * &ainv * jc.transpose();
+        let nca = &ainv - &ainv * jc.transpose() * g.try_inverse().expect("G") * &jc * &ainv;
+        let full = &rows * &nca * rows.transpose();
+        let scale = full.amax();
+        for a in blocks.k..r {
+            for c in blocks.cols(a) {
+                // Rounding of a 9 × 9 SPD inverse with cond ≈ 1e2: 1e-12 of the scale is ample.
+                assert!(
+                    (m[a * stride + c] - full[(a, c)]).abs() < 1e-12 * scale,
+                    "M'[{a},{c}] = {} vs {}",
+                    m[a * stride + c],
+                    full[(a, c)]
+                );
+            }
+        }
+    }
+}
