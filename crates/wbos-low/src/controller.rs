@@ -241,7 +241,7 @@ impl WbosController {
         &self.data
     }
 
-    /// The projection workspace of the last tick (Λ_c, Φ, J*, Λ*, μ*, p*, F).
+    /// The projection workspace of the last tick (Φ, μ*, p*, F, τ, q̈, contact force).
     pub fn projection(&self) -> &Projection {
         &self.projection
     }

@@ -11,13 +11,15 @@
 //! (`N_c A⁻¹ = A⁻¹ − A⁻¹ J_cᵀ G⁻¹ J_c A⁻¹`, Eq. 40), and in the first `k` rows `L_Gᵀ` and `Z = L_G⁻¹ M_c·`
 //! (`G = L_G L_Gᵀ`).
 //!
-//! Only the blocks the projection reads are formed (see [`Blocks::cols`]).
+//! Only the blocks the projection reads are formed (see [`Blocks::cols`]). The actuated unit rows come
+//! last, sorted by dof: `L⁻¹ e_d` is zero above row `d`, so row `i` of `R̂` is non-zero only in the first
+//! `r_dense + active[i]` columns (`active[i]` = actuated dofs `≤ i`), and both kernels stop there.
 
 use std::ops::Range;
 
 use nalgebra::DMatrix;
 
-/// Column layout of the stack `R = [J_c; S; J; hᵀ; gᵀ]` and which entries of the upper triangle of `M`
+/// Column layout of the stack `R = [J_c; J; hᵀ; gᵀ; S]` and which entries of the upper triangle of `M`
 /// are needed.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Blocks {
@@ -30,54 +32,58 @@ pub(crate) struct Blocks {
 }
 
 impl Blocks {
-    /// First actuated column.
-    pub fn s0(&self) -> usize {
-        self.k
-    }
     /// First task column.
     pub fn t0(&self) -> usize {
-        self.k + self.na
+        self.k
     }
     /// Column of `h = b + g`.
     pub fn h(&self) -> usize {
-        self.k + self.na + self.m
+        self.k + self.m
     }
     /// Column of `g`.
     pub fn g(&self) -> usize {
         self.h() + 1
     }
-    /// Number of columns `r`.
-    pub fn r(&self) -> usize {
+    /// First actuated column; the columns before it are dense.
+    pub fn s0(&self) -> usize {
         self.h() + 2
     }
+    /// Number of columns `r`.
+    pub fn r(&self) -> usize {
+        self.s0() + self.na
+    }
     /// The columns `b ≥ a` of row `a` of `M` that are needed: a contact row pairs with everything (its
-    /// entries feed every Schur update); an actuated row with actuated and task rows (`Φ`, `J W`); a task
-    /// row with `h` and `g` (the drifts); `h` and `g` with nothing.
+    /// entries feed every Schur update); a task row with `h`, `g` (the drifts) and the actuated rows
+    /// (`J W`); an actuated row with the actuated rows (`Φ`); `h` and `g` with nothing.
     pub fn cols(&self, a: usize) -> Range<usize> {
-        if a < self.s0() {
+        if a < self.t0() {
             a..self.r()
-        } else if a < self.t0() {
-            a..self.h()
         } else if a < self.h() {
             self.h()..self.r()
-        } else {
+        } else if a < self.s0() {
             0..0
+        } else {
+            a..self.r()
         }
     }
 }
 
-/// Forward substitution `L X = B` for `r` right-hand sides at once, `B` (nv × r) stored row-major in `x`
-/// with row stride `stride`, `L` the lower Cholesky factor (leading `nv × nv`) of [`crate::linalg`].
+/// Forward substitution `L X = B` for all right-hand sides at once, `B` (nv × r) stored row-major in `x`
+/// with row stride `stride`, `L` the lower Cholesky factor (leading `nv × nv`) of [`crate::linalg`]. Row
+/// `j` of `B` must be zero from column `r_dense + active[j]` on, with `active` non-decreasing (module
+/// docs); the solution then is too.
 pub(crate) fn forward_solve_rows(
     l: &DMatrix<f64>,
     nv: usize,
     x: &mut [f64],
     stride: usize,
-    r: usize,
+    r_dense: usize,
+    active: &[usize],
 ) {
     let ld = l.nrows();
     let ls = l.as_slice();
     for j in 0..nv {
+        let r = r_dense + active[j];
         let (head, tail) = x.split_at_mut((j + 1) * stride);
         let row_j = &mut head[j * stride..j * stride + r];
         let col = &ls[j * ld..j * ld + nv];
@@ -98,17 +104,25 @@ pub(crate) fn forward_solve_rows(
 }
 
 /// The needed upper-triangle entries of `M = R̂ᵀ R̂` (row-major, stride `stride`) from `R̂` (nv × r,
-/// row-major, the same stride).
-pub(crate) fn gram_upper(x: &[f64], nv: usize, blocks: &Blocks, m: &mut [f64], stride: usize) {
-    let r = blocks.r();
-    for a in 0..r {
+/// row-major, the same stride, row `i` zero from column `s0 + active[i]` on).
+pub(crate) fn gram_upper(
+    x: &[f64],
+    nv: usize,
+    blocks: &Blocks,
+    active: &[usize],
+    m: &mut [f64],
+    stride: usize,
+) {
+    for a in 0..blocks.r() {
         let c = blocks.cols(a);
         m[a * stride + c.start..a * stride + c.end].fill(0.0);
     }
     for i in 0..nv {
+        let r = blocks.s0() + active[i];
         let row = &x[i * stride..i * stride + r];
         for (a, &xa) in row.iter().enumerate() {
             let c = blocks.cols(a);
+            let c = c.start..c.end.min(r);
             if xa == 0.0 || c.is_empty() {
                 continue;
             }
@@ -199,9 +213,11 @@ mod tests {
                 x[i * stride + c] = rows[(c, i)];
             }
         }
-        forward_solve_rows(&l, nv, &mut x, stride, r);
+        // Dense rows only: every actuated column counts as active from row 0.
+        let active = vec![blocks.na; nv];
+        forward_solve_rows(&l, nv, &mut x, stride, blocks.s0(), &active);
         let mut m = vec![0.0; r * stride];
-        gram_upper(&x, nv, &blocks, &mut m, stride);
+        gram_upper(&x, nv, &blocks, &active, &mut m, stride);
         assert!(partial_cholesky(&mut m, stride, &blocks));
         let ainv = a.clone().try_inverse().expect("SPD");
         let jc = rows.rows(0, blocks.k).into_owned();

@@ -135,7 +135,7 @@ pub struct ProjectionInput<'a> {
 /// Workspace and results of the projection. Results are valid for the first `k`, `m` rows of the last call.
 ///
 /// **How it is computed.** Every product `X A⁻¹ Yᵀ` of the equations above is an entry of the Gram matrix
-/// `M = R A⁻¹ Rᵀ` of the stack `R = [J_c; S; J; hᵀ; gᵀ]`, formed by one batched forward substitution with
+/// `M = R A⁻¹ Rᵀ` of the stack `R = [J_c; J; hᵀ; gᵀ; S]`, formed by one batched forward substitution with
 /// `A = L Lᵀ` ([`crate::gram`]). `k` Cholesky steps on `M` give `M' = R N_c A⁻¹ Rᵀ`, so `Φ = M'_SS`,
 /// `J W = M'_JS`, `J q̈_g = −M'_Jg`, `J q̈₀ = −M'_Jh − Zᵀ L_G⁻¹ J̇_c v` (`G = J_c A⁻¹ J_cᵀ = L_G L_Gᵀ`,
 /// `Z = L_G⁻¹ M_c·`), the contact force `f = −L_G⁻ᵀ (Z_S τ − Z_h + L_G⁻¹ J̇_c v)`, and the one full solve
@@ -155,6 +155,8 @@ pub struct Projection {
     gram: Vec<f64>,
     /// `L_G⁻¹ J̇_c v` (k).
     w_c: Vec<f64>,
+    /// `active[i]`: actuated dofs `≤ i` when the actuated dofs are sorted, else `n_a` (module `gram`).
+    active: Vec<usize>,
     /// `Φ` (n_a × n_a).
     pub phi: DMatrix<f64>,
     /// `L_Φ` (`Φ = L_Φ L_Φᵀ`) when `Φ` is well conditioned, else `Φ⁺` (n_a × n_a).
@@ -208,6 +210,16 @@ impl Projection {
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
             w_c: vec![0.0; kk],
+            // Unsorted dofs (never from the controller) fall back to dense rows.
+            active: (0..nv)
+                .map(|i| {
+                    if actuated.is_sorted() {
+                        actuated.iter().filter(|&&d| d <= i).count()
+                    } else {
+                        na
+                    }
+                })
+                .collect(),
             phi: DMatrix::zeros(na, na),
             phi_fact: DMatrix::zeros(na, na),
             scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
@@ -257,7 +269,7 @@ impl Projection {
         if k > self.w_c.len() || m > self.xdd0.len() {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
-        // R̂ = L⁻¹ Rᵀ for R = [J_c; S; J; hᵀ; gᵀ], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
+        // R̂ = L⁻¹ Rᵀ for R = [J_c; J; hᵀ; gᵀ; S], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
         // steps on it (module `gram`): the trailing block is M' = R N_c A⁻¹ Rᵀ.
         let blocks = Blocks { k, na, m };
         let (st, r) = (self.stride, blocks.r());
@@ -266,7 +278,7 @@ impl Projection {
             for c in 0..k {
                 row[c] = inp.jc[(c, i)];
             }
-            row[blocks.s0()..blocks.t0()].fill(0.0);
+            row[blocks.s0()..r].fill(0.0);
             for t in 0..m {
                 row[blocks.t0() + t] = inp.jt[(t, i)];
             }
@@ -276,8 +288,15 @@ impl Projection {
         for (c, &dof) in self.actuated.iter().enumerate() {
             self.r_hat[dof * st + blocks.s0() + c] = 1.0;
         }
-        forward_solve_rows(&self.l_a, nv, &mut self.r_hat, st, r);
-        gram_upper(&self.r_hat, nv, &blocks, &mut self.gram, st);
+        forward_solve_rows(
+            &self.l_a,
+            nv,
+            &mut self.r_hat,
+            st,
+            blocks.s0(),
+            &self.active,
+        );
+        gram_upper(&self.r_hat, nv, &blocks, &self.active, &mut self.gram, st);
         // G = J_c A⁻¹ J_cᵀ (Eq. 40) must be positive definite.
         if !partial_cholesky(&mut self.gram, st, &blocks) {
             return SolveStatus::Failed(FailReason::ContactSpace);
@@ -335,10 +354,10 @@ impl Projection {
         // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
         // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
         // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
-        for c in 0..na {
-            let row = &self.gram[(blocks.s0() + c) * st..];
-            for i in 0..m {
-                self.jwt[(c, i)] = row[blocks.t0() + i];
+        for i in 0..m {
+            let row = &self.gram[(blocks.t0() + i) * st..];
+            for c in 0..na {
+                self.jwt[(c, i)] = row[blocks.s0() + c];
             }
         }
         let ldf = self.phi_fact.nrows();
