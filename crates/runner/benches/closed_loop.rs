@@ -1,9 +1,9 @@
 //! Real-time factor of the closed loop (controller + plant) on each plant, and where the time goes.
 //!
 //! `cargo bench -p runner --bench closed_loop -- --warm-up-time 1 --measurement-time 3` (rapier), and with
-//! `--features mujoco` also the MuJoCo plant (issue 17 target: ≥ 50× real time). One iteration = 100 ticks (0.1 s simulated) of `stepping_in_place` from a fresh start after 0.5 s of
-//! stepping; the real-time factor is 0.1 s divided by the time per iteration. The controller / plant split
-//! is printed from the loop's own per-tick timing (means, and medians after the standing phase, which the
+//! `--features mujoco` also the MuJoCo plant (issue 17 target: ≥ 50× real time). One iteration = 100 ticks
+//! (0.1 s simulated) of `stepping_in_place` from a fresh start after 0.5 s of stepping; the real-time
+//! factor is 0.1 s divided by the time per iteration. The controller / plant split is printed from the loop's own per-tick timing (means, and medians after the standing phase, which the
 //! preemption spikes of a shared machine do not move).
 
 use std::hint::black_box;
@@ -48,12 +48,12 @@ fn bench_plant(c: &mut Criterion, plant: runner::plant_choice::PlantKind) {
     l.run_ticks(2000);
     let n = l.rows.len().max(1) as f64;
     let ctrl = l.rows.iter().map(|r| r.controller_us).sum::<f64>() / n;
-    let plant = l.rows.iter().map(|r| r.plant_us).sum::<f64>() / n;
+    let step = l.rows.iter().map(|r| r.plant_us).sum::<f64>() / n;
     eprintln!(
-        "{}: closed loop over {} ticks: controller {ctrl:.1} µs, plant {plant:.1} µs per tick, real-time factor {:.1} (stopped: {:?})",
+        "{}: closed loop over {} ticks: controller {ctrl:.1} µs, plant {step:.1} µs per tick, real-time factor {:.1} (stopped: {:?})",
         plant.name(),
         l.rows.len(),
-        1000.0 / (ctrl + plant),
+        1000.0 / (ctrl + step),
         l.stop
     );
     // Medians after the standing phase: robust to the preemption spikes of a shared machine.
