@@ -136,7 +136,7 @@ pub struct ProjectionInput<'a> {
 ///
 /// **How it is computed.** Every product `X A⁻¹ Yᵀ` of the equations above is an entry of the Gram matrix
 /// `M = R A⁻¹ Rᵀ` of the stack `R = [J_c; J; hᵀ; gᵀ; S]`, formed by one batched forward substitution with
-/// `A = L Lᵀ` ([`crate::gram`]). `k` Cholesky steps on `M` give `M' = R N_c A⁻¹ Rᵀ`, so `Φ = M'_SS`,
+/// `A = L Lᵀ` (module `gram`). `k` Cholesky steps on `M` give `M' = R N_c A⁻¹ Rᵀ`, so `Φ = M'_SS`,
 /// `J W = M'_JS`, `J q̈_g = −M'_Jg`, `J q̈₀ = −M'_Jh − Zᵀ L_G⁻¹ J̇_c v` (`G = J_c A⁻¹ J_cᵀ = L_G L_Gᵀ`,
 /// `Z = L_G⁻¹ M_c·`), the contact force `f = −L_G⁻ᵀ (Z_S τ − Z_h + L_G⁻¹ J̇_c v)`, and the one full solve
 /// left is the prediction `q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f)` (from `A q̈ + h = Sᵀ τ + J_cᵀ f`). No `nv × nv`
