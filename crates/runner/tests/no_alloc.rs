@@ -19,7 +19,16 @@ static LOOP_ALLOCS: AtomicUsize = AtomicUsize::new(0);
 static PLANT_ALLOCS: AtomicUsize = AtomicUsize::new(0);
 static IN_PLANT: AtomicBool = AtomicBool::new(false);
 
+thread_local! {
+    /// Whether allocations of this thread are counted: only the test's own thread is, since the test
+    /// harness's threads allocate at times of their own (seen as 4 stray allocations on a loaded machine).
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 fn count() {
+    if !COUNTED.try_with(std::cell::Cell::get).unwrap_or(false) {
+        return;
+    }
     if IN_PLANT.load(Ordering::SeqCst) {
         PLANT_ALLOCS.fetch_add(1, Ordering::SeqCst);
     } else {
@@ -89,6 +98,7 @@ impl Plant for Marked {
 /// loop's allocations (setting up another loop), and the plant's count shows it sees rapier's.
 #[test]
 fn a_walking_tick_allocates_nothing_after_warm_up() {
+    COUNTED.with(|c| c.set(true));
     let path = runner::workspace_root().join("scenarios/walk_forward.toml");
     let scenario = runner::Scenario::load(&path).expect("scenario");
     let plant = Marked(rapier_plant(&scenario, &path).expect("plant"));

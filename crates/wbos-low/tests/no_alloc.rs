@@ -15,10 +15,23 @@ use wbos_low::{GaitEvent, GaitSettings, GaitStateMachine, RobotModel};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether allocations of this thread are counted: only the test's own thread is, since the test
+    /// harness's threads allocate at times of their own (4 allocations in 1 of 3 runs on a loaded machine
+    /// when every thread was counted).
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.try_with(std::cell::Cell::get).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -27,7 +40,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -38,6 +51,15 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn controller_tick_does_not_allocate_after_warm_up() {
+    COUNTED.with(|c| c.set(true));
+    // Positive control: an allocation on this thread is counted.
+    let before = ALLOCS.load(Ordering::SeqCst);
+    drop(std::hint::black_box(vec![0u8; 16]));
+    assert_eq!(
+        ALLOCS.load(Ordering::SeqCst) - before,
+        1,
+        "the counter counts"
+    );
     let model = RobotModel::from_urdf_path(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf"),
     )
