@@ -60,3 +60,12 @@ pub(super) fn base_of_estimate(e: &Estimate) -> BaseState {
         v: e.v_world_torso.into(),
     }
 }
+
+impl<P: biped_sim::Plant> super::ClosedLoop<P> {
+    /// The plant, mutably, between ticks: for a plant whose state its owner sets from outside each tick
+    /// (the Python bindings' external plant, driven by the user's own simulator). Changing a simulating
+    /// plant's state here is a teleport the loop does not know of.
+    pub fn plant_mut(&mut self) -> &mut P {
+        &mut self.plant
+    }
+}

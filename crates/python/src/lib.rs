@@ -1,0 +1,41 @@
+//! # biped-locomotion-py — the Python module `biped_locomotion`
+//!
+//! pyo3 bindings of the workspace: [`planner`] (planner-high), [`height`] (com-mid), [`model`] (wbos-low's
+//! RobotModel), [`scenario`] (runner's `run_scenario`, logs, the MJCF export), [`walking`] (the whole
+//! controller around an [`external_plant::ExternalPlant`], for the user's own simulator) and [`simulator`]
+//! (biped-sim's rapier plant). Build and install with `pip install ./crates/python` (maturin, abi3 wheel for
+//! CPython ≥ 3.9); see docs/python.md.
+#![deny(missing_docs)]
+
+pub mod convert;
+pub mod errors;
+pub mod external_plant;
+pub mod height;
+pub mod model;
+pub mod planner;
+pub mod scenario;
+pub mod simulator;
+pub mod walking;
+
+use pyo3::prelude::*;
+
+/// The module `biped_locomotion`.
+#[pymodule]
+fn biped_locomotion(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<model::PyRobotModel>()?;
+    m.add_class::<planner::PyPlanner>()?;
+    m.add_class::<planner::PyWalkPlan>()?;
+    m.add_class::<height::PyHeightController>()?;
+    m.add_class::<walking::PyWalkingController>()?;
+    m.add_class::<simulator::PySimulator>()?;
+    m.add_function(wrap_pyfunction!(height::nominal_orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::load_log, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::export_mjcf, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "REPOSITORY_ROOT",
+        runner::workspace_root().display().to_string(),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,207 @@
+//! Scenarios from Python: `run_scenario` (the path of `cargo xtask run-scenario`), `load_log` (a run's
+//! `log.csv` as numpy columns), `export_mjcf`, and what a plant of a scenario is built from.
+
+use std::path::{Path, PathBuf};
+
+use biped_sim::{BoxObstacle, InitialState, RobotSpec, SimSettings, World};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use runner::Scenario;
+use runner::plant_choice::PlantKind;
+
+use crate::errors::{run_error, runtime_error, value_error};
+
+/// A scenario by name (`scenarios/<name>.toml` of the repository the module was built from) or path, with
+/// its `plant` overridden by `plant` ("rapier" | "mujoco") when given.
+pub fn load_scenario(name_or_path: &str, plant: Option<&str>) -> PyResult<(PathBuf, Scenario)> {
+    let path = runner::scenario::locate(name_or_path).map_err(value_error)?;
+    let mut s = Scenario::load(&path).map_err(value_error)?;
+    if let Some(name) = plant {
+        let kind = PlantKind::parse(name).map_err(|e| value_error(format!("plant: {e}")))?;
+        if !kind.available() {
+            return Err(value_error(format!(
+                "plant {name}: {}",
+                runner::plant_choice::MUJOCO_DISABLED
+            )));
+        }
+        s.plant = kind;
+    }
+    Ok((path, s))
+}
+
+/// What a plant of the scenario is built from: the robot (with the scenario's model error), the plant
+/// settings, the world (flat ground at z = 0 and the scenario's boxes) and the standing start at the
+/// scenario's start pose (feet lowered onto the ground by the plant). The runner's own plant setup does the
+/// same (runner::closed_loop); `tests/test_walking.py` checks the two agree through the initial state.
+pub fn plant_inputs(
+    s: &Scenario,
+    scenario_path: &Path,
+) -> PyResult<(RobotSpec, SimSettings, World, InitialState)> {
+    let robot = s.load_robot(scenario_path).map_err(value_error)?;
+    let [x, y, yaw] = s.route.start_pose();
+    let initial = robot.standing(Isometry3::from_parts(
+        Translation3::new(x, y, robot.description.leg_length_m + 0.1),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+    ));
+    let foot_links = robot.foot_links();
+    let mut spec = robot.spec;
+    s.model_error.apply(&mut spec).map_err(|link| {
+        value_error(format!(
+            "{}: model_error.link_mass_scale.{link}: the robot has no link `{link}`",
+            scenario_path.display()
+        ))
+    })?;
+    let settings = SimSettings {
+        ground_friction: s.ground.friction,
+        foot_links,
+        ..SimSettings::default()
+    };
+    let world = World {
+        ground_height: Some(0.0),
+        obstacles: s
+            .obstacles
+            .iter()
+            .map(|o| BoxObstacle {
+                iso_world_box: Isometry3::from_parts(
+                    Translation3::new(o.position_m[0], o.position_m[1], 0.5 * o.size_m[2]),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, o.yaw_rad),
+                ),
+                size: Vector3::from(o.size_m),
+            })
+            .collect(),
+    };
+    Ok((spec, settings, world, initial))
+}
+
+/// A JSON value as Python objects (through the `json` module).
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (v.to_string(),))
+}
+
+/// Runs a scenario (name or path) to its end or a fall and writes its outputs (summary.json, log.csv,
+/// steps.csv, plots, report.html) into `out` (default: `runs/<scenario>/` of the repository, as the CLI).
+/// `plant` overrides the scenario's simulator ("rapier"; "mujoco" needs a build with the feature).
+/// Returns the summary (what summary.json holds) as a dict. The GIL is released during the run.
+///
+/// Raises ValueError with the runner's message for a bad scenario, RuntimeError when the outputs cannot be
+/// written.
+#[pyfunction]
+#[pyo3(signature = (name_or_path, out = None, plant = None))]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    name_or_path: &str,
+    out: Option<PathBuf>,
+    plant: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (path, s) = load_scenario(name_or_path, plant)?;
+    let out = out.unwrap_or_else(|| runner::workspace_root().join("runs").join(&s.name));
+    let report = py
+        .detach(|| runner::run_scenario(&path, &s, &out, &mut |_| {}))
+        .map_err(run_error)?;
+    let v = serde_json::to_value(&report.summary).map_err(runtime_error)?;
+    json_to_py(py, &v)
+}
+
+/// One parsed CSV column: numbers when every entry is one, text otherwise.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// Every entry parsed as a number.
+    Numbers(Vec<f64>),
+    /// At least one entry is not a number.
+    Text(Vec<String>),
+}
+
+/// Parses CSV text with a header line into named columns. Errors name the line that has the wrong number of
+/// fields.
+pub fn parse_csv(text: &str, what: &str) -> Result<Vec<(String, Column)>, String> {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .ok_or_else(|| format!("{what} is empty"))?
+        .split(',')
+        .map(|h| h.trim().to_owned())
+        .collect();
+    let mut text_cols: Vec<Vec<String>> = vec![Vec::new(); header.len()];
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != header.len() {
+            return Err(format!(
+                "{what}: line {} has {} fields, the header {}",
+                k + 2,
+                fields.len(),
+                header.len()
+            ));
+        }
+        for (c, f) in fields.iter().enumerate() {
+            text_cols[c].push(f.trim().to_owned());
+        }
+    }
+    Ok(header
+        .into_iter()
+        .zip(text_cols)
+        .map(|(h, col)| {
+            let numbers: Option<Vec<f64>> = col.iter().map(|x| x.parse::<f64>().ok()).collect();
+            (h, numbers.map_or(Column::Text(col), Column::Numbers))
+        })
+        .collect())
+}
+
+/// The log of a run (`dir/log.csv`, as `run_scenario` or `cargo xtask run-scenario` write it) as a dict of
+/// numpy arrays, one per column (float64; text columns such as `stance` as numpy string arrays), ready for
+/// `pandas.DataFrame(log)`. Columns and units: docs/python.md and the runner's log documentation (t [s],
+/// com_* [m, m/s], tau_<joint> [N·m], …). Raises ValueError for a missing or malformed file.
+#[pyfunction]
+pub fn load_log<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let file = dir.join("log.csv");
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| value_error(format!("cannot read {}: {e}", file.display())))?;
+    let cols = py
+        .detach(|| parse_csv(&text, &file.display().to_string()))
+        .map_err(value_error)?;
+    let np = py.import("numpy")?;
+    let d = PyDict::new(py);
+    for (name, col) in cols {
+        match col {
+            Column::Numbers(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
+            Column::Text(v) => d.set_item(name, np.call_method1("array", (v,))?)?,
+        }
+    }
+    Ok(d)
+}
+
+/// The MJCF (MuJoCo XML) of a scenario's robot and world: the model biped-sim's MuJoCo plant loads (pure
+/// string generation, no MuJoCo needed). Raises ValueError for a bad scenario or robot.
+#[pyfunction]
+#[pyo3(signature = (scenario = "walk_forward"))]
+pub fn export_mjcf(scenario: &str) -> PyResult<String> {
+    let (path, s) = load_scenario(scenario, None)?;
+    let (spec, settings, world, _) = plant_inputs(&s, &path)?;
+    biped_sim::mujoco::write_mjcf(&spec, &settings, &world, false)
+        .map(|m| m.xml)
+        .map_err(value_error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_columns_are_numbers_or_text_and_a_short_line_is_named() {
+        let cols = parse_csv("t,stance\n0.0,left\n0.001,double\n", "log").expect("parses");
+        assert_eq!(cols[0], ("t".into(), Column::Numbers(vec![0.0, 0.001])));
+        assert_eq!(
+            cols[1],
+            (
+                "stance".into(),
+                Column::Text(vec!["left".into(), "double".into()])
+            )
+        );
+        let err = parse_csv("a,b\n1,2\n3\n", "log").expect_err("short line");
+        assert!(err.contains("line 3"), "{err}");
+    }
+}
