@@ -67,7 +67,7 @@ def test_a_frame_convention_mistake_makes_it_fall():
         return q, v
 
     ctrl, _ = python_loop(4.0, corrupt=wrong)
-    assert ctrl.stop_reason is not None or len(ctrl.steps()) < 6
+    assert ctrl.stop_reason is not None
 
 
 def test_step_errors_raise_with_the_rust_message():
