@@ -169,6 +169,9 @@ def walk(scenario="walk_forward", duration=10.0, verbose=True):
         "x_m": float(sim.data.qpos[0]),
         "y_m": float(sim.data.qpos[1]),
         "controller_us_per_call": 1e6 * t_ctrl / max(ticks, 1),
+        # The tick's own time inside Rust (the runner's controller_us, averaged): the rest of a call is the
+        # Python binding's overhead (argument conversion, the external plant, the GIL release).
+        "rust_tick_us": ctrl.summary()["mean_controller_us"],
         "rtf": sim.data.time / wall,
     }
     if verbose:
@@ -183,7 +186,9 @@ def walk(scenario="walk_forward", duration=10.0, verbose=True):
                   f"min {np.min(swing):.3f} s, max {np.max(swing):.3f} s")
         print(f"  torso at x = {out['x_m']:.3f} m, y = {out['y_m']:.3f} m; "
               f"{'FELL: ' + fell if fell else 'no fall'}")
-        print(f"  WalkingController.step: {out['controller_us_per_call']:.1f} us per call; "
+        print(f"  WalkingController.step: {out['controller_us_per_call']:.1f} us per call, of which "
+              f"{out['rust_tick_us']:.1f} us the Rust tick (overhead "
+              f"{out['controller_us_per_call'] - out['rust_tick_us']:.1f} us); "
               f"Python + MuJoCo loop RTF {out['rtf']:.2f}")
     return out
 
