@@ -75,7 +75,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_com_jacobian_is_the_com_
 def test_bad_inputs_raise_value_error_with_the_rust_message():
     with pytest.raises(ValueError) as e:
         bl.RobotModel(str(ROOT / "robots/no_such_robot.urdf"))
-    cli = xtask("inspect-model", "robots/no_such_robot.urdf", check=False)
+    cli = xtask("inspect-model", str(ROOT / "robots/no_such_robot.urdf"), check=False)
     assert cli.returncode == 2
     assert str(e.value) in cli.stderr
     m = bl.RobotModel(str(ROOT / "robots/biped.toml"))
