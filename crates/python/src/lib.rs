@@ -6,6 +6,9 @@
 //! (biped-sim's rapier plant). Build and install with `pip install ./crates/python` (maturin, abi3 wheel for
 //! CPython ≥ 3.9); see docs/python.md.
 #![deny(missing_docs)]
+// The doc comments of the bound items are also their Python docstrings, where units read `[m]`, `[N·m]` as
+// plain text; rustdoc would take each for an intra-doc link.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod convert;
 pub mod errors;

@@ -154,7 +154,7 @@ pub fn parse_csv(text: &str, what: &str) -> Result<Vec<(String, Column)>, String
 /// The log of a run (`dir/log.csv`, as `run_scenario` or `cargo xtask run-scenario` write it) as a dict of
 /// numpy arrays, one per column (float64; text columns such as `stance` as numpy string arrays), ready for
 /// `pandas.DataFrame(log)`. Columns and units: docs/python.md and the runner's log documentation (t [s],
-/// com_* [m, m/s], tau_<joint> [N·m], …). Raises ValueError for a missing or malformed file.
+/// com_* [m, m/s], `tau_<joint>` [N·m], …). Raises ValueError for a missing or malformed file.
 #[pyfunction]
 pub fn load_log<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let file = dir.join("log.csv");
