@@ -115,3 +115,31 @@ def test_the_mujoco_example_walks_ten_seconds():
     assert len(out["steps"]) >= 20
     # It walks forward along the plan (walk_forward goes +x): at least 2 m in 10 s.
     assert out["x_m"] > 2.0
+
+
+def test_the_scenarios_pushes_are_handed_over_and_the_robot_recovers_from_them():
+    """push_recovery (a 4.2 N·s push at t = 3 s, which the Rust loop survives): the controller hands the push
+    to the caller at its time, the caller applies it in its simulator, and the robot keeps walking."""
+    ctrl = bl.WalkingController("push_recovery")
+    sim = bl.Simulator("push_recovery")
+    model = bl.RobotModel(str(ROOT / "robots/biped.toml"))
+    handed, vy_com = [], {}
+    for _ in range(int(round(6.0 / ctrl.dt))):
+        s = sim.state()
+        for t_mark in (2.999, 3.011):
+            if abs(s["t"] - t_mark) < 0.5 * ctrl.dt:
+                vy_com[t_mark] = (model.com_jacobian(s["q"]) @ s["v"])[1]
+        tau = ctrl.step(s["t"], s["q"], s["v"], s["contacts"], s["foot_forces"])
+        for p in ctrl.take_pushes():
+            handed.append((s["t"], p))
+            sim.push(p["link"], p["f_world"], p["duration"], p["p_link_point"])
+        sim.step(tau)
+        assert ctrl.stop_reason is None, ctrl.stop_reason
+    assert len(handed) == 1
+    t, p = handed[0]
+    # Started at the tick that reaches t_s = 3 s (one period of tolerance for the tick grid).
+    assert abs(t - 3.0) <= ctrl.dt + 1e-9
+    assert p["f_world"] == [0.0, 2100.0, 0.0] and p["duration"] == pytest.approx(0.002)
+    # The push reached the simulated robot: 4.2 N·s on 29.3 kg is 0.143 m/s of lateral CoM velocity; stepping
+    # in place changes it by ~0.02 m/s over the same 12 ms, so more than half the impulse's share shows it.
+    assert vy_com[3.011] - vy_com[2.999] > 0.5 * 4.2 / sim.total_mass
