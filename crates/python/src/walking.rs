@@ -45,7 +45,9 @@ pub fn foot_forces(
 #[pyclass(name = "WalkingController", module = "biped_locomotion")]
 #[derive(Debug)]
 pub struct PyWalkingController {
-    lp: ClosedLoop<ExternalPlant>,
+    /// In a mutex only to make the class `Sync` (pyo3 requires it); every method holds `&mut self`, so it is
+    /// reached with `get_mut`, never locked.
+    lp: std::sync::Mutex<ClosedLoop<ExternalPlant>>,
     mjcf: String,
     foot_links: Vec<String>,
     /// MJCF geom name → foot index (−1: a body geom).
@@ -53,6 +55,14 @@ pub struct PyWalkingController {
     settings: biped_sim::SimSettings,
     q0: Vec<f64>,
     v0: Vec<f64>,
+}
+
+impl PyWalkingController {
+    fn lp(&mut self) -> &mut ClosedLoop<ExternalPlant> {
+        self.lp
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 }
 
 #[pymethods]
@@ -83,14 +93,16 @@ impl PyWalkingController {
         };
         let (q0, v0) = runner::convert::sensed_to_qv(&sensed).map_err(value_error)?;
         let plant = ExternalPlant::new(&spec, settings.dt, sensed);
-        let lp = ClosedLoop::with_plant(&s, &path, plant).map_err(run_error)?;
+        let mut lp = ClosedLoop::with_plant(&s, &path, plant).map_err(run_error)?;
+        // Steps and statistics only: memory stays bounded however long the caller's loop runs.
+        lp.stream_only();
         let geoms = mjcf
             .geoms
             .iter()
             .map(|g| (g.name.clone(), g.foot.map_or(-1, |f| f as i64)))
             .collect();
         Ok(Self {
-            lp,
+            lp: std::sync::Mutex::new(lp),
             mjcf: mjcf.xml,
             foot_links: settings.foot_links.clone(),
             geoms,
@@ -117,19 +129,20 @@ impl PyWalkingController {
         contacts: Vec<bool>,
         foot_forces: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if let Some(stop) = &self.lp.stop {
+        let n_feet = self.foot_links.len();
+        let (nq, nv) = (self.q0.len(), self.v0.len());
+        let lp = self.lp();
+        if let Some(stop) = &lp.stop {
             return Err(runtime_error(format!("the controller has stopped: {stop}")));
         }
-        let q = vector(&q, "q", Some(self.q0.len()))?;
-        let v = vector(&v, "v", Some(self.v0.len()))?;
-        let f = self::foot_forces(foot_forces.as_ref(), self.foot_links.len())?;
-        self.lp
-            .plant_mut()
+        let q = vector(&q, "q", Some(nq))?;
+        let v = vector(&v, "v", Some(nv))?;
+        let f = self::foot_forces(foot_forces.as_ref(), n_feet)?;
+        lp.plant_mut()
             .set_state(t, &q, &v, &contacts, f.as_deref())
             .map_err(value_error)?;
-        let lp = &mut self.lp;
         py.detach(|| lp.run_ticks(1));
-        Ok(array1(py, self.lp.plant().torques()))
+        Ok(array1(py, lp.plant().torques()))
     }
 
     /// The standing start (q, v) the controller expects at t = 0: feet on the ground at the scenario's start.
@@ -142,16 +155,16 @@ impl PyWalkingController {
 
     /// Control period [s]: call `step` once per period.
     #[getter]
-    fn dt(&self) -> f64 {
+    fn dt(&mut self) -> f64 {
         use biped_sim::Plant;
-        self.lp.plant().dt()
+        self.lp().plant().dt()
     }
 
     /// Moving joints, in q[7:] / v[6:] order.
     #[getter]
-    fn joint_names(&self) -> Vec<String> {
+    fn joint_names(&mut self) -> Vec<String> {
         use biped_sim::Plant;
-        self.lp
+        self.lp()
             .plant()
             .joint_info()
             .iter()
@@ -161,8 +174,8 @@ impl PyWalkingController {
 
     /// Actuated joints, in the order of the returned torques.
     #[getter]
-    fn actuated_joint_names(&self) -> Vec<String> {
-        self.lp.actuated_joint_names()
+    fn actuated_joint_names(&mut self) -> Vec<String> {
+        self.lp().actuated_joint_names()
     }
 
     /// Foot links, in the order of `contacts`.
@@ -201,22 +214,22 @@ impl PyWalkingController {
 
     /// The plan being followed.
     #[getter]
-    fn plan(&self) -> PyWalkPlan {
+    fn plan(&mut self) -> PyWalkPlan {
         PyWalkPlan {
-            plan: self.lp.plan.clone(),
+            plan: self.lp().plan.clone(),
         }
     }
 
     /// Why the controller stopped (a fall), or None while it runs.
     #[getter]
-    fn stop_reason(&self) -> Option<String> {
-        self.lp.stop.as_ref().map(ToString::to_string)
+    fn stop_reason(&mut self) -> Option<String> {
+        self.lp().stop.as_ref().map(ToString::to_string)
     }
 
     /// Completed steps: dicts of swing ("left"/"right"), t_start [s], t_end [s], swing_time [s],
     /// p_world_touchdown (x, y) [m].
-    fn steps<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.lp
+    fn steps<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.lp()
             .steps
             .iter()
             .map(|s| {
@@ -232,15 +245,15 @@ impl PyWalkingController {
     }
 
     /// The run's summary so far (what summary.json would hold) as a dict.
-    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::to_value(self.lp.summary()).map_err(runtime_error)?;
+    fn summary<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.lp().summary()).map_err(runtime_error)?;
         json_to_py(py, &v)
     }
 
     /// The scenario's pushes that started since the last call, for the caller to apply in its simulator:
     /// dicts of link, p_link_point (3,) [m, link frame], f_world (3,) [N], duration [s].
     fn take_pushes<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.lp
+        self.lp()
             .plant_mut()
             .take_pushes()
             .into_iter()
