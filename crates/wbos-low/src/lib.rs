@@ -7,10 +7,12 @@ use nalgebra::DVector;
 
 pub mod config;
 pub mod controller;
+pub mod deflation;
 pub mod dynamics;
 pub mod error;
 pub mod foot_placement;
 pub mod gait;
+mod gram;
 pub mod linalg;
 pub mod load;
 pub mod model;

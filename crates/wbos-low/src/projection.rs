@@ -24,9 +24,12 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SettingsError;
 
+use crate::deflation::{DeflationWork, rank_one_deficient_pinv};
+use crate::gram::{
+    Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
+};
 use crate::linalg::{
-    cholesky_in_place, cholesky_inverse, cholesky_solve_in_place, cholesky_solve_vec,
-    symmetric_pinv, symmetrize,
+    backward_solve, cholesky_in_place, cholesky_solve_vec, forward_solve, symmetric_pinv,
 };
 
 /// How the last projection was solved.
@@ -130,35 +133,42 @@ pub struct ProjectionInput<'a> {
 }
 
 /// Workspace and results of the projection. Results are valid for the first `k`, `m` rows of the last call.
+///
+/// **How it is computed.** Every product `X A⁻¹ Yᵀ` of the equations above is an entry of the Gram matrix
+/// `M = R A⁻¹ Rᵀ` of the stack `R = [J_c; J; hᵀ; gᵀ; S]`, formed by one batched forward substitution with
+/// `A = L Lᵀ` (module `gram`). `k` Cholesky steps on `M` give `M' = R N_c A⁻¹ Rᵀ`, so `Φ = M'_SS`,
+/// `J W = M'_JS`, `J q̈_g = −M'_Jg`, `J q̈₀ = −M'_Jh − Zᵀ L_G⁻¹ J̇_c v` (`G = J_c A⁻¹ J_cᵀ = L_G L_Gᵀ`,
+/// `Z = L_G⁻¹ M_c·`), the contact force `f = −L_G⁻ᵀ (Z_S τ − Z_h + L_G⁻¹ J̇_c v)`, and the one full solve
+/// left is the prediction `q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f)` (from `A q̈ + h = Sᵀ τ + J_cᵀ f`). No `nv × nv`
+/// inverse, no `nv × n_a` matrix `W` and no `Λ_c` is formed.
 #[derive(Debug, Clone)]
 pub struct Projection {
     nv: usize,
     actuated: Vec<usize>,
     settings: ProjectionSettings,
     l_a: DMatrix<f64>,
-    y: DMatrix<f64>,
-    g_c: DMatrix<f64>,
-    /// `Λ_c` (k × k) `[kg]`.
-    pub lambda_c: DMatrix<f64>,
-    w: DMatrix<f64>,
+    /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
+    stride: usize,
+    /// `R̂ = L⁻¹ Rᵀ` (nv × r, row-major).
+    r_hat: Vec<f64>,
+    /// Needed entries of `M`, then of its partial Cholesky factorisation (r × r, row-major upper triangle).
+    gram: Vec<f64>,
+    /// `L_G⁻¹ J̇_c v` (k).
+    w_c: Vec<f64>,
+    /// `active[i]`: actuated dofs `≤ i` when the actuated dofs are sorted, else `n_a` (module `gram`).
+    active: Vec<usize>,
     /// `Φ` (n_a × n_a).
     pub phi: DMatrix<f64>,
-    /// `Φ⁺` (n_a × n_a).
-    pub phi_pinv: DMatrix<f64>,
+    /// `L_Φ` (`Φ = L_Φ L_Φᵀ`) when `Φ` is well conditioned, else `Φ⁺` (n_a × n_a).
+    phi_fact: DMatrix<f64>,
     scratch: DMatrix<f64>,
     vecs: DMatrix<f64>,
-    jw: DMatrix<f64>,
-    /// `Jcᵀ` (nv × k), `Jᵀ` (nv × m), `(J W)ᵀ` (n_a × m), `J*ᵀ` (n_a × m): transposed copies so that every
-    /// inner product below runs over contiguous columns.
-    jct: DMatrix<f64>,
-    jtt: DMatrix<f64>,
+    deflation: DeflationWork,
+    /// `(J W)ᵀ` (n_a × m), and `L_Φ⁻¹ (J W)ᵀ` or `J*ᵀ` (n_a × m): columns are tasks.
     jwt: DMatrix<f64>,
     jst: DMatrix<f64>,
-    /// `J*` (m × n_a).
-    pub j_star: DMatrix<f64>,
+    /// `Ω = J* Φ J*ᵀ` (m × m), whose inverse is `Λ*` (Eq. 42).
     omega: DMatrix<f64>,
-    /// `Λ*` (m × m).
-    pub lambda_star: DMatrix<f64>,
     /// `μ*` (m).
     pub mu_star: DVector<f64>,
     /// `p*` (m).
@@ -171,10 +181,6 @@ pub struct Projection {
     pub qdd: DVector<f64>,
     /// Contact force implied, first `k` entries: `f = −Λ_c (J_c A⁻¹ (Sᵀ τ − h) + J̇_c v)` `[N]`.
     pub contact_force: DVector<f64>,
-    z: Vec<f64>,
-    zg: Vec<f64>,
-    qdd0: DVector<f64>,
-    qddg: DVector<f64>,
     xdd0: DVector<f64>,
     tmpk: DVector<f64>,
     tmpm: DVector<f64>,
@@ -194,37 +200,40 @@ impl Projection {
     ) -> Self {
         let na = actuated.len();
         let (kk, mm) = (max_contacts.max(1), max_tasks.max(1));
+        let stride = kk + na + mm + 2;
         Self {
             nv,
             actuated: actuated.to_vec(),
             settings,
             l_a: DMatrix::zeros(nv, nv),
-            y: DMatrix::zeros(nv, kk),
-            g_c: DMatrix::zeros(kk, kk),
-            lambda_c: DMatrix::zeros(kk, kk),
-            w: DMatrix::zeros(nv, na),
+            stride,
+            r_hat: vec![0.0; nv * stride],
+            gram: vec![0.0; stride * stride],
+            w_c: vec![0.0; kk],
+            // Unsorted dofs (never from the controller) fall back to dense rows.
+            active: (0..nv)
+                .map(|i| {
+                    if actuated.is_sorted() {
+                        actuated.iter().filter(|&&d| d <= i).count()
+                    } else {
+                        na
+                    }
+                })
+                .collect(),
             phi: DMatrix::zeros(na, na),
-            phi_pinv: DMatrix::zeros(na, na),
+            phi_fact: DMatrix::zeros(na, na),
             scratch: DMatrix::zeros(na.max(mm), na.max(mm)),
             vecs: DMatrix::zeros(na, na),
-            jw: DMatrix::zeros(mm, na),
-            jct: DMatrix::zeros(nv, kk),
-            jtt: DMatrix::zeros(nv, mm),
+            deflation: DeflationWork::new(na),
             jwt: DMatrix::zeros(na, mm),
             jst: DMatrix::zeros(na, mm),
-            j_star: DMatrix::zeros(mm, na),
             omega: DMatrix::zeros(mm, mm),
-            lambda_star: DMatrix::zeros(mm, mm),
             mu_star: DVector::zeros(mm),
             p_star: DVector::zeros(mm),
             force: DVector::zeros(mm),
             tau: DVector::zeros(na),
             qdd: DVector::zeros(nv),
             contact_force: DVector::zeros(kk),
-            z: vec![0.0; nv],
-            zg: vec![0.0; nv],
-            qdd0: DVector::zeros(nv),
-            qddg: DVector::zeros(nv),
             xdd0: DVector::zeros(mm),
             tmpk: DVector::zeros(kk),
             tmpm: DVector::zeros(mm),
@@ -257,125 +266,126 @@ impl Projection {
         if cholesky_in_place(&mut self.l_a, nv).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
         }
-        // Y = A⁻¹ J_cᵀ (nv × k); G = J_c Y; Λ_c = G⁻¹ (Eq. 40). Only the lower triangle of G is formed: it is
-        // all the Cholesky factorisation reads.
-        for c in 0..k {
-            for r in 0..nv {
-                let x = inp.jc[(c, r)];
-                self.jct[(r, c)] = x;
-                self.y[(r, c)] = x;
-            }
+        if k > self.w_c.len() || m > self.xdd0.len() {
+            return SolveStatus::Failed(FailReason::NonFinite);
         }
-        cholesky_solve_in_place(&self.l_a, nv, &mut self.y, k);
-        for j in 0..k {
-            let yj = col(&self.y, j, nv);
-            for i in j..k {
-                self.g_c[(i, j)] = dot(col(&self.jct, i, nv), yj);
+        // R̂ = L⁻¹ Rᵀ for R = [J_c; J; hᵀ; gᵀ; S], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
+        // steps on it (module `gram`): the trailing block is M' = R N_c A⁻¹ Rᵀ.
+        let blocks = Blocks { k, na, m };
+        let (st, r) = (self.stride, blocks.r());
+        for i in 0..nv {
+            let row = &mut self.r_hat[i * st..i * st + r];
+            for c in 0..k {
+                row[c] = inp.jc[(c, i)];
             }
-        }
-        if k > 0 {
-            if cholesky_in_place(&mut self.g_c, k).is_none() {
-                return SolveStatus::Failed(FailReason::ContactSpace);
+            row[blocks.s0()..r].fill(0.0);
+            for t in 0..m {
+                row[blocks.t0() + t] = inp.jt[(t, i)];
             }
-            cholesky_inverse(&self.g_c, k, &mut self.lambda_c);
+            row[blocks.h()] = inp.bias[i];
+            row[blocks.g()] = inp.gravity[i];
         }
-        // W = N_c A⁻¹ Sᵀ = A⁻¹ Sᵀ − Y Λ_c (S Y)ᵀ (nv × n_a).
         for (c, &dof) in self.actuated.iter().enumerate() {
-            for r in 0..nv {
-                self.w[(r, c)] = if r == dof { 1.0 } else { 0.0 };
+            self.r_hat[dof * st + blocks.s0() + c] = 1.0;
+        }
+        forward_solve_rows(
+            &self.l_a,
+            nv,
+            &mut self.r_hat,
+            st,
+            blocks.s0(),
+            &self.active,
+        );
+        gram_upper(&self.r_hat, nv, &blocks, &self.active, &mut self.gram, st);
+        // G = J_c A⁻¹ J_cᵀ (Eq. 40) must be positive definite.
+        if !partial_cholesky(&mut self.gram, st, &blocks) {
+            return SolveStatus::Failed(FailReason::ContactSpace);
+        }
+        // Φ = S N_c A⁻¹ Sᵀ = M'_SS (Eq. 42).
+        let gm = &self.gram;
+        for j in 0..na {
+            for i in 0..=j {
+                let x = gm[(blocks.s0() + i) * st + blocks.s0() + j];
+                self.phi[(i, j)] = x;
+                self.phi[(j, i)] = x;
             }
         }
-        cholesky_solve_in_place(&self.l_a, nv, &mut self.w, na);
-        for (c, &dof) in self.actuated.iter().enumerate() {
-            // tmpk = Λ_c (row `dof` of Y)ᵀ; column c of W −= Y tmpk.
-            for i in 0..k {
-                let mut s = 0.0;
-                for j in 0..k {
-                    s += self.lambda_c[(i, j)] * self.y[(dof, j)];
-                }
-                self.tmpk[i] = s;
-            }
-            let ldw = self.w.nrows();
-            let wc = &mut self.w.as_mut_slice()[c * ldw..c * ldw + nv];
-            for i in 0..k {
-                let t = self.tmpk[i];
-                for (x, &yr) in wc.iter_mut().zip(col(&self.y, i, nv)) {
-                    *x -= yr * t;
-                }
-            }
-        }
-        // Φ = S W (Eq. 42): rows of W at the actuated dofs.
-        for (i, &dof) in self.actuated.iter().enumerate() {
-            for j in 0..na {
-                self.phi[(i, j)] = self.w[(dof, j)];
-            }
-        }
-        symmetrize(&mut self.phi, na);
         if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
-        // Φ⁺: Cholesky when well conditioned, else the eigen-decomposition pseudo-inverse.
+        // Φ = L_Φ L_Φᵀ when well conditioned; else Φ⁺ (rank n_a − 1 by deflation in double support when that
+        // is certain, else the eigen-decomposition pseudo-inverse). Both land in `phi_fact`.
         let mut phi_rank = na;
         for c in 0..na {
-            for r in 0..na {
-                self.scratch[(r, c)] = self.phi[(r, c)];
+            for r in c..na {
+                self.phi_fact[(r, c)] = self.phi[(r, c)];
             }
         }
-        let chol = cholesky_in_place(&mut self.scratch, na);
+        let chol = cholesky_in_place(&mut self.phi_fact, na);
         let well =
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
-        if well {
-            cholesky_inverse(&self.scratch, na, &mut self.phi_pinv);
-        } else {
-            for c in 0..na {
-                for r in 0..na {
-                    self.scratch[(r, c)] = self.phi[(r, c)];
-                }
-            }
-            phi_rank = symmetric_pinv(
-                &mut self.scratch,
+        if !well {
+            if rank_one_deficient_pinv(
+                &self.phi,
                 na,
                 self.settings.phi_rank_tol,
-                &mut self.vecs,
-                &mut self.phi_pinv,
-            );
-            if phi_rank == 0 {
-                return SolveStatus::Failed(FailReason::NoActuation);
+                &mut self.deflation,
+                &mut self.phi_fact,
+            ) {
+                phi_rank = na - 1;
+            } else {
+                for c in 0..na {
+                    for r in 0..na {
+                        self.scratch[(r, c)] = self.phi[(r, c)];
+                    }
+                }
+                phi_rank = symmetric_pinv(
+                    &mut self.scratch,
+                    na,
+                    self.settings.phi_rank_tol,
+                    &mut self.vecs,
+                    &mut self.phi_fact,
+                );
+                if phi_rank == 0 {
+                    return SolveStatus::Failed(FailReason::NoActuation);
+                }
             }
         }
-        // JW = J W (m × n_a); J* = JW Φ⁺ (Eq. 42); Ω = J* Φ J*ᵀ = JW Φ⁺ JWᵀ. Transposed copies
-        // (Jᵀ, (J W)ᵀ, J*ᵀ) are kept next to the public row-major results so that the sums run down columns.
+        // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
+        // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
+        // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
         for i in 0..m {
-            for r in 0..nv {
-                self.jtt[(r, i)] = inp.jt[(i, r)];
-            }
-        }
-        for i in 0..m {
-            let ji = col(&self.jtt, i, nv);
+            let row = &self.gram[(blocks.t0() + i) * st..];
             for c in 0..na {
-                let x = dot(ji, col(&self.w, c, nv));
-                self.jwt[(c, i)] = x;
-                self.jw[(i, c)] = x;
+                self.jwt[(c, i)] = row[blocks.s0() + c];
             }
         }
+        let ldf = self.phi_fact.nrows();
+        let lds = self.jst.nrows();
         for i in 0..m {
             let jwi = col(&self.jwt, i, na);
-            for c in 0..na {
-                let x = dot(jwi, col(&self.phi_pinv, c, na));
-                self.jst[(c, i)] = x;
-                self.j_star[(i, c)] = x;
+            if well {
+                let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
+                yi.copy_from_slice(jwi);
+                forward_solve(self.phi_fact.as_slice(), ldf, na, yi, 0);
+            } else {
+                for c in 0..na {
+                    self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+                }
             }
         }
         for j in 0..m {
-            let jwj = col(&self.jwt, j, na);
-            for i in 0..m {
-                self.omega[(i, j)] = dot(col(&self.jst, i, na), jwj);
+            let other = if well { &self.jst } else { &self.jwt };
+            let oj = col(other, j, na);
+            for i in j..m {
+                let x = dot(col(&self.jst, i, na), oj);
+                self.omega[(i, j)] = x;
+                self.omega[(j, i)] = x;
             }
         }
-        symmetrize(&mut self.omega, m);
-        // Λ* = Ω⁻¹, damped when near singular.
+        // Λ* = Ω⁻¹, damped when near singular: kept as the Cholesky factor of Ω (+ δ² I) in `scratch`.
         for c in 0..m {
-            for r in 0..m {
+            for r in c..m {
                 self.scratch[(r, c)] = self.omega[(r, c)];
             }
         }
@@ -393,7 +403,7 @@ impl Projection {
             }
             let delta2 = self.settings.damping * dmax.max(f64::MIN_POSITIVE);
             for c in 0..m {
-                for r in 0..m {
+                for r in c..m {
                     self.scratch[(r, c)] = self.omega[(r, c)] + if r == c { delta2 } else { 0.0 };
                 }
             }
@@ -402,109 +412,73 @@ impl Projection {
             }
             status = SolveStatus::Damped { conditioning: cond };
         }
-        cholesky_inverse(&self.scratch, m, &mut self.lambda_star);
-        // Drift: q̈₀ = −A⁻¹h + Y Λ_c (J_c A⁻¹ h − J̇_c v); gravity part q̈_g = −A⁻¹g + Y Λ_c J_c A⁻¹ g.
-        for r in 0..nv {
-            self.z[r] = inp.bias[r];
-            self.zg[r] = inp.gravity[r];
+        // Drifts: w = L_G⁻¹ J̇_c v; J q̈₀ = −M'_Jh − Zᵀ w, so ẍ₀ = J q̈₀ + J̇ v; J q̈_g = −M'_Jg.
+        let gm = &self.gram;
+        self.w_c[..k].copy_from_slice(&inp.jc_dot_v.as_slice()[..k]);
+        contact_forward(gm, st, k, &mut self.w_c);
+        for t in 0..m {
+            let a = blocks.t0() + t;
+            let mut s0 = inp.jt_dot_v[t] - gm[a * st + blocks.h()];
+            for p in 0..k {
+                s0 -= gm[p * st + a] * self.w_c[p];
+            }
+            self.xdd0[t] = s0;
+            self.tmpm[t] = -gm[a * st + blocks.g()];
         }
-        cholesky_solve_vec(&self.l_a, nv, &mut self.z);
-        cholesky_solve_vec(&self.l_a, nv, &mut self.zg);
-        self.constrained_drift(inp, false);
-        self.constrained_drift(inp, true);
-        // ẍ₀ = J q̈₀ + J̇ v; p* = −Λ* J q̈_g; μ* = −Λ* ẍ₀ − p*; F = Λ* u + μ* + p* (Eq. 41–42).
+        // p* = −Λ* J q̈_g, μ* = −Λ* ẍ₀ − p*, F = Λ* u + μ* + p* = Λ* (u − ẍ₀) (Eq. 41–42), by solves.
+        let ms = ..m;
+        self.p_star.as_mut_slice()[ms].copy_from_slice(&self.tmpm.as_slice()[ms]);
+        cholesky_solve_vec(&self.scratch, m, self.p_star.as_mut_slice());
+        self.mu_star.as_mut_slice()[ms].copy_from_slice(&self.xdd0.as_slice()[ms]);
+        cholesky_solve_vec(&self.scratch, m, self.mu_star.as_mut_slice());
         for i in 0..m {
-            let mut s0 = inp.jt_dot_v[i];
-            let mut sg = 0.0;
-            for r in 0..nv {
-                s0 += inp.jt[(i, r)] * self.qdd0[r];
-                sg += inp.jt[(i, r)] * self.qddg[r];
-            }
-            self.xdd0[i] = s0;
-            self.tmpm[i] = sg;
+            self.p_star[i] = -self.p_star[i];
+            self.mu_star[i] = -self.mu_star[i] - self.p_star[i];
+            self.force[i] = inp.u[i] - self.xdd0[i];
         }
+        cholesky_solve_vec(&self.scratch, m, self.force.as_mut_slice());
+        // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
+        self.tau.fill(0.0);
         for i in 0..m {
-            let (mut p, mut x0, mut lu) = (0.0, 0.0, 0.0);
-            for j in 0..m {
-                let l = self.lambda_star[(i, j)];
-                p -= l * self.tmpm[j];
-                x0 -= l * self.xdd0[j];
-                lu += l * inp.u[j];
-            }
-            self.p_star[i] = p;
-            self.mu_star[i] = x0 - p;
-            self.force[i] = lu + x0;
-        }
-        // τ = J*ᵀ F.
-        for c in 0..na {
-            let mut s = 0.0;
-            for i in 0..m {
-                s += self.jst[(c, i)] * self.force[i];
-            }
-            self.tau[c] = s;
-        }
-        // Predictions: q̈ = W τ + q̈₀; f = −Λ_c ((S Y)ᵀ τ − J_c A⁻¹ h + J̇_c v).
-        for r in 0..nv {
-            self.qdd[r] = self.qdd0[r];
-        }
-        for c in 0..na {
-            let t = self.tau[c];
-            for (x, &wr) in self.qdd.iter_mut().zip(col(&self.w, c, nv)) {
-                *x += wr * t;
+            let f = self.force[i];
+            for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
+                *t += y * f;
             }
         }
-        for i in 0..k {
-            let mut s = inp.jc_dot_v[i];
-            for (c, &dof) in self.actuated.iter().enumerate() {
-                s += self.y[(dof, i)] * self.tau[c];
-            }
-            for r in 0..nv {
-                s -= inp.jc[(i, r)] * self.z[r];
-            }
-            self.tmpk[i] = s;
-        }
-        for i in 0..k {
-            let mut s = 0.0;
-            for j in 0..k {
-                s -= self.lambda_c[(i, j)] * self.tmpk[j];
-            }
-            self.contact_force[i] = s;
+        if well {
+            backward_solve(self.phi_fact.as_slice(), ldf, na, self.tau.as_mut_slice());
         }
         if !self.tau.iter().all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
+        // Predictions: f = −L_G⁻ᵀ (Z_S τ − Z_h + w); q̈ = L⁻ᵀ (Ŝ τ − ĥ + Ĵ_c f).
+        let gm = &self.gram;
+        for p in 0..k {
+            let row = &gm[p * st..p * st + r];
+            let mut s = self.w_c[p] - row[blocks.h()];
+            for c in 0..na {
+                s += row[blocks.s0() + c] * self.tau[c];
+            }
+            self.tmpk[p] = s;
+        }
+        contact_backward(gm, st, k, self.tmpk.as_mut_slice());
+        for p in 0..k {
+            self.contact_force[p] = -self.tmpk[p];
+        }
+        let qdd = &mut self.qdd.as_mut_slice()[..nv];
+        for (i, x) in qdd.iter_mut().enumerate() {
+            let row = &self.r_hat[i * st..i * st + r];
+            let mut s = -row[blocks.h()];
+            for c in 0..na {
+                s += row[blocks.s0() + c] * self.tau[c];
+            }
+            for p in 0..k {
+                s += row[p] * self.contact_force[p];
+            }
+            *x = s;
+        }
+        backward_solve(self.l_a.as_slice(), nv, nv, qdd);
         status
-    }
-
-    /// `q̈₀` (velocity and gravity terms) or `q̈_g` (gravity only) of the constrained dynamics at `τ = 0`.
-    fn constrained_drift(&mut self, inp: &ProjectionInput<'_>, gravity_only: bool) {
-        let nv = self.nv;
-        let k = inp.k;
-        let src = if gravity_only { &self.zg } else { &self.z };
-        for i in 0..k {
-            let mut s = if gravity_only { 0.0 } else { -inp.jc_dot_v[i] };
-            for r in 0..nv {
-                s += inp.jc[(i, r)] * src[r];
-            }
-            self.tmpk[i] = s;
-        }
-        let out = if gravity_only {
-            &mut self.qddg
-        } else {
-            &mut self.qdd0
-        };
-        for r in 0..nv {
-            out[r] = -src[r];
-        }
-        for i in 0..k {
-            let mut e = 0.0;
-            for j in 0..k {
-                e += self.lambda_c[(i, j)] * self.tmpk[j];
-            }
-            for r in 0..nv {
-                out[r] += self.y[(r, i)] * e;
-            }
-        }
     }
 }
 
