@@ -21,6 +21,7 @@ pub mod plant_error;
 pub mod plots;
 pub mod randomize;
 pub mod record;
+pub mod replay;
 pub mod report;
 pub mod robot;
 pub mod run;

@@ -95,7 +95,16 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     };
     let plots = plots::write_all(&plot_inputs, dir)?;
     let report = dir.join("report.html");
-    report::write_html(o.summary, o.description, &plots, &report)?;
+    let replay = crate::replay::replay_json(&crate::replay::ReplayInputs {
+        rows: o.rows,
+        steps: o.steps,
+        plan_com: o.plan_com,
+        plan_footholds: o.plan_footholds,
+        push_times: o.push_times,
+        map: o.map,
+        fell: o.summary.fell,
+    });
+    report::write_html(o.summary, o.description, &plots, Some(&replay), &report)?;
     Ok(OutputFiles {
         summary,
         log,
