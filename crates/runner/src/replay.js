@@ -162,11 +162,13 @@
     var d = [Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)];
     var r = [-Math.sin(az), Math.cos(az), 0];
     var u = [-Math.sin(el) * Math.cos(az), -Math.sin(el) * Math.sin(az), Math.cos(el)];
-    var c = [b.p[0], b.p[1], 0.45 * b.p[2]];
-    var s = v3d.height / (2.2 * leg + 0.5 * k);
+    // Centred halfway between the ground and the top of the torso; the figure (≈ 2 legs + the torso tall)
+    // fills ~75 % of the height.
+    var c = [b.p[0], b.p[1], 0.5 * (b.p[2] + 0.5 * k)];
+    var s = 0.75 * v3d.height / (2 * leg + 0.5 * k);
     return function (p) {
       var q = sub(p, c);
-      return [v3d.width / 2 + dot(q, r) * s, v3d.height * 0.55 - dot(q, u) * s, dot(q, d)];
+      return [v3d.width / 2 + dot(q, r) * s, v3d.height * 0.5 - dot(q, u) * s, dot(q, d)];
     };
   }
   function drawLine(g, P, a, b, color, w) {

@@ -106,11 +106,7 @@ pub fn leg_segment_m(rows: &[&TickRow], steps: &[StepRecord]) -> f64 {
             }
         }
     }
-    if longest > 0.0 {
-        0.51 * longest
-    } else {
-        0.4
-    }
+    if longest > 0.0 { 0.51 * longest } else { 0.4 }
 }
 
 /// The hip joint's world position: torso origin + R(roll, pitch, yaw) · (0, ±[`HIP_OFFSET_M`], 0) `[m]`.
@@ -126,7 +122,11 @@ fn hip_world(r: &TickRow, side: Side) -> [f64; 3] {
     };
     // Second column of R = Rz(yaw) Ry(pitch) Rx(roll), times y.
     let col = [cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr];
-    [b.p[0] + col[0] * y, b.p[1] + col[1] * y, b.p[2] + col[2] * y]
+    [
+        b.p[0] + col[0] * y,
+        b.p[1] + col[1] * y,
+        b.p[2] + col[2] * y,
+    ]
 }
 
 fn num(out: &mut String, v: f64, decimals: usize) {

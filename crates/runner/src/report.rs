@@ -127,4 +127,3 @@ mod tests {
         assert!(!js.contains("http://") && !js.contains("https://"));
     }
 }
-

@@ -11,6 +11,8 @@ mod hybrid_handover;
 mod model_error;
 mod mutated_inputs;
 mod push_sweep;
+#[cfg(feature = "browser")]
+mod replay_browser;
 mod scenario_indoor_sandbox;
 mod scenario_indoor_walk;
 mod scenario_push_recovery;
