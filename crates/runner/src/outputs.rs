@@ -240,6 +240,18 @@ mod tests {
             html.contains("synthetic &lt;test&gt;"),
             "description escaped"
         );
+        assert!(
+            html.contains(crate::report::CONTENT_SECURITY_POLICY),
+            "the page forbids network requests"
+        );
+        // The replay's data is inlined and parses, one sample per 20 ms of the 2 s run.
+        let data = html
+            .split("<script id=\"rp-data\" type=\"application/json\">")
+            .nth(1)
+            .and_then(|rest| rest.split("</script>").next())
+            .expect("replay data inlined");
+        let replay: serde_json::Value = serde_json::from_str(data).expect("replay JSON");
+        assert_eq!(replay["t"].as_array().map(Vec::len), Some(100));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
