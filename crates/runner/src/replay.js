@@ -153,6 +153,62 @@
     var yaw = b.rpy[2];
     g.strokeStyle = MARKER; g.lineWidth = 2; g.beginPath();
     g.moveTo(c[0], c[1]); g.lineTo(c[0] + 14 * Math.cos(yaw), c[1] - 14 * Math.sin(yaw)); g.stroke();
+    drawInset(g, i, b);
+  }
+
+  // A 2.4 m × 2.4 m zoom around the robot in the top view's lower right corner (feet and touchdowns are a
+  // few pixels on a whole map). Its robot is dark purple, not the marker's magenta.
+  var INSET = 130, INSET_M = 2.4;
+  function drawInset(g, i, b) {
+    var x0 = top.width - INSET - 4, y0 = top.height - INSET - 4, s = INSET / INSET_M;
+    function px(x, y) { return [x0 + INSET / 2 + (x - b.p[0]) * s, y0 + INSET / 2 - (y - b.p[1]) * s]; }
+    g.save();
+    g.fillStyle = "#fff"; g.strokeStyle = "#888"; g.lineWidth = 1;
+    g.fillRect(x0, y0, INSET, INSET); g.strokeRect(x0, y0, INSET, INSET);
+    g.beginPath(); g.rect(x0, y0, INSET, INSET); g.clip();
+    if (D.map) {
+      var M = D.map, cell = M.res * s;
+      var c0 = Math.max(0, Math.floor((b.p[0] - INSET_M / 2 - M.origin[0]) / M.res));
+      var c1 = Math.min(M.w - 1, Math.ceil((b.p[0] + INSET_M / 2 - M.origin[0]) / M.res));
+      var r0 = Math.max(0, Math.floor((b.p[1] - INSET_M / 2 - M.origin[1]) / M.res));
+      var r1 = Math.min(M.h - 1, Math.ceil((b.p[1] + INSET_M / 2 - M.origin[1]) / M.res));
+      for (var r = r0; r <= r1; r++) {
+        for (var cc = c0; cc <= c1; cc++) {
+          var kc = M.cells.charCodeAt(r * M.w + cc) - 48;
+          if (kc <= 0) continue;
+          var q = px(M.origin[0] + cc * M.res, M.origin[1] + (r + 1) * M.res);
+          g.fillStyle = kc === 2 ? "rgb(70,70,70)" : "rgb(215,215,215)";
+          g.fillRect(q[0], q[1], cell + 0.5, cell + 0.5);
+        }
+      }
+    }
+    g.strokeStyle = "rgb(150,150,150)"; g.lineWidth = 1;
+    for (var k = 0; k + 1 < D.footholds.length; k += 2) {
+      var f = px(D.footholds[k], D.footholds[k + 1]);
+      g.beginPath(); g.arc(f[0], f[1], 3, 0, 2 * Math.PI); g.stroke();
+    }
+    var t = D.t[i];
+    for (k = 0; k + 3 < D.touch.length; k += 4) {
+      if (D.touch[k + 3] > t) break;
+      f = px(D.touch[k], D.touch[k + 1]);
+      g.strokeStyle = D.touch[k + 2] === 0 ? LEFT : RIGHT; g.lineWidth = 1.5;
+      g.beginPath(); g.moveTo(f[0] - 3, f[1] - 3); g.lineTo(f[0] + 3, f[1] + 3);
+      g.moveTo(f[0] - 3, f[1] + 3); g.lineTo(f[0] + 3, f[1] - 3); g.stroke();
+    }
+    g.strokeStyle = "rgb(40,90,220)"; g.lineWidth = 1.5; g.beginPath();
+    for (var j = Math.max(0, i - 5 * D.hz); j <= i; j++) {
+      f = px(D.com[3 * j], D.com[3 * j + 1]);
+      if (j === Math.max(0, i - 5 * D.hz)) g.moveTo(f[0], f[1]); else g.lineTo(f[0], f[1]);
+    }
+    g.stroke();
+    [[D.lf, LEFT], [D.rf, RIGHT]].forEach(function (ft) {
+      var p = px(ft[0][3 * i], ft[0][3 * i + 1]);
+      g.fillStyle = ft[1]; g.fillRect(p[0] - 4, p[1] - 2.5, 8, 5);
+    });
+    var c = px(b.p[0], b.p[1]);
+    g.fillStyle = "rgb(110,0,130)"; g.beginPath(); g.arc(c[0], c[1], 4, 0, 2 * Math.PI); g.fill();
+    g.fillStyle = "#333"; g.font = "10px sans-serif"; g.fillText(INSET_M + " m", x0 + 4, y0 + 12);
+    g.restore();
   }
 
   // ---- 3D view: orthographic camera 30° above, from the robot's front right, following the robot ----
