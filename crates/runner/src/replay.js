@@ -391,5 +391,6 @@
   }
   window.addEventListener("hashchange", fromHash);
   fromHash();
-  console.log("replay ready: " + N + " samples at " + D.hz + " Hz, script " + (performance.now() - t0).toFixed(1) + " ms, since navigation " + performance.now().toFixed(1) + " ms");
+  var rate = (N - 1) / Math.max(T_END - D.t[0], 1e-9);
+  console.log("replay ready: " + N + " samples (" + rate.toFixed(1) + " Hz), script " + (performance.now() - t0).toFixed(1) + " ms, since navigation " + performance.now().toFixed(1) + " ms");
 })();
