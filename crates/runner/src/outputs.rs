@@ -95,7 +95,16 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
     };
     let plots = plots::write_all(&plot_inputs, dir)?;
     let report = dir.join("report.html");
-    report::write_html(o.summary, o.description, &plots, &report)?;
+    let replay = crate::replay::replay_json(&crate::replay::ReplayInputs {
+        rows: o.rows,
+        steps: o.steps,
+        plan_com: o.plan_com,
+        plan_footholds: o.plan_footholds,
+        push_times: o.push_times,
+        map: o.map,
+        fell: o.summary.fell,
+    });
+    report::write_html(o.summary, o.description, &plots, Some(&replay), &report)?;
     Ok(OutputFiles {
         summary,
         log,
@@ -231,6 +240,18 @@ mod tests {
             html.contains("synthetic &lt;test&gt;"),
             "description escaped"
         );
+        assert!(
+            html.contains(crate::report::CONTENT_SECURITY_POLICY),
+            "the page forbids network requests"
+        );
+        // The replay's data is inlined and parses, one sample per 20 ms of the 2 s run.
+        let data = html
+            .split("<script id=\"rp-data\" type=\"application/json\">")
+            .nth(1)
+            .and_then(|rest| rest.split("</script>").next())
+            .expect("replay data inlined");
+        let replay: serde_json::Value = serde_json::from_str(data).expect("replay JSON");
+        assert_eq!(replay["t"].as_array().map(Vec::len), Some(100));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
