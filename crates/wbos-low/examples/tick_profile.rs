@@ -1,6 +1,8 @@
 //! Runs WBOS ticks in a loop at the bench state, for a profiler (callgrind, perf):
 //! `tick_profile single|double|terms N`; `tick_profile dump N` prints the outputs of N perturbed states in
-//! each stance (for a before/after comparison of an optimisation).
+//! each stance (for a before/after comparison of an optimisation); `tick_profile min-single|min-double|min-terms
+//! N` prints the smallest mean wall time per tick [µs] over 2000 batches of N ticks, which stays close to the
+//! unloaded figure on a shared machine (a batch that no other process interrupted).
 
 use biped_core::Support;
 use std::hint::black_box;
@@ -41,6 +43,19 @@ fn main() {
         return;
     }
     let mut d = DynamicsData::new(&model);
+    if let Some(mode) = which.strip_prefix("min-") {
+        let mut best = f64::INFINITY;
+        let mut acc = 0.0;
+        for _ in 0..2000 {
+            let t0 = std::time::Instant::now();
+            for _ in 0..n {
+                acc += tick(mode, &mut ctl, &model, &mut d, &q, &v, &targets);
+            }
+            best = best.min(t0.elapsed().as_secs_f64() / n as f64);
+        }
+        println!("{mode} {:.3} us/tick ({acc:.1})", best * 1e6);
+        return;
+    }
     let mut acc = 0.0;
     for _ in 0..n {
         acc += match which {
@@ -56,6 +71,26 @@ fn main() {
         };
     }
     println!("{acc}");
+}
+
+/// One tick of `mode` (single, double, terms); returns an output to keep it from being optimised away.
+fn tick(
+    mode: &str,
+    ctl: &mut WbosController,
+    model: &RobotModel,
+    d: &mut DynamicsData,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    targets: &TaskTargets,
+) -> f64 {
+    match mode {
+        "double" => ctl.compute(black_box(q), v, Support::Double, targets).tau[0],
+        "terms" => {
+            wbos_low::compute_all_terms(model, d, black_box(q), v).unwrap();
+            d.mass_matrix()[(0, 0)]
+        }
+        _ => ctl.compute(black_box(q), v, Support::Left, targets).tau[0],
+    }
 }
 
 /// Prints τ, q̈ and the contact force of `n` states near (q, v) in each stance, one line per state.
