@@ -69,11 +69,13 @@ impl Blocks {
 }
 
 /// Forward substitution `L X = B` for all right-hand sides at once, `B` (nv × r) stored row-major in `x`
-/// with row stride `stride`, `L` the lower Cholesky factor (leading `nv × nv`) of [`crate::linalg`]. Row
+/// with row stride `stride`, `L` the lower Cholesky factor (leading `nv × nv`) and `recip` its reciprocal
+/// pivots from [`crate::linalg::cholesky_in_place_recip`]. Row
 /// `j` of `B` must be zero from column `r_dense + active[j]` on, with `active` non-decreasing (module
 /// docs); the solution then is too.
 pub(crate) fn forward_solve_rows(
     l: &DMatrix<f64>,
+    recip: &[f64],
     nv: usize,
     x: &mut [f64],
     stride: usize,
@@ -87,7 +89,7 @@ pub(crate) fn forward_solve_rows(
         let (head, tail) = x.split_at_mut((j + 1) * stride);
         let row_j = &mut head[j * stride..j * stride + r];
         let col = &ls[j * ld..j * ld + nv];
-        let inv = 1.0 / col[j];
+        let inv = recip[j];
         for v in row_j.iter_mut() {
             *v *= inv;
         }
@@ -193,7 +195,7 @@ pub(crate) fn contact_backward(m: &[f64], stride: usize, k: usize, x: &mut [f64]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::cholesky_in_place;
+    use crate::linalg::cholesky_in_place_recip;
 
     /// The batched kernels against dense nalgebra: `M'` = `X N_c A⁻¹ Yᵀ` on random data.
     #[test]
@@ -205,7 +207,8 @@ mod tests {
         let a = &b * b.transpose() + DMatrix::identity(nv, nv);
         let rows = DMatrix::from_fn(r, nv, |i, j| ((i * 3 + j * 11 + 1) % 17) as f64 / 8.0 - 1.0);
         let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l, nv).is_some());
+        let mut recip = vec![0.0; nv];
+        assert!(cholesky_in_place_recip(&mut l, nv, &mut recip).is_some());
         let stride = r + 1;
         let mut x = vec![0.0; nv * stride];
         for i in 0..nv {
@@ -215,7 +218,7 @@ mod tests {
         }
         // Dense rows only: every actuated column counts as active from row 0.
         let active = vec![blocks.na; nv];
-        forward_solve_rows(&l, nv, &mut x, stride, blocks.s0(), &active);
+        forward_solve_rows(&l, &recip, nv, &mut x, stride, blocks.s0(), &active);
         let mut m = vec![0.0; r * stride];
         gram_upper(&x, nv, &blocks, &active, &mut m, stride);
         assert!(partial_cholesky(&mut m, stride, &blocks));

@@ -10,6 +10,33 @@ use nalgebra::DMatrix;
 /// strict upper triangle is left untouched). Returns the smallest and largest pivot `L_ii`, or `None` if a
 /// pivot is not positive and finite.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
+    cholesky_core(a, n, |_, _| {})
+}
+
+/// [`cholesky_in_place`] that also writes the reciprocal pivots `1 / L_ii` into `recip[..n]`, for the
+/// `*_recip` solves: a triangular solve is a chain of dependent steps, and a multiplication by a stored
+/// reciprocal is several times shorter than the division it replaces (the results differ by at most one
+/// rounding per step).
+pub fn cholesky_in_place_recip(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    recip: &mut [f64],
+) -> Option<(f64, f64)> {
+    assert!(
+        n <= recip.len(),
+        "cholesky: {n} exceeds the reciprocal buffer"
+    );
+    cholesky_core(a, n, |j, inv| recip[j] = inv)
+}
+
+/// Left-looking Cholesky shared by [`cholesky_in_place`] and [`cholesky_in_place_recip`]; `on_pivot(j, 1 /
+/// L_jj)` is called for every column.
+#[inline]
+fn cholesky_core(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    mut on_pivot: impl FnMut(usize, f64),
+) -> Option<(f64, f64)> {
     let ld = a.nrows();
     assert!(
         n <= ld && n <= a.ncols(),
@@ -40,6 +67,7 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
         min_p = min_p.min(ljj);
         max_p = max_p.max(ljj);
         let inv = 1.0 / ljj;
+        on_pivot(j, inv);
         for x in &mut col_j[j + 1..n] {
             *x *= inv;
         }
@@ -79,6 +107,47 @@ pub fn backward_solve(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
             s -= lki * xk;
         }
         b[i] = s / col[i];
+    }
+}
+
+/// [`forward_solve`] with the reciprocal pivots `recip` of [`cholesky_in_place_recip`].
+#[inline]
+pub fn forward_solve_recip(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [f64],
+    start: usize,
+) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for k in start..n {
+        let bk = b[k];
+        if bk == 0.0 {
+            continue;
+        }
+        let col = &l[k * ld..k * ld + n];
+        let yk = bk * recip[k];
+        b[k] = yk;
+        for (x, &lik) in b[k + 1..].iter_mut().zip(&col[k + 1..]) {
+            *x -= lik * yk;
+        }
+    }
+}
+
+/// [`backward_solve`] with the reciprocal pivots `recip` of [`cholesky_in_place_recip`].
+#[inline]
+pub fn backward_solve_recip(l: &[f64], ld: usize, n: usize, recip: &[f64], b: &mut [f64]) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for i in (0..n).rev() {
+        let col = &l[i * ld..i * ld + n];
+        let mut s = b[i];
+        for (&lki, &xk) in col[i + 1..].iter().zip(&b[i + 1..]) {
+            s -= lki * xk;
+        }
+        b[i] = s * recip[i];
     }
 }
 

@@ -29,7 +29,7 @@ use crate::gram::{
     Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
 };
 use crate::linalg::{
-    backward_solve, cholesky_in_place, cholesky_solve_vec, forward_solve, symmetric_pinv,
+    backward_solve_recip, cholesky_in_place_recip, forward_solve_recip, symmetric_pinv,
 };
 
 /// How the last projection was solved.
@@ -147,6 +147,10 @@ pub struct Projection {
     actuated: Vec<usize>,
     settings: ProjectionSettings,
     l_a: DMatrix<f64>,
+    /// `1 / L_ii` of `l_a`, of `L_Φ` and of the factor of `Ω` (linalg `cholesky_in_place_recip`).
+    recip_a: Vec<f64>,
+    recip_phi: Vec<f64>,
+    recip_omega: Vec<f64>,
     /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
     stride: usize,
     /// `R̂ = L⁻¹ Rᵀ` (nv × r, row-major).
@@ -206,6 +210,9 @@ impl Projection {
             actuated: actuated.to_vec(),
             settings,
             l_a: DMatrix::zeros(nv, nv),
+            recip_a: vec![0.0; nv],
+            recip_phi: vec![0.0; na],
+            recip_omega: vec![0.0; mm],
             stride,
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
@@ -263,7 +270,7 @@ impl Projection {
                 self.l_a[(r, c)] = inp.mass_matrix[(r, c)];
             }
         }
-        if cholesky_in_place(&mut self.l_a, nv).is_none() {
+        if cholesky_in_place_recip(&mut self.l_a, nv, &mut self.recip_a).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
         }
         if k > self.w_c.len() || m > self.xdd0.len() {
@@ -290,6 +297,7 @@ impl Projection {
         }
         forward_solve_rows(
             &self.l_a,
+            &self.recip_a,
             nv,
             &mut self.r_hat,
             st,
@@ -321,7 +329,7 @@ impl Projection {
                 self.phi_fact[(r, c)] = self.phi[(r, c)];
             }
         }
-        let chol = cholesky_in_place(&mut self.phi_fact, na);
+        let chol = cholesky_in_place_recip(&mut self.phi_fact, na, &mut self.recip_phi);
         let well =
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
         if !well {
@@ -367,7 +375,7 @@ impl Projection {
             if well {
                 let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
                 yi.copy_from_slice(jwi);
-                forward_solve(self.phi_fact.as_slice(), ldf, na, yi, 0);
+                forward_solve_recip(self.phi_fact.as_slice(), ldf, na, &self.recip_phi, yi, 0);
             } else {
                 for c in 0..na {
                     self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
@@ -394,7 +402,7 @@ impl Projection {
         } else {
             SolveStatus::Exact
         };
-        let chol = cholesky_in_place(&mut self.scratch, m);
+        let chol = cholesky_in_place_recip(&mut self.scratch, m, &mut self.recip_omega);
         let cond = chol.map(|(lo, hi)| (lo / hi) * (lo / hi)).unwrap_or(0.0);
         if m > 0 && cond <= self.settings.singular_threshold {
             let mut dmax = 0.0f64;
@@ -407,7 +415,7 @@ impl Projection {
                     self.scratch[(r, c)] = self.omega[(r, c)] + if r == c { delta2 } else { 0.0 };
                 }
             }
-            if cholesky_in_place(&mut self.scratch, m).is_none() {
+            if cholesky_in_place_recip(&mut self.scratch, m, &mut self.recip_omega).is_none() {
                 return SolveStatus::Failed(FailReason::NonFinite);
             }
             status = SolveStatus::Damped { conditioning: cond };
@@ -428,15 +436,30 @@ impl Projection {
         // p* = −Λ* J q̈_g, μ* = −Λ* ẍ₀ − p*, F = Λ* u + μ* + p* = Λ* (u − ẍ₀) (Eq. 41–42), by solves.
         let ms = ..m;
         self.p_star.as_mut_slice()[ms].copy_from_slice(&self.tmpm.as_slice()[ms]);
-        cholesky_solve_vec(&self.scratch, m, self.p_star.as_mut_slice());
+        chol_solve(
+            &self.scratch,
+            &self.recip_omega,
+            m,
+            self.p_star.as_mut_slice(),
+        );
         self.mu_star.as_mut_slice()[ms].copy_from_slice(&self.xdd0.as_slice()[ms]);
-        cholesky_solve_vec(&self.scratch, m, self.mu_star.as_mut_slice());
+        chol_solve(
+            &self.scratch,
+            &self.recip_omega,
+            m,
+            self.mu_star.as_mut_slice(),
+        );
         for i in 0..m {
             self.p_star[i] = -self.p_star[i];
             self.mu_star[i] = -self.mu_star[i] - self.p_star[i];
             self.force[i] = inp.u[i] - self.xdd0[i];
         }
-        cholesky_solve_vec(&self.scratch, m, self.force.as_mut_slice());
+        chol_solve(
+            &self.scratch,
+            &self.recip_omega,
+            m,
+            self.force.as_mut_slice(),
+        );
         // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
         self.tau.fill(0.0);
         for i in 0..m {
@@ -446,7 +469,13 @@ impl Projection {
             }
         }
         if well {
-            backward_solve(self.phi_fact.as_slice(), ldf, na, self.tau.as_mut_slice());
+            backward_solve_recip(
+                self.phi_fact.as_slice(),
+                ldf,
+                na,
+                &self.recip_phi,
+                self.tau.as_mut_slice(),
+            );
         }
         if !self.tau.iter().all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
@@ -477,9 +506,18 @@ impl Projection {
             }
             *x = s;
         }
-        backward_solve(self.l_a.as_slice(), nv, nv, qdd);
+        backward_solve_recip(self.l_a.as_slice(), nv, nv, &self.recip_a, qdd);
         status
     }
+}
+
+/// Solves `L Lᵀ x = b` in place on the first `n` entries of `b`, `L` and its reciprocal pivots `recip` from
+/// `cholesky_in_place_recip`.
+#[inline]
+fn chol_solve(l: &DMatrix<f64>, recip: &[f64], n: usize, b: &mut [f64]) {
+    let ld = l.nrows();
+    forward_solve_recip(l.as_slice(), ld, n, recip, b, 0);
+    backward_solve_recip(l.as_slice(), ld, n, recip, b);
 }
 
 /// The first `n` entries of column `c` of a column-major matrix.
