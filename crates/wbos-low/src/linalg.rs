@@ -151,6 +151,48 @@ pub fn backward_solve_recip(l: &[f64], ld: usize, n: usize, recip: &[f64], b: &m
     }
 }
 
+/// Solves `L Lᵀ X = B` in place for `C` right-hand sides at once, `B` stored row-major as `b[..n]` (row `i`
+/// holds entry `i` of every right-hand side), `L` and its reciprocal pivots `recip` from
+/// [`cholesky_in_place_recip`]. The `C` substitution chains run interleaved on fixed-size rows, so they
+/// overlap instead of waiting on each other.
+pub fn cholesky_solve_rows<const C: usize>(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [[f64; C]],
+) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for k in 0..n {
+        let col = &l[k * ld..k * ld + n];
+        let (head, tail) = b.split_at_mut(k + 1);
+        let yk = &mut head[k];
+        for x in yk.iter_mut() {
+            *x *= recip[k];
+        }
+        for (row, &lik) in tail.iter_mut().zip(&col[k + 1..]) {
+            for c in 0..C {
+                row[c] -= lik * yk[c];
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let col = &l[i * ld..i * ld + n];
+        let (head, tail) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (row, &lki) in tail.iter().zip(&col[i + 1..]) {
+            for c in 0..C {
+                s[c] -= lki * row[c];
+            }
+        }
+        for x in s.iter_mut() {
+            *x *= recip[i];
+        }
+        head[i] = s;
+    }
+}
+
 /// Solves `L Lᵀ x = y` in place on the first `n` entries of `b`, with `L` stored column-major (leading
 /// dimension `ld`). Leading zeros of `b` are skipped (unit vectors and sparse right-hand sides are cheap).
 #[inline]
@@ -326,6 +368,26 @@ mod tests {
         cholesky_solve_in_place(&l, 7, &mut x, 2);
         let x2 = a.clone().lu().solve(&b).expect("invertible");
         assert!((&x - &x2).amax() < 1e-10, "{} vs {}", x, x2);
+    }
+
+    #[test]
+    fn batched_row_solve_matches_nalgebra_lu() {
+        // Three right-hand sides at once, with the reciprocal pivots, against an LU solve of each.
+        let n = 6;
+        let a = spd(n);
+        let mut l = a.clone();
+        let mut recip = vec![0.0; n];
+        assert!(cholesky_in_place_recip(&mut l, n, &mut recip).is_some());
+        let b = DMatrix::from_fn(n, 3, |i, j| (i as f64 - 2.0) * (j as f64 + 1.0) + 0.5);
+        let mut rows: Vec<[f64; 3]> = (0..n).map(|i| [b[(i, 0)], b[(i, 1)], b[(i, 2)]]).collect();
+        cholesky_solve_rows(l.as_slice(), n, n, &recip, &mut rows);
+        let x = a.lu().solve(&b).expect("invertible");
+        for i in 0..n {
+            for c in 0..3 {
+                // cond(spd(6)) ≈ 1e2 and entries ≈ 1: 1e-10 leaves orders of magnitude over rounding.
+                assert!((rows[i][c] - x[(i, c)]).abs() < 1e-10, "row {i} rhs {c}");
+            }
+        }
     }
 
     #[test]

@@ -29,7 +29,8 @@ use crate::gram::{
     Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
 };
 use crate::linalg::{
-    backward_solve_recip, cholesky_in_place_recip, forward_solve_recip, symmetric_pinv,
+    backward_solve_recip, cholesky_in_place_recip, cholesky_solve_rows, forward_solve_recip,
+    symmetric_pinv,
 };
 
 /// How the last projection was solved.
@@ -151,6 +152,8 @@ pub struct Projection {
     recip_a: Vec<f64>,
     recip_phi: Vec<f64>,
     recip_omega: Vec<f64>,
+    /// Right-hand sides `J q̈_g`, `ẍ₀`, `u − ẍ₀` of the three `Λ*` solves, row-major (m).
+    rhs3: Vec<[f64; 3]>,
     /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
     stride: usize,
     /// `R̂ = L⁻¹ Rᵀ` (nv × r, row-major).
@@ -213,6 +216,7 @@ impl Projection {
             recip_a: vec![0.0; nv],
             recip_phi: vec![0.0; na],
             recip_omega: vec![0.0; mm],
+            rhs3: vec![[0.0; 3]; mm],
             stride,
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
@@ -434,32 +438,23 @@ impl Projection {
             self.tmpm[t] = -gm[a * st + blocks.g()];
         }
         // p* = −Λ* J q̈_g, μ* = −Λ* ẍ₀ − p*, F = Λ* u + μ* + p* = Λ* (u − ẍ₀) (Eq. 41–42), by solves.
-        let ms = ..m;
-        self.p_star.as_mut_slice()[ms].copy_from_slice(&self.tmpm.as_slice()[ms]);
-        chol_solve(
-            &self.scratch,
-            &self.recip_omega,
+        for i in 0..m {
+            self.rhs3[i] = [self.tmpm[i], self.xdd0[i], inp.u[i] - self.xdd0[i]];
+        }
+        let lds = self.scratch.nrows();
+        cholesky_solve_rows(
+            self.scratch.as_slice(),
+            lds,
             m,
-            self.p_star.as_mut_slice(),
-        );
-        self.mu_star.as_mut_slice()[ms].copy_from_slice(&self.xdd0.as_slice()[ms]);
-        chol_solve(
-            &self.scratch,
             &self.recip_omega,
-            m,
-            self.mu_star.as_mut_slice(),
+            &mut self.rhs3,
         );
         for i in 0..m {
-            self.p_star[i] = -self.p_star[i];
-            self.mu_star[i] = -self.mu_star[i] - self.p_star[i];
-            self.force[i] = inp.u[i] - self.xdd0[i];
+            let [lq, lx, lf] = self.rhs3[i];
+            self.p_star[i] = -lq;
+            self.mu_star[i] = -lx - self.p_star[i];
+            self.force[i] = lf;
         }
-        chol_solve(
-            &self.scratch,
-            &self.recip_omega,
-            m,
-            self.force.as_mut_slice(),
-        );
         // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
         self.tau.fill(0.0);
         for i in 0..m {
@@ -509,15 +504,6 @@ impl Projection {
         backward_solve_recip(self.l_a.as_slice(), nv, nv, &self.recip_a, qdd);
         status
     }
-}
-
-/// Solves `L Lᵀ x = b` in place on the first `n` entries of `b`, `L` and its reciprocal pivots `recip` from
-/// `cholesky_in_place_recip`.
-#[inline]
-fn chol_solve(l: &DMatrix<f64>, recip: &[f64], n: usize, b: &mut [f64]) {
-    let ld = l.nrows();
-    forward_solve_recip(l.as_slice(), ld, n, recip, b, 0);
-    backward_solve_recip(l.as_slice(), ld, n, recip, b);
 }
 
 /// The first `n` entries of column `c` of a column-major matrix.
