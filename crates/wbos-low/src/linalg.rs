@@ -151,11 +151,9 @@ pub fn backward_solve_recip(l: &[f64], ld: usize, n: usize, recip: &[f64], b: &m
     }
 }
 
-/// Solves `L Lᵀ X = B` in place for `C` right-hand sides at once, `B` stored row-major as `b[..n]` (row `i`
-/// holds entry `i` of every right-hand side), `L` and its reciprocal pivots `recip` from
-/// [`cholesky_in_place_recip`]. The `C` substitution chains run interleaved on fixed-size rows, so they
-/// overlap instead of waiting on each other.
-pub fn cholesky_solve_rows<const C: usize>(
+/// Forward substitution `L Y = B` in place for `C` right-hand sides at once, `B` row-major as `b[..n]`, `L`
+/// and `recip` as in [`cholesky_solve_rows`].
+pub fn forward_solve_fixed<const C: usize>(
     l: &[f64],
     ld: usize,
     n: usize,
@@ -177,6 +175,22 @@ pub fn cholesky_solve_rows<const C: usize>(
             }
         }
     }
+}
+
+/// Solves `L Lᵀ X = B` in place for `C` right-hand sides at once, `B` stored row-major as `b[..n]` (row `i`
+/// holds entry `i` of every right-hand side), `L` and its reciprocal pivots `recip` from
+/// [`cholesky_in_place_recip`]. The `C` substitution chains run interleaved on fixed-size rows, so they
+/// overlap instead of waiting on each other.
+pub fn cholesky_solve_rows<const C: usize>(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [[f64; C]],
+) {
+    forward_solve_fixed(l, ld, n, recip, b);
+    let b = &mut b[..n];
+    let recip = &recip[..n];
     for i in (0..n).rev() {
         let col = &l[i * ld..i * ld + n];
         let (head, tail) = b.split_at_mut(i + 1);

@@ -29,9 +29,13 @@ use crate::gram::{
     Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
 };
 use crate::linalg::{
-    backward_solve_recip, cholesky_in_place_recip, cholesky_solve_rows, forward_solve_recip,
-    symmetric_pinv,
+    backward_solve_recip, cholesky_in_place_recip, cholesky_solve_rows, forward_solve_fixed,
+    forward_solve_recip, symmetric_pinv,
 };
+
+/// Most tasks of the fixed-width row kernels (the controller has 6, or 8 with the yaw tasks); more tasks
+/// take the column-by-column path.
+const ROW_TASKS: usize = 8;
 
 /// How the last projection was solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -152,6 +156,8 @@ pub struct Projection {
     recip_a: Vec<f64>,
     recip_phi: Vec<f64>,
     recip_omega: Vec<f64>,
+    /// `Y = L_Φ⁻¹ JWᵀ` row-major (n_a rows of up to [`ROW_TASKS`] tasks) on the Cholesky path.
+    y_rows: Vec<[f64; ROW_TASKS]>,
     /// Right-hand sides `J q̈_g`, `ẍ₀`, `u − ẍ₀` of the three `Λ*` solves, row-major (m).
     rhs3: Vec<[f64; 3]>,
     /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
@@ -217,6 +223,7 @@ impl Projection {
             recip_phi: vec![0.0; na],
             recip_omega: vec![0.0; mm],
             rhs3: vec![[0.0; 3]; mm],
+            y_rows: vec![[0.0; ROW_TASKS]; na],
             stride,
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
@@ -366,33 +373,65 @@ impl Projection {
         // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
         // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
         // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
-        for i in 0..m {
-            let row = &self.gram[(blocks.t0() + i) * st..];
-            for c in 0..na {
-                self.jwt[(c, i)] = row[blocks.s0() + c];
-            }
-        }
         let ldf = self.phi_fact.nrows();
-        let lds = self.jst.nrows();
-        for i in 0..m {
-            let jwi = col(&self.jwt, i, na);
-            if well {
-                let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
-                yi.copy_from_slice(jwi);
-                forward_solve_recip(self.phi_fact.as_slice(), ldf, na, &self.recip_phi, yi, 0);
-            } else {
-                for c in 0..na {
-                    self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+        // Up to ROW_TASKS tasks with the Cholesky factor: Y row-major on fixed-width rows, one batched
+        // substitution and Ω as a sum of outer products of Y's rows (the same sums in the same order).
+        let rows = well && m <= ROW_TASKS;
+        if rows {
+            for (c, y) in self.y_rows.iter_mut().enumerate().take(na) {
+                *y = [0.0; ROW_TASKS];
+                for (i, x) in y.iter_mut().enumerate().take(m) {
+                    *x = self.gram[(blocks.t0() + i) * st + blocks.s0() + c];
                 }
             }
-        }
-        for j in 0..m {
-            let other = if well { &self.jst } else { &self.jwt };
-            let oj = col(other, j, na);
-            for i in j..m {
-                let x = dot(col(&self.jst, i, na), oj);
-                self.omega[(i, j)] = x;
-                self.omega[(j, i)] = x;
+            forward_solve_fixed(
+                self.phi_fact.as_slice(),
+                ldf,
+                na,
+                &self.recip_phi,
+                &mut self.y_rows,
+            );
+            let mut om = [[0.0; ROW_TASKS]; ROW_TASKS];
+            for y in &self.y_rows[..na] {
+                for (oi, &yi) in om.iter_mut().zip(y) {
+                    for (o, &yj) in oi.iter_mut().zip(y) {
+                        *o += yi * yj;
+                    }
+                }
+            }
+            for (i, oi) in om.iter().enumerate().take(m) {
+                for (j, &x) in oi.iter().enumerate().take(m) {
+                    self.omega[(i, j)] = x;
+                }
+            }
+        } else {
+            for i in 0..m {
+                let row = &self.gram[(blocks.t0() + i) * st..];
+                for c in 0..na {
+                    self.jwt[(c, i)] = row[blocks.s0() + c];
+                }
+            }
+            let lds = self.jst.nrows();
+            for i in 0..m {
+                let jwi = col(&self.jwt, i, na);
+                if well {
+                    let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
+                    yi.copy_from_slice(jwi);
+                    forward_solve_recip(self.phi_fact.as_slice(), ldf, na, &self.recip_phi, yi, 0);
+                } else {
+                    for c in 0..na {
+                        self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+                    }
+                }
+            }
+            for j in 0..m {
+                let other = if well { &self.jst } else { &self.jwt };
+                let oj = col(other, j, na);
+                for i in j..m {
+                    let x = dot(col(&self.jst, i, na), oj);
+                    self.omega[(i, j)] = x;
+                    self.omega[(j, i)] = x;
+                }
             }
         }
         // Λ* = Ω⁻¹, damped when near singular: kept as the Cholesky factor of Ω (+ δ² I) in `scratch`.
@@ -457,10 +496,18 @@ impl Projection {
         }
         // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
         self.tau.fill(0.0);
-        for i in 0..m {
-            let f = self.force[i];
-            for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
-                *t += y * f;
+        if rows {
+            for (t, y) in self.tau.iter_mut().zip(&self.y_rows) {
+                for (&yi, &f) in y.iter().zip(&self.force.as_slice()[..m]) {
+                    *t += yi * f;
+                }
+            }
+        } else {
+            for i in 0..m {
+                let f = self.force[i];
+                for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
+                    *t += y * f;
+                }
             }
         }
         if well {
