@@ -393,15 +393,17 @@ impl Projection {
             );
             let mut om = [[0.0; ROW_TASKS]; ROW_TASKS];
             for y in &self.y_rows[..na] {
-                for (oi, &yi) in om.iter_mut().zip(y) {
-                    for (o, &yj) in oi.iter_mut().zip(y) {
-                        *o += yi * yj;
+                for i in 0..m {
+                    let yi = y[i];
+                    for j in i..m {
+                        om[i][j] += yi * y[j];
                     }
                 }
             }
-            for (i, oi) in om.iter().enumerate().take(m) {
-                for (j, &x) in oi.iter().enumerate().take(m) {
-                    self.omega[(i, j)] = x;
+            for i in 0..m {
+                for j in i..m {
+                    self.omega[(i, j)] = om[i][j];
+                    self.omega[(j, i)] = om[i][j];
                 }
             }
         } else {
