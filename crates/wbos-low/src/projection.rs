@@ -65,7 +65,8 @@ pub enum FailReason {
     ContactSpace,
     /// `Φ` is zero: no actuator acts on the constrained system.
     NoActuation,
-    /// A non-finite number in an input or a result.
+    /// A non-finite number in an input or a result, or an input smaller than its stated size (`k`, `m`, `nv`)
+    /// or than the workspace's capacity.
     NonFinite,
     /// `WbosController::compute_prepared` was called without a successful `prepare` of the tick's state.
     NotPrepared,
@@ -275,33 +276,39 @@ impl Projection {
         let nv = self.nv;
         let na = self.actuated.len();
         let (k, m) = (inp.k, inp.m);
+        // Sizes the slice copies below rely on (a short matrix would be read across its columns).
+        let fits = |a: &DMatrix<f64>, rows: usize| a.nrows() >= rows && a.ncols() >= nv;
+        if k > self.w_c.len()
+            || m > self.xdd0.len()
+            || !fits(inp.mass_matrix, nv)
+            || !fits(inp.jc, k)
+            || !fits(inp.jt, m)
+        {
+            return SolveStatus::Failed(FailReason::NonFinite);
+        }
         // A = L Lᵀ.
+        let (lda, ldm) = (self.l_a.nrows(), inp.mass_matrix.nrows());
+        let (la, ma) = (self.l_a.as_mut_slice(), inp.mass_matrix.as_slice());
         for c in 0..nv {
-            for r in c..nv {
-                self.l_a[(r, c)] = inp.mass_matrix[(r, c)];
-            }
+            la[c * lda + c..c * lda + nv].copy_from_slice(&ma[c * ldm + c..c * ldm + nv]);
         }
         if cholesky_in_place_recip(&mut self.l_a, nv, &mut self.recip_a).is_none() {
             return SolveStatus::Failed(FailReason::MassMatrix);
-        }
-        if k > self.w_c.len() || m > self.xdd0.len() {
-            return SolveStatus::Failed(FailReason::NonFinite);
         }
         // R̂ = L⁻¹ Rᵀ for R = [J_c; J; hᵀ; gᵀ; S], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
         // steps on it (module `gram`): the trailing block is M' = R N_c A⁻¹ Rᵀ.
         let blocks = Blocks { k, na, m };
         let (st, r) = (self.stride, blocks.r());
+        // Column i of J_c (of J) holds entry i of every contact (task) row, contiguously.
+        let (ldc, ldt) = (inp.jc.nrows(), inp.jt.nrows());
+        let (jc, jt) = (inp.jc.as_slice(), inp.jt.as_slice());
         for i in 0..nv {
             let row = &mut self.r_hat[i * st..i * st + r];
-            for c in 0..k {
-                row[c] = inp.jc[(c, i)];
-            }
-            row[blocks.s0()..r].fill(0.0);
-            for t in 0..m {
-                row[blocks.t0() + t] = inp.jt[(t, i)];
-            }
+            row[..k].copy_from_slice(&jc[i * ldc..i * ldc + k]);
+            row[blocks.t0()..blocks.t0() + m].copy_from_slice(&jt[i * ldt..i * ldt + m]);
             row[blocks.h()] = inp.bias[i];
             row[blocks.g()] = inp.gravity[i];
+            row[blocks.s0()..r].fill(0.0);
         }
         for (c, &dof) in self.actuated.iter().enumerate() {
             self.r_hat[dof * st + blocks.s0() + c] = 1.0;
@@ -566,4 +573,44 @@ fn col(a: &DMatrix<f64>, c: usize, n: usize) -> &[f64] {
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A contact Jacobian with fewer rows than `k` is refused, not read across its columns; the same
+    /// input with `k` within the matrix solves (the control).
+    #[test]
+    fn short_contact_jacobian_is_refused() {
+        let nv = 4;
+        let a = DMatrix::from_fn(nv, nv, |i, j| if i == j { 2.0 } else { 0.1 });
+        let (h, g) = (
+            DVector::from_element(nv, 0.5),
+            DVector::from_element(nv, 0.3),
+        );
+        let jc = DMatrix::from_fn(1, nv, |_, j| 1.0 + j as f64);
+        let jt = DMatrix::from_fn(1, nv, |_, j| (j as f64 - 1.5).abs());
+        let (jcd, jtd, u) = (
+            DVector::zeros(2),
+            DVector::zeros(1),
+            DVector::from_element(1, 0.2),
+        );
+        let mut p = Projection::new(nv, &[1, 2, 3], 2, 1, ProjectionSettings::default());
+        let mut inp = ProjectionInput {
+            mass_matrix: &a,
+            bias: &h,
+            gravity: &g,
+            jc: &jc,
+            jc_dot_v: &jcd,
+            k: 2,
+            jt: &jt,
+            jt_dot_v: &jtd,
+            u: &u,
+            m: 1,
+        };
+        assert_eq!(p.solve(&inp), SolveStatus::Failed(FailReason::NonFinite));
+        inp.k = 1;
+        assert!(!matches!(p.solve(&inp), SolveStatus::Failed(_)));
+    }
 }
