@@ -328,25 +328,26 @@ impl Projection {
             return SolveStatus::Failed(FailReason::ContactSpace);
         }
         // Φ = S N_c A⁻¹ Sᵀ = M'_SS (Eq. 42).
-        let gm = &self.gram;
+        // Row s0 + j of the upper triangle, from column s0 + j on, is column j of Φ's lower triangle: copied
+        // by slices into `phi` and `phi_fact`, then mirrored into `phi`'s upper triangle.
+        let (ldp, ldf) = (self.phi.nrows(), self.phi_fact.nrows());
         for j in 0..na {
-            for i in 0..=j {
-                let x = gm[(blocks.s0() + i) * st + blocks.s0() + j];
-                self.phi[(i, j)] = x;
-                self.phi[(j, i)] = x;
+            let a = (blocks.s0() + j) * st + blocks.s0();
+            let src = &self.gram[a + j..a + na];
+            if !src.iter().all(|x| x.is_finite()) {
+                return SolveStatus::Failed(FailReason::NonFinite);
             }
+            self.phi.as_mut_slice()[j * ldp + j..j * ldp + na].copy_from_slice(src);
+            self.phi_fact.as_mut_slice()[j * ldf + j..j * ldf + na].copy_from_slice(src);
         }
-        if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
-            return SolveStatus::Failed(FailReason::NonFinite);
+        for j in 0..na {
+            for i in j + 1..na {
+                self.phi[(j, i)] = self.phi[(i, j)];
+            }
         }
         // Φ = L_Φ L_Φᵀ when well conditioned; else Φ⁺ (rank n_a − 1 by deflation in double support when that
         // is certain, else the eigen-decomposition pseudo-inverse). Both land in `phi_fact`.
         let mut phi_rank = na;
-        for c in 0..na {
-            for r in c..na {
-                self.phi_fact[(r, c)] = self.phi[(r, c)];
-            }
-        }
         let chol = cholesky_in_place_recip(&mut self.phi_fact, na, &mut self.recip_phi);
         let well =
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
@@ -380,7 +381,6 @@ impl Projection {
         // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
         // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
         // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
-        let ldf = self.phi_fact.nrows();
         // Up to ROW_TASKS tasks with the Cholesky factor: Y row-major on fixed-width rows, one batched
         // substitution and Ω as a sum of outer products of Y's rows (the same sums in the same order).
         let rows = well && m <= ROW_TASKS;
@@ -546,14 +546,17 @@ impl Projection {
             self.contact_force[p] = -self.tmpk[p];
         }
         let qdd = &mut self.qdd.as_mut_slice()[..nv];
-        for (i, x) in qdd.iter_mut().enumerate() {
-            let row = &self.r_hat[i * st..i * st + r];
+        let (tau, f) = (
+            &self.tau.as_slice()[..na],
+            &self.contact_force.as_slice()[..k],
+        );
+        for (x, row) in qdd.iter_mut().zip(self.r_hat.chunks_exact(st)) {
             let mut s = -row[blocks.h()];
-            for c in 0..na {
-                s += row[blocks.s0() + c] * self.tau[c];
+            for (&rc, &t) in row[blocks.s0()..r].iter().zip(tau) {
+                s += rc * t;
             }
-            for p in 0..k {
-                s += row[p] * self.contact_force[p];
+            for (&rp, &fp) in row[..k].iter().zip(f) {
+                s += rp * fp;
             }
             *x = s;
         }
