@@ -10,6 +10,33 @@ use nalgebra::DMatrix;
 /// strict upper triangle is left untouched). Returns the smallest and largest pivot `L_ii`, or `None` if a
 /// pivot is not positive and finite.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
+    cholesky_core(a, n, |_, _| {})
+}
+
+/// [`cholesky_in_place`] that also writes the reciprocal pivots `1 / L_ii` into `recip[..n]`, for the
+/// `*_recip` solves: a triangular solve is a chain of dependent steps, and a multiplication by a stored
+/// reciprocal is several times shorter than the division it replaces (the results differ by at most one
+/// rounding per step).
+pub fn cholesky_in_place_recip(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    recip: &mut [f64],
+) -> Option<(f64, f64)> {
+    assert!(
+        n <= recip.len(),
+        "cholesky: {n} exceeds the reciprocal buffer"
+    );
+    cholesky_core(a, n, |j, inv| recip[j] = inv)
+}
+
+/// Left-looking Cholesky shared by [`cholesky_in_place`] and [`cholesky_in_place_recip`]; `on_pivot(j, 1 /
+/// L_jj)` is called for every column.
+#[inline]
+fn cholesky_core(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    mut on_pivot: impl FnMut(usize, f64),
+) -> Option<(f64, f64)> {
     let ld = a.nrows();
     assert!(
         n <= ld && n <= a.ncols(),
@@ -40,6 +67,7 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<(f64, f64)> {
         min_p = min_p.min(ljj);
         max_p = max_p.max(ljj);
         let inv = 1.0 / ljj;
+        on_pivot(j, inv);
         for x in &mut col_j[j + 1..n] {
             *x *= inv;
         }
@@ -79,6 +107,103 @@ pub fn backward_solve(l: &[f64], ld: usize, n: usize, b: &mut [f64]) {
             s -= lki * xk;
         }
         b[i] = s / col[i];
+    }
+}
+
+/// [`forward_solve`] with the reciprocal pivots `recip` of [`cholesky_in_place_recip`].
+#[inline]
+pub fn forward_solve_recip(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [f64],
+    start: usize,
+) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for k in start..n {
+        let bk = b[k];
+        if bk == 0.0 {
+            continue;
+        }
+        let col = &l[k * ld..k * ld + n];
+        let yk = bk * recip[k];
+        b[k] = yk;
+        for (x, &lik) in b[k + 1..].iter_mut().zip(&col[k + 1..]) {
+            *x -= lik * yk;
+        }
+    }
+}
+
+/// [`backward_solve`] with the reciprocal pivots `recip` of [`cholesky_in_place_recip`].
+#[inline]
+pub fn backward_solve_recip(l: &[f64], ld: usize, n: usize, recip: &[f64], b: &mut [f64]) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for i in (0..n).rev() {
+        let col = &l[i * ld..i * ld + n];
+        let mut s = b[i];
+        for (&lki, &xk) in col[i + 1..].iter().zip(&b[i + 1..]) {
+            s -= lki * xk;
+        }
+        b[i] = s * recip[i];
+    }
+}
+
+/// Forward substitution `L Y = B` in place for `C` right-hand sides at once, `B` row-major as `b[..n]`, `L`
+/// and `recip` as in [`cholesky_solve_rows`].
+pub fn forward_solve_fixed<const C: usize>(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [[f64; C]],
+) {
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for k in 0..n {
+        let col = &l[k * ld..k * ld + n];
+        let (head, tail) = b.split_at_mut(k + 1);
+        let yk = &mut head[k];
+        for x in yk.iter_mut() {
+            *x *= recip[k];
+        }
+        for (row, &lik) in tail.iter_mut().zip(&col[k + 1..]) {
+            for c in 0..C {
+                row[c] -= lik * yk[c];
+            }
+        }
+    }
+}
+
+/// Solves `L Lᵀ X = B` in place for `C` right-hand sides at once, `B` stored row-major as `b[..n]` (row `i`
+/// holds entry `i` of every right-hand side), `L` and its reciprocal pivots `recip` from
+/// [`cholesky_in_place_recip`]. The `C` substitution chains run interleaved on fixed-size rows, so they
+/// overlap instead of waiting on each other.
+pub fn cholesky_solve_rows<const C: usize>(
+    l: &[f64],
+    ld: usize,
+    n: usize,
+    recip: &[f64],
+    b: &mut [[f64; C]],
+) {
+    forward_solve_fixed(l, ld, n, recip, b);
+    let b = &mut b[..n];
+    let recip = &recip[..n];
+    for i in (0..n).rev() {
+        let col = &l[i * ld..i * ld + n];
+        let (head, tail) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (row, &lki) in tail.iter().zip(&col[i + 1..]) {
+            for c in 0..C {
+                s[c] -= lki * row[c];
+            }
+        }
+        for x in s.iter_mut() {
+            *x *= recip[i];
+        }
+        head[i] = s;
     }
 }
 
@@ -257,6 +382,26 @@ mod tests {
         cholesky_solve_in_place(&l, 7, &mut x, 2);
         let x2 = a.clone().lu().solve(&b).expect("invertible");
         assert!((&x - &x2).amax() < 1e-10, "{} vs {}", x, x2);
+    }
+
+    #[test]
+    fn batched_row_solve_matches_nalgebra_lu() {
+        // Three right-hand sides at once, with the reciprocal pivots, against an LU solve of each.
+        let n = 6;
+        let a = spd(n);
+        let mut l = a.clone();
+        let mut recip = vec![0.0; n];
+        assert!(cholesky_in_place_recip(&mut l, n, &mut recip).is_some());
+        let b = DMatrix::from_fn(n, 3, |i, j| (i as f64 - 2.0) * (j as f64 + 1.0) + 0.5);
+        let mut rows: Vec<[f64; 3]> = (0..n).map(|i| [b[(i, 0)], b[(i, 1)], b[(i, 2)]]).collect();
+        cholesky_solve_rows(l.as_slice(), n, n, &recip, &mut rows);
+        let x = a.lu().solve(&b).expect("invertible");
+        for i in 0..n {
+            for c in 0..3 {
+                // cond(spd(6)) ≈ 1e2 and entries ≈ 1: 1e-10 leaves orders of magnitude over rounding.
+                assert!((rows[i][c] - x[(i, c)]).abs() < 1e-10, "row {i} rhs {c}");
+            }
+        }
     }
 
     #[test]

@@ -29,8 +29,13 @@ use crate::gram::{
     Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
 };
 use crate::linalg::{
-    backward_solve, cholesky_in_place, cholesky_solve_vec, forward_solve, symmetric_pinv,
+    backward_solve_recip, cholesky_in_place_recip, cholesky_solve_rows, forward_solve_fixed,
+    forward_solve_recip, symmetric_pinv,
 };
+
+/// Most tasks of the fixed-width row kernels (the controller has 6, or 8 with the yaw tasks); more tasks
+/// take the column-by-column path.
+const ROW_TASKS: usize = 8;
 
 /// How the last projection was solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +65,8 @@ pub enum FailReason {
     ContactSpace,
     /// `Φ` is zero: no actuator acts on the constrained system.
     NoActuation,
-    /// A non-finite number in an input or a result.
+    /// A non-finite number in an input or a result, or an input smaller than its stated size (`k`, `m`, `nv`)
+    /// or than the workspace's capacity.
     NonFinite,
     /// `WbosController::compute_prepared` was called without a successful `prepare` of the tick's state.
     NotPrepared,
@@ -147,6 +153,14 @@ pub struct Projection {
     actuated: Vec<usize>,
     settings: ProjectionSettings,
     l_a: DMatrix<f64>,
+    /// `1 / L_ii` of `l_a`, of `L_Φ` and of the factor of `Ω` (linalg `cholesky_in_place_recip`).
+    recip_a: Vec<f64>,
+    recip_phi: Vec<f64>,
+    recip_omega: Vec<f64>,
+    /// `Y = L_Φ⁻¹ JWᵀ` row-major (n_a rows of up to [`ROW_TASKS`] tasks) on the Cholesky path.
+    y_rows: Vec<[f64; ROW_TASKS]>,
+    /// Right-hand sides `J q̈_g`, `ẍ₀`, `u − ẍ₀` of the three `Λ*` solves, row-major (m).
+    rhs3: Vec<[f64; 3]>,
     /// Row stride of `r_hat` and `gram`: the most columns of the stack, `k_max + n_a + m_max + 2`.
     stride: usize,
     /// `R̂ = L⁻¹ Rᵀ` (nv × r, row-major).
@@ -206,6 +220,11 @@ impl Projection {
             actuated: actuated.to_vec(),
             settings,
             l_a: DMatrix::zeros(nv, nv),
+            recip_a: vec![0.0; nv],
+            recip_phi: vec![0.0; na],
+            recip_omega: vec![0.0; mm],
+            rhs3: vec![[0.0; 3]; mm],
+            y_rows: vec![[0.0; ROW_TASKS]; na],
             stride,
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
@@ -257,39 +276,46 @@ impl Projection {
         let nv = self.nv;
         let na = self.actuated.len();
         let (k, m) = (inp.k, inp.m);
-        // A = L Lᵀ.
-        for c in 0..nv {
-            for r in c..nv {
-                self.l_a[(r, c)] = inp.mass_matrix[(r, c)];
-            }
-        }
-        if cholesky_in_place(&mut self.l_a, nv).is_none() {
-            return SolveStatus::Failed(FailReason::MassMatrix);
-        }
-        if k > self.w_c.len() || m > self.xdd0.len() {
+        // Sizes the slice copies below rely on (a short matrix would be read across its columns).
+        let fits = |a: &DMatrix<f64>, rows: usize| a.nrows() >= rows && a.ncols() >= nv;
+        if k > self.w_c.len()
+            || m > self.xdd0.len()
+            || !fits(inp.mass_matrix, nv)
+            || !fits(inp.jc, k)
+            || !fits(inp.jt, m)
+        {
             return SolveStatus::Failed(FailReason::NonFinite);
+        }
+        // A = L Lᵀ.
+        let (lda, ldm) = (self.l_a.nrows(), inp.mass_matrix.nrows());
+        let (la, ma) = (self.l_a.as_mut_slice(), inp.mass_matrix.as_slice());
+        for c in 0..nv {
+            la[c * lda + c..c * lda + nv].copy_from_slice(&ma[c * ldm + c..c * ldm + nv]);
+        }
+        if cholesky_in_place_recip(&mut self.l_a, nv, &mut self.recip_a).is_none() {
+            return SolveStatus::Failed(FailReason::MassMatrix);
         }
         // R̂ = L⁻¹ Rᵀ for R = [J_c; J; hᵀ; gᵀ; S], then the needed entries of M = R̂ᵀ R̂ and k Cholesky
         // steps on it (module `gram`): the trailing block is M' = R N_c A⁻¹ Rᵀ.
         let blocks = Blocks { k, na, m };
         let (st, r) = (self.stride, blocks.r());
+        // Column i of J_c (of J) holds entry i of every contact (task) row, contiguously.
+        let (ldc, ldt) = (inp.jc.nrows(), inp.jt.nrows());
+        let (jc, jt) = (inp.jc.as_slice(), inp.jt.as_slice());
         for i in 0..nv {
             let row = &mut self.r_hat[i * st..i * st + r];
-            for c in 0..k {
-                row[c] = inp.jc[(c, i)];
-            }
-            row[blocks.s0()..r].fill(0.0);
-            for t in 0..m {
-                row[blocks.t0() + t] = inp.jt[(t, i)];
-            }
+            row[..k].copy_from_slice(&jc[i * ldc..i * ldc + k]);
+            row[blocks.t0()..blocks.t0() + m].copy_from_slice(&jt[i * ldt..i * ldt + m]);
             row[blocks.h()] = inp.bias[i];
             row[blocks.g()] = inp.gravity[i];
+            row[blocks.s0()..r].fill(0.0);
         }
         for (c, &dof) in self.actuated.iter().enumerate() {
             self.r_hat[dof * st + blocks.s0() + c] = 1.0;
         }
         forward_solve_rows(
             &self.l_a,
+            &self.recip_a,
             nv,
             &mut self.r_hat,
             st,
@@ -302,26 +328,27 @@ impl Projection {
             return SolveStatus::Failed(FailReason::ContactSpace);
         }
         // Φ = S N_c A⁻¹ Sᵀ = M'_SS (Eq. 42).
-        let gm = &self.gram;
+        // Row s0 + j of the upper triangle, from column s0 + j on, is column j of Φ's lower triangle: copied
+        // by slices into `phi` and `phi_fact`, then mirrored into `phi`'s upper triangle.
+        let (ldp, ldf) = (self.phi.nrows(), self.phi_fact.nrows());
         for j in 0..na {
-            for i in 0..=j {
-                let x = gm[(blocks.s0() + i) * st + blocks.s0() + j];
-                self.phi[(i, j)] = x;
-                self.phi[(j, i)] = x;
+            let a = (blocks.s0() + j) * st + blocks.s0();
+            let src = &self.gram[a + j..a + na];
+            if !src.iter().all(|x| x.is_finite()) {
+                return SolveStatus::Failed(FailReason::NonFinite);
             }
+            self.phi.as_mut_slice()[j * ldp + j..j * ldp + na].copy_from_slice(src);
+            self.phi_fact.as_mut_slice()[j * ldf + j..j * ldf + na].copy_from_slice(src);
         }
-        if !self.phi.iter().take(na * na).all(|x| x.is_finite()) {
-            return SolveStatus::Failed(FailReason::NonFinite);
+        for j in 0..na {
+            for i in j + 1..na {
+                self.phi[(j, i)] = self.phi[(i, j)];
+            }
         }
         // Φ = L_Φ L_Φᵀ when well conditioned; else Φ⁺ (rank n_a − 1 by deflation in double support when that
         // is certain, else the eigen-decomposition pseudo-inverse). Both land in `phi_fact`.
         let mut phi_rank = na;
-        for c in 0..na {
-            for r in c..na {
-                self.phi_fact[(r, c)] = self.phi[(r, c)];
-            }
-        }
-        let chol = cholesky_in_place(&mut self.phi_fact, na);
+        let chol = cholesky_in_place_recip(&mut self.phi_fact, na, &mut self.recip_phi);
         let well =
             matches!(chol, Some((lo, hi)) if (lo / hi) * (lo / hi) > self.settings.phi_rank_tol);
         if !well {
@@ -354,33 +381,66 @@ impl Projection {
         // J W = J N_c A⁻¹ Sᵀ = M'_JS (m × n_a), kept transposed. J* = JW Φ⁺ (Eq. 42) and Ω = J* Φ J*ᵀ =
         // JW Φ⁺ JWᵀ: with the Cholesky factor `jst` holds Y = L_Φ⁻¹ JWᵀ and Ω = Yᵀ Y (J*ᵀ = L_Φ⁻ᵀ Y is not
         // formed); with Φ⁺ it holds J*ᵀ = Φ⁺ JWᵀ and Ω = J* JWᵀ.
-        for i in 0..m {
-            let row = &self.gram[(blocks.t0() + i) * st..];
-            for c in 0..na {
-                self.jwt[(c, i)] = row[blocks.s0() + c];
-            }
-        }
-        let ldf = self.phi_fact.nrows();
-        let lds = self.jst.nrows();
-        for i in 0..m {
-            let jwi = col(&self.jwt, i, na);
-            if well {
-                let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
-                yi.copy_from_slice(jwi);
-                forward_solve(self.phi_fact.as_slice(), ldf, na, yi, 0);
-            } else {
-                for c in 0..na {
-                    self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+        // Up to ROW_TASKS tasks with the Cholesky factor: Y row-major on fixed-width rows, one batched
+        // substitution and Ω as a sum of outer products of Y's rows (the same sums in the same order).
+        let rows = well && m <= ROW_TASKS;
+        if rows {
+            for (c, y) in self.y_rows.iter_mut().enumerate().take(na) {
+                *y = [0.0; ROW_TASKS];
+                for (i, x) in y.iter_mut().enumerate().take(m) {
+                    *x = self.gram[(blocks.t0() + i) * st + blocks.s0() + c];
                 }
             }
-        }
-        for j in 0..m {
-            let other = if well { &self.jst } else { &self.jwt };
-            let oj = col(other, j, na);
-            for i in j..m {
-                let x = dot(col(&self.jst, i, na), oj);
-                self.omega[(i, j)] = x;
-                self.omega[(j, i)] = x;
+            forward_solve_fixed(
+                self.phi_fact.as_slice(),
+                ldf,
+                na,
+                &self.recip_phi,
+                &mut self.y_rows,
+            );
+            let mut om = [[0.0; ROW_TASKS]; ROW_TASKS];
+            for y in &self.y_rows[..na] {
+                for i in 0..m {
+                    let yi = y[i];
+                    for j in i..m {
+                        om[i][j] += yi * y[j];
+                    }
+                }
+            }
+            for i in 0..m {
+                for j in i..m {
+                    self.omega[(i, j)] = om[i][j];
+                    self.omega[(j, i)] = om[i][j];
+                }
+            }
+        } else {
+            for i in 0..m {
+                let row = &self.gram[(blocks.t0() + i) * st..];
+                for c in 0..na {
+                    self.jwt[(c, i)] = row[blocks.s0() + c];
+                }
+            }
+            let lds = self.jst.nrows();
+            for i in 0..m {
+                let jwi = col(&self.jwt, i, na);
+                if well {
+                    let yi = &mut self.jst.as_mut_slice()[i * lds..i * lds + na];
+                    yi.copy_from_slice(jwi);
+                    forward_solve_recip(self.phi_fact.as_slice(), ldf, na, &self.recip_phi, yi, 0);
+                } else {
+                    for c in 0..na {
+                        self.jst[(c, i)] = dot(jwi, col(&self.phi_fact, c, na));
+                    }
+                }
+            }
+            for j in 0..m {
+                let other = if well { &self.jst } else { &self.jwt };
+                let oj = col(other, j, na);
+                for i in j..m {
+                    let x = dot(col(&self.jst, i, na), oj);
+                    self.omega[(i, j)] = x;
+                    self.omega[(j, i)] = x;
+                }
             }
         }
         // Λ* = Ω⁻¹, damped when near singular: kept as the Cholesky factor of Ω (+ δ² I) in `scratch`.
@@ -394,7 +454,7 @@ impl Projection {
         } else {
             SolveStatus::Exact
         };
-        let chol = cholesky_in_place(&mut self.scratch, m);
+        let chol = cholesky_in_place_recip(&mut self.scratch, m, &mut self.recip_omega);
         let cond = chol.map(|(lo, hi)| (lo / hi) * (lo / hi)).unwrap_or(0.0);
         if m > 0 && cond <= self.settings.singular_threshold {
             let mut dmax = 0.0f64;
@@ -407,7 +467,7 @@ impl Projection {
                     self.scratch[(r, c)] = self.omega[(r, c)] + if r == c { delta2 } else { 0.0 };
                 }
             }
-            if cholesky_in_place(&mut self.scratch, m).is_none() {
+            if cholesky_in_place_recip(&mut self.scratch, m, &mut self.recip_omega).is_none() {
                 return SolveStatus::Failed(FailReason::NonFinite);
             }
             status = SolveStatus::Damped { conditioning: cond };
@@ -426,27 +486,47 @@ impl Projection {
             self.tmpm[t] = -gm[a * st + blocks.g()];
         }
         // p* = −Λ* J q̈_g, μ* = −Λ* ẍ₀ − p*, F = Λ* u + μ* + p* = Λ* (u − ẍ₀) (Eq. 41–42), by solves.
-        let ms = ..m;
-        self.p_star.as_mut_slice()[ms].copy_from_slice(&self.tmpm.as_slice()[ms]);
-        cholesky_solve_vec(&self.scratch, m, self.p_star.as_mut_slice());
-        self.mu_star.as_mut_slice()[ms].copy_from_slice(&self.xdd0.as_slice()[ms]);
-        cholesky_solve_vec(&self.scratch, m, self.mu_star.as_mut_slice());
         for i in 0..m {
-            self.p_star[i] = -self.p_star[i];
-            self.mu_star[i] = -self.mu_star[i] - self.p_star[i];
-            self.force[i] = inp.u[i] - self.xdd0[i];
+            self.rhs3[i] = [self.tmpm[i], self.xdd0[i], inp.u[i] - self.xdd0[i]];
         }
-        cholesky_solve_vec(&self.scratch, m, self.force.as_mut_slice());
+        let lds = self.scratch.nrows();
+        cholesky_solve_rows(
+            self.scratch.as_slice(),
+            lds,
+            m,
+            &self.recip_omega,
+            &mut self.rhs3,
+        );
+        for i in 0..m {
+            let [lq, lx, lf] = self.rhs3[i];
+            self.p_star[i] = -lq;
+            self.mu_star[i] = -lx - self.p_star[i];
+            self.force[i] = lf;
+        }
         // τ = J*ᵀ F: L_Φ⁻ᵀ (Y F) or (Φ⁺ JWᵀ) F.
         self.tau.fill(0.0);
-        for i in 0..m {
-            let f = self.force[i];
-            for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
-                *t += y * f;
+        if rows {
+            for (t, y) in self.tau.iter_mut().zip(&self.y_rows) {
+                for (&yi, &f) in y.iter().zip(&self.force.as_slice()[..m]) {
+                    *t += yi * f;
+                }
+            }
+        } else {
+            for i in 0..m {
+                let f = self.force[i];
+                for (t, &y) in self.tau.iter_mut().zip(col(&self.jst, i, na)) {
+                    *t += y * f;
+                }
             }
         }
         if well {
-            backward_solve(self.phi_fact.as_slice(), ldf, na, self.tau.as_mut_slice());
+            backward_solve_recip(
+                self.phi_fact.as_slice(),
+                ldf,
+                na,
+                &self.recip_phi,
+                self.tau.as_mut_slice(),
+            );
         }
         if !self.tau.iter().all(|x| x.is_finite()) {
             return SolveStatus::Failed(FailReason::NonFinite);
@@ -466,18 +546,21 @@ impl Projection {
             self.contact_force[p] = -self.tmpk[p];
         }
         let qdd = &mut self.qdd.as_mut_slice()[..nv];
-        for (i, x) in qdd.iter_mut().enumerate() {
-            let row = &self.r_hat[i * st..i * st + r];
+        let (tau, f) = (
+            &self.tau.as_slice()[..na],
+            &self.contact_force.as_slice()[..k],
+        );
+        for (x, row) in qdd.iter_mut().zip(self.r_hat.chunks_exact(st)) {
             let mut s = -row[blocks.h()];
-            for c in 0..na {
-                s += row[blocks.s0() + c] * self.tau[c];
+            for (&rc, &t) in row[blocks.s0()..r].iter().zip(tau) {
+                s += rc * t;
             }
-            for p in 0..k {
-                s += row[p] * self.contact_force[p];
+            for (&rp, &fp) in row[..k].iter().zip(f) {
+                s += rp * fp;
             }
             *x = s;
         }
-        backward_solve(self.l_a.as_slice(), nv, nv, qdd);
+        backward_solve_recip(self.l_a.as_slice(), nv, nv, &self.recip_a, qdd);
         status
     }
 }
@@ -493,4 +576,44 @@ fn col(a: &DMatrix<f64>, c: usize, n: usize) -> &[f64] {
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A contact Jacobian with fewer rows than `k` is refused, not read across its columns; the same
+    /// input with `k` within the matrix solves (the control).
+    #[test]
+    fn short_contact_jacobian_is_refused() {
+        let nv = 4;
+        let a = DMatrix::from_fn(nv, nv, |i, j| if i == j { 2.0 } else { 0.1 });
+        let (h, g) = (
+            DVector::from_element(nv, 0.5),
+            DVector::from_element(nv, 0.3),
+        );
+        let jc = DMatrix::from_fn(1, nv, |_, j| 1.0 + j as f64);
+        let jt = DMatrix::from_fn(1, nv, |_, j| (j as f64 - 1.5).abs());
+        let (jcd, jtd, u) = (
+            DVector::zeros(2),
+            DVector::zeros(1),
+            DVector::from_element(1, 0.2),
+        );
+        let mut p = Projection::new(nv, &[1, 2, 3], 2, 1, ProjectionSettings::default());
+        let mut inp = ProjectionInput {
+            mass_matrix: &a,
+            bias: &h,
+            gravity: &g,
+            jc: &jc,
+            jc_dot_v: &jcd,
+            k: 2,
+            jt: &jt,
+            jt_dot_v: &jtd,
+            u: &u,
+            m: 1,
+        };
+        assert_eq!(p.solve(&inp), SolveStatus::Failed(FailReason::NonFinite));
+        inp.k = 1;
+        assert!(!matches!(p.solve(&inp), SolveStatus::Failed(_)));
+    }
 }
