@@ -151,13 +151,19 @@ pub fn parse_csv(text: &str, what: &str) -> Result<Vec<(String, Column)>, String
         .collect())
 }
 
-/// The log of a run (`dir/log.csv`, as `run_scenario` or `cargo xtask run-scenario` write it) as a dict of
-/// numpy arrays, one per column (float64; text columns such as `stance` as numpy string arrays), ready for
-/// `pandas.DataFrame(log)`. Columns and units: docs/python.md and the runner's log documentation (t [s],
-/// com_* [m, m/s], `tau_<joint>` [N·m], …). Raises ValueError for a missing or malformed file.
+/// The log of a run as a dict of numpy arrays, one per column (float64; text columns such as `stance` as numpy
+/// string arrays), ready for `pandas.DataFrame(log)`: `dir/log.csv` (as `run_scenario` or `cargo xtask
+/// run-scenario` write it) or, where the run wrote only `dir/log.parquet` (`--log-format parquet`), that file,
+/// read with pyarrow (`pip install pyarrow`; its columns come out as numpy arrays the same way). Columns and
+/// units: docs/python.md and docs/logs.md (t [s], com_* [m, m/s], `tau_<joint>` [N·m], …). Raises ValueError
+/// for a missing or malformed file, ImportError for a Parquet log without pyarrow.
 #[pyfunction]
 pub fn load_log<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let file = dir.join("log.csv");
+    let parquet = dir.join("log.parquet");
+    if !file.exists() && parquet.exists() {
+        return load_parquet(py, &parquet);
+    }
     let text = std::fs::read_to_string(&file)
         .map_err(|e| value_error(format!("cannot read {}: {e}", file.display())))?;
     let cols = py
@@ -170,6 +176,31 @@ pub fn load_log<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDic
             Column::Numbers(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
             Column::Text(v) => d.set_item(name, np.call_method1("array", (v,))?)?,
         }
+    }
+    Ok(d)
+}
+
+/// `log.parquet` through pyarrow: each column as a numpy array (booleans as float64 0/1, as in the CSV).
+fn load_parquet<'py>(py: Python<'py>, file: &std::path::Path) -> PyResult<Bound<'py, PyDict>> {
+    let pq = py.import("pyarrow.parquet").map_err(|_| {
+        pyo3::exceptions::PyImportError::new_err(format!(
+            "{} is a Parquet log: reading it needs pyarrow (pip install pyarrow)",
+            file.display()
+        ))
+    })?;
+    let table = pq.call_method1("read_table", (file.display().to_string(),))?;
+    let np = py.import("numpy")?;
+    let d = PyDict::new(py);
+    let names: Vec<String> = table.getattr("column_names")?.extract()?;
+    for name in names {
+        let col = table.call_method1("column", (name.as_str(),))?;
+        let arr = np.call_method1("asarray", (col.call_method0("to_numpy")?,))?;
+        let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+        let arr = match kind.as_str() {
+            "b" | "i" | "u" | "f" => arr.call_method1("astype", ("float64",))?,
+            _ => np.call_method1("array", (arr.call_method0("tolist")?,))?,
+        };
+        d.set_item(name, arr)?;
     }
     Ok(d)
 }

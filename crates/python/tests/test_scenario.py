@@ -96,3 +96,43 @@ def test_export_mjcf_is_the_plant_model():
     xml = bl.export_mjcf("walk_forward")
     assert xml.startswith("<mujoco") and xml.count("<freejoint") == 1
     assert xml == bl.WalkingController("walk_forward").mjcf
+
+
+def test_load_log_reads_a_parquet_log_as_its_csv(tmp_path):
+    """A run written by the CLI in both formats (`--log-format both`, an xtask built with `--features parquet`):
+    `load_log` of a folder holding only its log.parquet (read with pyarrow) equals `load_log` of its log.csv, to
+    the CSV's own rounding: each column's tolerance is half a unit of its last printed decimal."""
+    pytest.importorskip("pyarrow")
+    both = tmp_path / "both"
+    p = xtask("run-scenario", "stepping_in_place", "--out", str(both), "--quiet", "--log-format", "both",
+              check=False)
+    if p.returncode != 0 and "parquet" in p.stderr:
+        pytest.skip(f"this xtask has no Parquet log: {p.stderr.strip()}")
+    assert p.returncode == 0, p.stderr
+    only = tmp_path / "parquet_only"
+    only.mkdir()
+    (only / "log.parquet").write_bytes((both / "log.parquet").read_bytes())
+    from_csv = bl.load_log(str(both))
+    from_parquet = bl.load_log(str(only))
+    assert list(from_parquet) == list(from_csv)
+    with open(both / "log.csv") as f:
+        first = next(csv.DictReader(f))
+    for name, col in from_csv.items():
+        got = from_parquet[name]
+        assert len(got) == len(col), name
+        if col.dtype.kind == "f":
+            text = first[name]
+            decimals = len(text.split(".")[1]) if "." in text else 0
+            np.testing.assert_allclose(got, col, rtol=0, atol=0.5 * 10.0 ** -decimals + 1e-12, err_msg=name)
+        else:
+            assert list(got) == list(col), name
+
+
+def test_a_parquet_log_without_pyarrow_is_named(tmp_path, monkeypatch):
+    """Without pyarrow the Parquet log is refused with ImportError naming the file and the package."""
+    import sys
+    (tmp_path / "log.parquet").write_bytes(b"PAR1")
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    with pytest.raises(ImportError, match="pyarrow"):
+        bl.load_log(str(tmp_path))
