@@ -3,8 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use biped_sim::{BoxObstacle, InitialState, RobotSpec, SimSettings, World};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use biped_sim::{InitialState, RobotSpec, SimSettings, World};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -31,48 +30,14 @@ pub fn load_scenario(name_or_path: &str, plant: Option<&str>) -> PyResult<(PathB
     Ok((path, s))
 }
 
-/// What a plant of the scenario is built from: the robot (with the scenario's model error), the plant
-/// settings, the world (flat ground at z = 0 and the scenario's boxes) and the standing start at the
-/// scenario's start pose (feet lowered onto the ground by the plant). The runner's own plant setup does the
-/// same (runner::closed_loop); `tests/test_walking.py` checks the two agree through the initial state.
+/// What a plant of the scenario is built from: the runner's own [`runner::closed_loop::plant_inputs`] (the
+/// robot with the scenario's model error, the plant settings, the world, the standing start), its errors as
+/// Python exceptions.
 pub fn plant_inputs(
     s: &Scenario,
     scenario_path: &Path,
 ) -> PyResult<(RobotSpec, SimSettings, World, InitialState)> {
-    let robot = s.load_robot(scenario_path).map_err(value_error)?;
-    let [x, y, yaw] = s.route.start_pose();
-    let initial = robot.standing(Isometry3::from_parts(
-        Translation3::new(x, y, robot.description.leg_length_m + 0.1),
-        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-    ));
-    let foot_links = robot.foot_links();
-    let mut spec = robot.spec;
-    s.model_error.apply(&mut spec).map_err(|link| {
-        value_error(format!(
-            "{}: model_error.link_mass_scale.{link}: the robot has no link `{link}`",
-            scenario_path.display()
-        ))
-    })?;
-    let settings = SimSettings {
-        ground_friction: s.ground.friction,
-        foot_links,
-        ..SimSettings::default()
-    };
-    let world = World {
-        ground_height: Some(0.0),
-        obstacles: s
-            .obstacles
-            .iter()
-            .map(|o| BoxObstacle {
-                iso_world_box: Isometry3::from_parts(
-                    Translation3::new(o.position_m[0], o.position_m[1], 0.5 * o.size_m[2]),
-                    UnitQuaternion::from_euler_angles(0.0, 0.0, o.yaw_rad),
-                ),
-                size: Vector3::from(o.size_m),
-            })
-            .collect(),
-    };
-    Ok((spec, settings, world, initial))
+    runner::closed_loop::plant_inputs(s, scenario_path).map_err(run_error)
 }
 
 /// A JSON value as Python objects (through the `json` module).

@@ -111,8 +111,12 @@ pub fn rapier_plant(s: &Scenario, scenario_path: &Path) -> Result<RapierBiped, R
 }
 
 /// What either plant is built from: the robot (with the scenario's model error), the settings, the world
-/// and the standing start.
-fn plant_inputs(
+/// (flat ground at z = 0 and the scenario's boxes) and the standing start at the scenario's start pose (the
+/// plant lowers the feet onto the ground). Also what the Python bindings build their plants from.
+///
+/// # Errors
+/// The robot cannot be loaded, or the model error names a link the robot does not have.
+pub fn plant_inputs(
     s: &Scenario,
     scenario_path: &Path,
 ) -> Result<
