@@ -73,6 +73,10 @@ impl Blocks {
 /// pivots from [`crate::linalg::cholesky_in_place_recip`]. Row
 /// `j` of `B` must be zero from column `r_dense + active[j]` on, with `active` non-decreasing (module
 /// docs); the solution then is too.
+///
+/// Right-looking, two pivot rows per pass: once rows `j` and `j + 1` are final, every later row `i` is
+/// updated by both in one sweep, `x_i ← (x_i − L_ij x_j) − L_i,j+1 x_j+1` — the same operations in the same
+/// order as one row at a time (bitwise the same result), with half the loads and stores of `x_i`.
 pub(crate) fn forward_solve_rows(
     l: &DMatrix<f64>,
     recip: &[f64],
@@ -84,62 +88,157 @@ pub(crate) fn forward_solve_rows(
 ) {
     let ld = l.nrows();
     let ls = l.as_slice();
-    for j in 0..nv {
-        let r = r_dense + active[j];
-        let (head, tail) = x.split_at_mut((j + 1) * stride);
-        let row_j = &mut head[j * stride..j * stride + r];
-        let col = &ls[j * ld..j * ld + nv];
-        let inv = recip[j];
-        for v in row_j.iter_mut() {
-            *v *= inv;
+    let mut j = 0;
+    while j + 1 < nv {
+        let (r0, r1) = (r_dense + active[j], r_dense + active[j + 1]);
+        let (c0, c1) = (
+            &ls[j * ld..j * ld + nv],
+            &ls[(j + 1) * ld..(j + 1) * ld + nv],
+        );
+        let (head, tail) = x.split_at_mut((j + 2) * stride);
+        let (row0, row1) = head[j * stride..].split_at_mut(stride);
+        let (row0, row1) = (&mut row0[..r0], &mut row1[..r1]);
+        // Row j is final once scaled; row j + 1 then takes its update from row j and is final too.
+        let inv0 = recip[j];
+        for v in row0.iter_mut() {
+            *v *= inv0;
         }
-        for (n, &lij) in col[j + 1..].iter().enumerate() {
-            if lij == 0.0 {
-                continue;
+        let l10 = c0[j + 1];
+        if l10 != 0.0 {
+            for (v, &y) in row1.iter_mut().zip(row0.iter()) {
+                *v -= l10 * y;
             }
-            let row_i = &mut tail[n * stride..n * stride + r];
-            for (v, &y) in row_i.iter_mut().zip(row_j.iter()) {
-                *v -= lij * y;
+        }
+        let inv1 = recip[j + 1];
+        for v in row1.iter_mut() {
+            *v *= inv1;
+        }
+        let (row0, row1) = (&*row0, &*row1);
+        for (n, (&li0, &li1)) in c0[j + 2..].iter().zip(&c1[j + 2..]).enumerate() {
+            let row_i = &mut tail[n * stride..n * stride + r1];
+            let (both, only1) = row_i.split_at_mut(r0);
+            match (li0 != 0.0, li1 != 0.0) {
+                (true, true) => {
+                    for ((v, &y0), &y1) in both.iter_mut().zip(row0).zip(&row1[..r0]) {
+                        *v = (*v - li0 * y0) - li1 * y1;
+                    }
+                }
+                (true, false) => {
+                    for (v, &y0) in both.iter_mut().zip(row0) {
+                        *v -= li0 * y0;
+                    }
+                }
+                (false, true) => {
+                    for (v, &y1) in both.iter_mut().zip(&row1[..r0]) {
+                        *v -= li1 * y1;
+                    }
+                }
+                (false, false) => continue,
             }
+            if li1 != 0.0 {
+                for (v, &y1) in only1.iter_mut().zip(&row1[r0..]) {
+                    *v -= li1 * y1;
+                }
+            }
+        }
+        j += 2;
+    }
+    if j < nv {
+        // The last row of an odd count: only its scaling is left.
+        let r = r_dense + active[j];
+        let inv = recip[j];
+        for v in &mut x[j * stride..j * stride + r] {
+            *v *= inv;
         }
     }
 }
 
+/// The needed column range `(start, end)` of every row `a` of `M` ([`Blocks::cols`]), written once per
+/// solve into `cols[..r]` so that the kernels below do not re-derive it per entry.
+pub(crate) fn column_ranges(blocks: &Blocks, cols: &mut [(usize, usize)]) {
+    for (a, c) in cols.iter_mut().enumerate().take(blocks.r()) {
+        let range = blocks.cols(a);
+        *c = (range.start, range.end);
+    }
+}
+
 /// The needed upper-triangle entries of `M = R̂ᵀ R̂` (row-major, stride `stride`) from `R̂` (nv × r,
-/// row-major, the same stride, row `i` zero from column `s0 + active[i]` on).
+/// row-major, the same stride, row `i` zero from column `s0 + active[i]` on), `cols` from
+/// [`column_ranges`]. Two rows of `R̂` per pass (`M_a· ← (M_a· + x_ia x_i·) + x_i+1,a x_i+1,·`: the
+/// same sums in the same order as one row at a time).
 pub(crate) fn gram_upper(
     x: &[f64],
     nv: usize,
     blocks: &Blocks,
     active: &[usize],
+    cols: &[(usize, usize)],
     m: &mut [f64],
     stride: usize,
 ) {
-    for a in 0..blocks.r() {
-        let c = blocks.cols(a);
-        m[a * stride + c.start..a * stride + c.end].fill(0.0);
+    let cols = &cols[..blocks.r()];
+    for (a, &(s, e)) in cols.iter().enumerate() {
+        m[a * stride + s..a * stride + e].fill(0.0);
     }
-    for i in 0..nv {
+    let mut i = 0;
+    while i + 1 < nv {
+        let (r0, r1) = (blocks.s0() + active[i], blocks.s0() + active[i + 1]);
+        let row0 = &x[i * stride..i * stride + r0];
+        let row1 = &x[(i + 1) * stride..(i + 1) * stride + r1];
+        for (a, &(s, e)) in cols.iter().enumerate().take(r1) {
+            let xa0 = if a < r0 { row0[a] } else { 0.0 };
+            let xa1 = row1[a];
+            let (e0, e1) = (e.min(r0), e.min(r1));
+            let dst = &mut m[a * stride..a * stride + e1];
+            match (xa0 != 0.0 && s < e0, xa1 != 0.0 && s < e1) {
+                (true, true) => {
+                    for ((v, &y0), &y1) in dst[s..e0].iter_mut().zip(&row0[s..e0]).zip(&row1[s..e0])
+                    {
+                        *v = (*v + xa0 * y0) + xa1 * y1;
+                    }
+                    for (v, &y1) in dst[e0..e1].iter_mut().zip(&row1[e0..e1]) {
+                        *v += xa1 * y1;
+                    }
+                }
+                (true, false) => {
+                    for (v, &y0) in dst[s..e0].iter_mut().zip(&row0[s..e0]) {
+                        *v += xa0 * y0;
+                    }
+                }
+                (false, true) => {
+                    for (v, &y1) in dst[s..e1].iter_mut().zip(&row1[s..e1]) {
+                        *v += xa1 * y1;
+                    }
+                }
+                (false, false) => {}
+            }
+        }
+        i += 2;
+    }
+    if i < nv {
         let r = blocks.s0() + active[i];
         let row = &x[i * stride..i * stride + r];
-        for (a, &xa) in row.iter().enumerate() {
-            let c = blocks.cols(a);
-            let c = c.start..c.end.min(r);
-            if xa == 0.0 || c.is_empty() {
+        for (a, (&xa, &(s, e))) in row.iter().zip(cols).enumerate() {
+            let e = e.min(r);
+            if xa == 0.0 || s >= e {
                 continue;
             }
-            let dst = &mut m[a * stride + c.start..a * stride + c.end];
-            for (v, &xb) in dst.iter_mut().zip(&row[c]) {
+            for (v, &xb) in m[a * stride + s..a * stride + e].iter_mut().zip(&row[s..e]) {
                 *v += xa * xb;
             }
         }
     }
 }
 
-/// `k` steps of Cholesky on the needed entries of `M` (upper triangle, row-major): afterwards row `p < k`
-/// holds `L_G[p, p]`, `L_G[q, p]` (columns `p < q < k`) and `Z[p, ·]` (columns ≥ k), and the trailing block
-/// holds `M'` (module docs). Returns false if a pivot is not positive and finite (`G` singular).
-pub(crate) fn partial_cholesky(m: &mut [f64], stride: usize, blocks: &Blocks) -> bool {
+/// `k` steps of Cholesky on the needed entries of `M` (upper triangle, row-major), `cols` from
+/// [`column_ranges`]: afterwards row `p < k` holds `L_G[p, p]`, `L_G[q, p]` (columns `p < q < k`) and
+/// `Z[p, ·]` (columns ≥ k), and the trailing block holds `M'` (module docs). Returns false if a pivot is
+/// not positive and finite (`G` singular).
+pub(crate) fn partial_cholesky(
+    m: &mut [f64],
+    stride: usize,
+    blocks: &Blocks,
+    cols: &[(usize, usize)],
+) -> bool {
     let r = blocks.r();
     for p in 0..blocks.k {
         let d = m[p * stride + p];
@@ -156,13 +255,12 @@ pub(crate) fn partial_cholesky(m: &mut [f64], stride: usize, blocks: &Blocks) ->
         }
         for a in p + 1..r {
             let f = row_p[a];
-            let c = blocks.cols(a);
-            if f == 0.0 || c.is_empty() {
+            let (s, e) = cols[a];
+            if f == 0.0 || s >= e {
                 continue;
             }
             let off = (a - p - 1) * stride;
-            let dst = &mut tail[off + c.start..off + c.end];
-            for (v, &y) in dst.iter_mut().zip(&row_p[c]) {
+            for (v, &y) in tail[off + s..off + e].iter_mut().zip(&row_p[s..e]) {
                 *v -= f * y;
             }
         }
@@ -220,8 +318,10 @@ mod tests {
         let active = vec![blocks.na; nv];
         forward_solve_rows(&l, &recip, nv, &mut x, stride, blocks.s0(), &active);
         let mut m = vec![0.0; r * stride];
-        gram_upper(&x, nv, &blocks, &active, &mut m, stride);
-        assert!(partial_cholesky(&mut m, stride, &blocks));
+        let mut cols = vec![(0, 0); r];
+        column_ranges(&blocks, &mut cols);
+        gram_upper(&x, nv, &blocks, &active, &cols, &mut m, stride);
+        assert!(partial_cholesky(&mut m, stride, &blocks, &cols));
         let ainv = a.clone().try_inverse().expect("SPD");
         let jc = rows.rows(0, blocks.k).into_owned();
         let g = &jc * &ainv * jc.transpose();

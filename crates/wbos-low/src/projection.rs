@@ -26,7 +26,8 @@ use crate::error::SettingsError;
 
 use crate::deflation::{DeflationWork, rank_one_deficient_pinv};
 use crate::gram::{
-    Blocks, contact_backward, contact_forward, forward_solve_rows, gram_upper, partial_cholesky,
+    Blocks, column_ranges, contact_backward, contact_forward, forward_solve_rows, gram_upper,
+    partial_cholesky,
 };
 use crate::linalg::{
     backward_solve_recip, cholesky_in_place_recip, cholesky_solve_rows, forward_solve_fixed,
@@ -167,6 +168,8 @@ pub struct Projection {
     r_hat: Vec<f64>,
     /// Needed entries of `M`, then of its partial Cholesky factorisation (r × r, row-major upper triangle).
     gram: Vec<f64>,
+    /// The needed column range of every row of `gram` (module `gram`, [`column_ranges`]).
+    cols: Vec<(usize, usize)>,
     /// `L_G⁻¹ J̇_c v` (k).
     w_c: Vec<f64>,
     /// `active[i]`: actuated dofs `≤ i` when the actuated dofs are sorted, else `n_a` (module `gram`).
@@ -228,6 +231,7 @@ impl Projection {
             stride,
             r_hat: vec![0.0; nv * stride],
             gram: vec![0.0; stride * stride],
+            cols: vec![(0, 0); stride],
             w_c: vec![0.0; kk],
             // Unsorted dofs (never from the controller) fall back to dense rows.
             active: (0..nv)
@@ -322,9 +326,18 @@ impl Projection {
             blocks.s0(),
             &self.active,
         );
-        gram_upper(&self.r_hat, nv, &blocks, &self.active, &mut self.gram, st);
+        column_ranges(&blocks, &mut self.cols);
+        gram_upper(
+            &self.r_hat,
+            nv,
+            &blocks,
+            &self.active,
+            &self.cols,
+            &mut self.gram,
+            st,
+        );
         // G = J_c A⁻¹ J_cᵀ (Eq. 40) must be positive definite.
-        if !partial_cholesky(&mut self.gram, st, &blocks) {
+        if !partial_cholesky(&mut self.gram, st, &blocks, &self.cols) {
             return SolveStatus::Failed(FailReason::ContactSpace);
         }
         // Φ = S N_c A⁻¹ Sᵀ = M'_SS (Eq. 42).
