@@ -34,10 +34,17 @@
 //!   softened, MuJoCo's share the normal's impedance unless `impratio` > 1). `solimp` is MuJoCo's
 //!   default (0.9–0.95). With MuJoCo's defaults `unknown_obstacle` and `indoor_walk` fell
 //!   (docs/biped-sim.md, "The two plants side by side");
-//! - `noslip_iterations` = [`NOSLIP_ITERATIONS`]: MuJoCo's soft friction constraints let a loaded
-//!   contact creep, and the robot (no hip yaw; its heading is held only by the two contact points of
-//!   the sole line) turned 2.3 rad in the 20 s of `walk_forward` without it (0.018 rad on rapier);
-//!   the noslip post-solver removes the creep (0.17 rad).
+//! - `noslip_iterations` = [`NOSLIP_ITERATIONS`] (0: MuJoCo's noslip post-solver is off). With
+//!   MuJoCo's default `impratio` 1 the soft friction let a loaded sole creep, and the robot (no hip
+//!   yaw; its heading is held only by the two contact points of the sole line) turned 2.3 rad in the
+//!   20 s of `walk_forward`; 10 noslip iterations took that to 0.17 rad. Since `impratio` = 10 holds
+//!   the friction by itself, the post-solver only changed the creep from 0.008 to 0.003 rad in
+//!   `walk_forward` (rapier: 0.018 rad) while costing 22 % of every step (its solve and the
+//!   constraint-space inverse `efc_AR` it needs), so it is off (docs/biped-sim.md, speed pass 4);
+//! - `<flag island="disable"/>`: MuJoCo's constraint islands split the constraint solve into
+//!   independent groups of DoFs; the robot is one kinematic tree, so there is one island and the
+//!   split only adds work (6 % of a step); the closed-loop logs are the same to their printed
+//!   precision without it.
 
 use std::fmt::Write as _;
 
@@ -49,9 +56,9 @@ use crate::robot::RobotSpec;
 use crate::settings::SimSettings;
 use crate::world::World;
 
-/// Iterations of MuJoCo's noslip post-solver, which makes friction hold without the soft
-/// constraints' creep (see the module docs for what it changed).
-pub const NOSLIP_ITERATIONS: usize = 10;
+/// Iterations of MuJoCo's noslip post-solver: none, `IMPRATIO` holds the friction (see the module docs
+/// for what the post-solver changed and what it cost).
+pub const NOSLIP_ITERATIONS: usize = 0;
 
 /// Time constant of MuJoCo's contact constraint `[s]` (`solref` = this, damping ratio 1): the
 /// reciprocal of rapier 0.36's natural frequency for contacts with a fixed body
@@ -131,7 +138,8 @@ pub fn write_mjcf(
     let _ = writeln!(
         x,
         "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"Euler\" cone=\"elliptic\" \
-         impratio=\"{IMPRATIO}\" noslip_iterations=\"{NOSLIP_ITERATIONS}\"/>",
+         impratio=\"{IMPRATIO}\" noslip_iterations=\"{NOSLIP_ITERATIONS}\">\n    \
+         <flag island=\"disable\"/>\n  </option>",
         settings.dt, settings.gravity_z
     );
     x.push_str("  <worldbody>\n");
@@ -376,7 +384,8 @@ mod tests {
             "{x}"
         );
         assert!(x.contains("timestep=\"0.0005\""));
-        assert!(x.contains("noslip_iterations=\"10\""));
+        assert!(x.contains("noslip_iterations=\"0\""));
+        assert!(x.contains("<flag island=\"disable\"/>"), "{x}");
         assert!(x.contains("impratio=\"10\""), "{x}");
         // Every geom (2 feet, the ground and the box) carries the contact softness.
         let solref = format!("solref=\"{CONTACT_TIMECONST_S} 1\"");
