@@ -49,15 +49,7 @@ fn cholesky_core(
     for j in 0..n {
         let (done, rest) = a.split_at_mut(j * ld);
         let col_j = &mut rest[..ld];
-        for k in 0..j {
-            let col_k = &done[k * ld..k * ld + n];
-            let ljk = col_k[j];
-            if ljk != 0.0 {
-                for (x, &l) in col_j[j..n].iter_mut().zip(&col_k[j..n]) {
-                    *x -= l * ljk;
-                }
-            }
-        }
+        update_column(&mut col_j[j..n], done, ld, j, n);
         let d = col_j[j];
         if !(d > 0.0 && d.is_finite()) {
             return None;
@@ -73,6 +65,46 @@ fn cholesky_core(
         }
     }
     Some((min_p, max_p))
+}
+
+/// `x ← x − Σ_k L[j.., k] L[j, k]` over the finished columns `k < j` of `done` (column-major, leading
+/// dimension `ld`): the left-looking update of column `j`. Two columns per pass, `x ← (x − L_ik L_jk) −
+/// L_i,k+1 L_j,k+1`: the same operations in the same order as one column at a time (bitwise the same
+/// factor), with half the loads and stores of `x`. A separate function so that `x` and `done` are
+/// known not to alias.
+#[inline(never)]
+fn update_column(x: &mut [f64], done: &[f64], ld: usize, j: usize, n: usize) {
+    let len = n - j;
+    let x = &mut x[..len];
+    let mut k = 0;
+    while k + 1 < j {
+        let c0 = &done[k * ld + j..k * ld + n];
+        let c1 = &done[(k + 1) * ld + j..(k + 1) * ld + n];
+        let (l0, l1) = (c0[0], c1[0]);
+        if l0 != 0.0 && l1 != 0.0 {
+            for i in 0..len {
+                x[i] = (x[i] - c0[i] * l0) - c1[i] * l1;
+            }
+        } else {
+            for (c, l) in [(c0, l0), (c1, l1)] {
+                if l != 0.0 {
+                    for i in 0..len {
+                        x[i] -= c[i] * l;
+                    }
+                }
+            }
+        }
+        k += 2;
+    }
+    if k < j {
+        let c = &done[k * ld + j..k * ld + n];
+        let l = c[0];
+        if l != 0.0 {
+            for i in 0..len {
+                x[i] -= c[i] * l;
+            }
+        }
+    }
 }
 
 /// Forward substitution `L y = b` in place on the first `n` entries of `b`, with `L` from
