@@ -115,30 +115,8 @@ pub(crate) fn forward_solve_rows(
         }
         let (row0, row1) = (&*row0, &*row1);
         for (n, (&li0, &li1)) in c0[j + 2..].iter().zip(&c1[j + 2..]).enumerate() {
-            let row_i = &mut tail[n * stride..n * stride + r1];
-            let (both, only1) = row_i.split_at_mut(r0);
-            match (li0 != 0.0, li1 != 0.0) {
-                (true, true) => {
-                    for ((v, &y0), &y1) in both.iter_mut().zip(row0).zip(&row1[..r0]) {
-                        *v = (*v - li0 * y0) - li1 * y1;
-                    }
-                }
-                (true, false) => {
-                    for (v, &y0) in both.iter_mut().zip(row0) {
-                        *v -= li0 * y0;
-                    }
-                }
-                (false, true) => {
-                    for (v, &y1) in both.iter_mut().zip(&row1[..r0]) {
-                        *v -= li1 * y1;
-                    }
-                }
-                (false, false) => continue,
-            }
-            if li1 != 0.0 {
-                for (v, &y1) in only1.iter_mut().zip(&row1[r0..]) {
-                    *v -= li1 * y1;
-                }
+            if li0 != 0.0 || li1 != 0.0 {
+                eliminate_two(&mut tail[n * stride..n * stride + r1], row0, row1, li0, li1);
             }
         }
         j += 2;
@@ -149,6 +127,34 @@ pub(crate) fn forward_solve_rows(
         let inv = recip[j];
         for v in &mut x[j * stride..j * stride + r] {
             *v *= inv;
+        }
+    }
+}
+
+/// `x ← (x − l0 y0) − l1 y1` on the first `y0.len()` entries (`y0` is zero beyond them) and `x ← x −
+/// l1 y1` on the rest of `y1`, skipping a zero factor's term: one row's update by two pivot rows in
+/// [`forward_solve_rows`]. A separate function so that `x` and the pivot rows are known not to alias.
+#[inline(never)]
+fn eliminate_two(x: &mut [f64], y0: &[f64], y1: &[f64], l0: f64, l1: f64) {
+    let r0 = y0.len();
+    let (both, only1) = x.split_at_mut(r0);
+    let (y1_both, y1_only) = y1.split_at(r0);
+    if l0 != 0.0 && l1 != 0.0 {
+        for i in 0..r0 {
+            both[i] = (both[i] - l0 * y0[i]) - l1 * y1_both[i];
+        }
+    } else if l0 != 0.0 {
+        for i in 0..r0 {
+            both[i] -= l0 * y0[i];
+        }
+    } else {
+        for i in 0..r0 {
+            both[i] -= l1 * y1_both[i];
+        }
+    }
+    if l1 != 0.0 {
+        for (v, &y) in only1.iter_mut().zip(y1_only) {
+            *v -= l1 * y;
         }
     }
 }
