@@ -183,12 +183,30 @@ fn predict(
     s: &FootPlacementSettings,
     inp: &FootPlacementInput,
 ) -> (f64, Vector2<f64>, Vector2<f64>) {
+    let (omega, rho0) = omega_and_capture_point(s, inp);
+    (omega, rho0, predict_to(inp, omega, rho0, inp.t_remaining))
+}
+
+/// `ω = √(g/h)` and the instantaneous capture point `ρ₀ = ξ + ξ̇/ω`.
+fn omega_and_capture_point(
+    s: &FootPlacementSettings,
+    inp: &FootPlacementInput,
+) -> (f64, Vector2<f64>) {
     let h = (inp.com.z - inp.p_stance.z).max(s.min_height);
     let omega = (s.gravity / h).sqrt();
+    (omega, inp.com.xy() + inp.com_vel.xy() / omega)
+}
+
+/// The capture point predicted `t_remaining` ahead (clamped to [0, 10] s): `ξ_end = p + (ρ₀ − p) e^{ω t}`.
+fn predict_to(
+    inp: &FootPlacementInput,
+    omega: f64,
+    rho0: Vector2<f64>,
+    t_remaining: f64,
+) -> Vector2<f64> {
     let p = inp.p_stance.xy();
-    let rho0 = inp.com.xy() + inp.com_vel.xy() / omega;
-    let t_rem = inp.t_remaining.clamp(0.0, 10.0);
-    (omega, rho0, p + (rho0 - p) * (omega * t_rem).exp())
+    let t_rem = t_remaining.clamp(0.0, 10.0);
+    p + (rho0 - p) * (omega * t_rem).exp()
 }
 
 /// Heading frame: forward and left unit vectors.
@@ -206,6 +224,19 @@ fn finish(
     predicted: Vector2<f64>,
 ) -> FootPlacement {
     let (x_h, y_h) = heading_axes(inp.heading);
+    finish_on_axes(s, inp, raw, omega, rho0, predicted, (x_h, y_h))
+}
+
+/// [`finish`] with the heading axes already computed.
+fn finish_on_axes(
+    s: &FootPlacementSettings,
+    inp: &FootPlacementInput,
+    raw: Vector2<f64>,
+    omega: f64,
+    rho0: Vector2<f64>,
+    predicted: Vector2<f64>,
+    (x_h, y_h): (Vector2<f64>, Vector2<f64>),
+) -> FootPlacement {
     let (t, c) = clamp_to_omega(s, inp, raw, x_h, y_h, inp.swing_side.sign());
     FootPlacement {
         target: Vector3::new(t.x, t.y, inp.landing_z),
@@ -239,11 +270,52 @@ pub fn place_foot_on_plan(
     inp: &FootPlacementInput,
     plan: &PlanTarget,
 ) -> FootPlacement {
-    let (omega, rho0, predicted) = predict(s, inp);
-    let e = (omega * inp.step_time.max(1e-3)).exp();
-    let err = predicted - plan.xi_end_nominal;
-    let raw = plan.p_world_foothold + err + return_term(s, err, e);
-    finish(s, inp, raw, omega, rho0, predicted)
+    PlanPlacement::new(s, inp, plan).at(inp.t_remaining)
+}
+
+/// [`place_foot_on_plan`] for one input at several remaining times (the candidates of
+/// [`crate::step_timing`]): what does not depend on `t_remaining` — `ω`, `ρ₀`, `E = e^{ωT}`, the heading
+/// axes — is computed once. `at(t)` is `place_foot_on_plan` with `inp.t_remaining = t`, bit for bit (the
+/// same expressions).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlanPlacement<'a> {
+    s: &'a FootPlacementSettings,
+    inp: &'a FootPlacementInput,
+    plan: &'a PlanTarget,
+    omega: f64,
+    rho0: Vector2<f64>,
+    e: f64,
+    axes: (Vector2<f64>, Vector2<f64>),
+}
+
+impl<'a> PlanPlacement<'a> {
+    /// The time-independent part of the rule for `inp` and `plan`.
+    pub(crate) fn new(
+        s: &'a FootPlacementSettings,
+        inp: &'a FootPlacementInput,
+        plan: &'a PlanTarget,
+    ) -> Self {
+        let (omega, rho0) = omega_and_capture_point(s, inp);
+        Self {
+            s,
+            inp,
+            plan,
+            omega,
+            rho0,
+            e: (omega * inp.step_time.max(1e-3)).exp(),
+            axes: heading_axes(inp.heading),
+        }
+    }
+
+    /// The placement for a touchdown `t_remaining` `[s]` from now.
+    pub(crate) fn at(&self, t_remaining: f64) -> FootPlacement {
+        let predicted = predict_to(self.inp, self.omega, self.rho0, t_remaining);
+        let err = predicted - self.plan.xi_end_nominal;
+        let raw = self.plan.p_world_foothold + err + return_term(self.s, err, self.e);
+        finish_on_axes(
+            self.s, self.inp, raw, self.omega, self.rho0, predicted, self.axes,
+        )
+    }
 }
 
 /// The return term `sat_c((g − 1) Δξ)` of the tracking rule, `g − 1 = (1 − r)/(E − 1)` (module docs).
@@ -379,6 +451,49 @@ mod tests {
         let e = (omega() * T).exp();
         let land = plan[k + 1];
         land + Vector2::new(L / (e - 1.0), -land.y.signum() * 2.0 * D / (e + 1.0))
+    }
+
+    /// The shared part of the rule that the step-timing candidates reuse does not depend on the remaining
+    /// time: one `PlanPlacement` evaluated at `t` gives exactly (bitwise) what `place_foot_on_plan` gives for
+    /// an input with `t_remaining = t`, for moving, turned and clamped states and times inside and outside the
+    /// [0, 10] s clamp.
+    #[test]
+    fn a_prepared_plan_placement_equals_the_rule_at_every_remaining_time() {
+        let s = FootPlacementSettings::default();
+        for (k, (vx, vy, heading)) in [
+            (0.0, 0.0, 0.0),
+            (0.4, -0.3, 0.7),
+            (-1.5, 2.0, -2.5),
+            (3.0, 0.1, 3.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut inp = input_at(
+                Vector2::new(0.02, -0.1),
+                Vector2::new(0.05, 0.0),
+                Side::Left,
+            );
+            inp.com_vel = Vector3::new(vx, vy, 0.0);
+            inp.heading = heading;
+            inp.t_remaining = 0.1 * k as f64;
+            let plan = PlanTarget {
+                p_world_foothold: Vector2::new(0.15, 0.1),
+                xi_end_nominal: Vector2::new(0.13, 0.04),
+            };
+            let rule = PlanPlacement::new(&s, &inp, &plan);
+            for t in [-0.1, 0.0, 0.05, 0.2, 0.33, 0.6, 12.0] {
+                let direct = place_foot_on_plan(
+                    &s,
+                    &FootPlacementInput {
+                        t_remaining: t,
+                        ..inp
+                    },
+                    &plan,
+                );
+                assert_eq!(rule.at(t), direct, "state {k}, t = {t}");
+            }
+        }
     }
 
     /// The step-to-step LIPM (exact exponentials) under the tracking rule: a robot displaced by δ from the plan

@@ -30,8 +30,10 @@ use biped_core::Range;
 use nalgebra::Vector2;
 
 use crate::error::SettingsError;
+#[cfg(doc)]
+use crate::foot_placement::place_foot_on_plan;
 use crate::foot_placement::{
-    FootPlacement, FootPlacementInput, FootPlacementSettings, PlanTarget, place_foot_on_plan,
+    FootPlacement, FootPlacementInput, FootPlacementSettings, PlanPlacement, PlanTarget,
 };
 
 /// Settings of the step-timing adaptation (the scenario table `[gait.timing]`).
@@ -119,19 +121,10 @@ pub struct StepTiming {
     pub shortfall_nominal: f64,
 }
 
-/// The placement for a touchdown at `tau` and its shortfall.
-fn placement_at(
-    placement: &FootPlacementSettings,
-    inp: &FootPlacementInput,
-    plan: &PlanTarget,
-    t_in: f64,
-    tau: f64,
-) -> (FootPlacement, f64) {
-    let inp = FootPlacementInput {
-        t_remaining: (tau - t_in).max(0.0),
-        ..*inp
-    };
-    let p = place_foot_on_plan(placement, &inp, plan);
+/// The placement for a touchdown at `tau` ([`place_foot_on_plan`] with `t_remaining = τ − t`) and its
+/// shortfall.
+fn placement_at(rule: &PlanPlacement<'_>, t_in: f64, tau: f64) -> (FootPlacement, f64) {
+    let p = rule.at((tau - t_in).max(0.0));
     let shortfall = (p.unclamped - p.target.xy()).norm();
     (p, shortfall)
 }
@@ -147,7 +140,9 @@ pub fn adapt_step_timing(
 ) -> StepTiming {
     let t_in = clock.t_in.max(0.0);
     let nominal = clock.nominal.max(1e-3);
-    let (p_nom, short_nom) = placement_at(placement, inp, plan, t_in, nominal.max(t_in));
+    // The candidates differ only in the remaining time: the rest of the rule is evaluated once.
+    let rule = PlanPlacement::new(placement, inp, plan);
+    let (p_nom, short_nom) = placement_at(&rule, t_in, nominal.max(t_in));
     let nominal_choice = StepTiming {
         duration: nominal.max(t_in),
         placement: p_nom,
@@ -170,7 +165,7 @@ pub fn adapt_step_timing(
         .map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64)
         .chain((lo..=hi).contains(&nominal).then_some(nominal));
     for tau in taus {
-        let (p, short) = placement_at(placement, inp, plan, t_in, tau);
+        let (p, short) = placement_at(&rule, t_in, tau);
         let choice = StepTiming {
             duration: tau,
             placement: p,
