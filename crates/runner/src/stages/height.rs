@@ -5,7 +5,7 @@ use biped_core::{GRAVITY, Heading, Side};
 use com_mid::{AnyController, HeightController, LateralState, NominalOrbit, SettingsError};
 use wbos_low::{GaitPhase, ScalarTarget};
 
-use super::{GaitShape, HeightBlend, HeightCoupling, Kinematics, OrbitSource};
+use super::{GaitShape, HandoverHeight, HeightBlend, HeightCoupling, Kinematics, OrbitSource};
 
 /// Below this half width `[m]` between the feet the measured orbit is not used (feet crossed or together).
 const MIN_ORBIT_HALF_WIDTH: f64 = 0.03;
@@ -234,16 +234,21 @@ impl HeightStage {
                     t - t0 + t_offset,
                 );
                 let d = self.controller.diagnostics();
+                // The height a handed-over step is walked at (`handover_height`).
+                let z_hold = self.last.pos - g;
+                let z_handover = match self.coupling.handover_height {
+                    HandoverHeight::Held => z_hold,
+                    HandoverHeight::Nominal => self.z_nominal,
+                };
                 // The step's authority, fixed at its first tick; a step that leaves the handover band
                 // mid-step (a push) is handed over at once (the jump is blended like a stance switch).
-                let z_hold = self.last.pos - g;
                 let (w, z_ref) = match (self.authority, self.handover) {
                     (_, None) => (1.0, z_hold),
                     (Some((w, _)), Some([start, _])) if w > 0.0 && d.distance >= start => {
-                        (0.0, z_hold)
+                        (0.0, z_handover)
                     }
                     (Some(a), _) => a,
-                    (None, Some(band)) => (HeightCoupling::authority(band, d.distance), z_hold),
+                    (None, Some(band)) => (HeightCoupling::authority(band, d.distance), z_handover),
                 };
                 self.authority = Some((w, z_ref));
                 let z = z_ref + w * (cmd.z - z_ref);
@@ -341,6 +346,75 @@ mod tests {
             assert!((oa.lambda - ob.lambda).abs() < 1e-9);
             assert_eq!(oa.p_world_cop, [0.0, -0.1]);
         }
+    }
+
+    /// The hybrid's handover walks a pushed step at `handover_height`: with `nominal` the command of a step
+    /// handed over mid-step is exactly z_n above the ground (the constant controller's; blend and ground
+    /// low-pass off, so nothing else moves it); with `held` (the negative control) it stays at the last
+    /// command before the handover, where the oscillation had taken it, more than 1 mm off z_n.
+    /// Preconditions checked on the way: before the push the controller has full authority and η > 0 (the
+    /// oscillation acts), the push takes the authority to 0, and both runs are identical until the push.
+    #[test]
+    fn a_handed_over_step_is_walked_at_the_handover_height() {
+        let z_n = 0.78;
+        let orbit = NominalOrbit::periodic(GRAVITY, z_n, 0.33, 0.1, Side::Right).expect("orbit");
+        let kin = |dy: f64, dydot: f64| Kinematics {
+            com: Vector3::new(0.0, -0.1 + orbit.y0_rel + dy, z_n),
+            com_vel: Vector3::new(0.0, orbit.ydot0 + dydot, 0.0),
+            p_feet: [Vector3::new(0.0, 0.1, 0.01), Vector3::new(0.0, -0.1, 0.01)],
+        };
+        let run = |height: HandoverHeight| {
+            let mut set = ControllerSet::default();
+            set.hybrid.oscillation.height.z_nominal = z_n;
+            set.hybrid.smoothing.height.z_nominal = z_n;
+            let c = ControllerKind::Hybrid.build(&set).expect("hybrid");
+            let gait = GaitShape {
+                step_time: 0.33,
+                half_width: 0.1,
+                z_nominal: z_n,
+            };
+            let coupling = HeightCoupling {
+                blend_time_s: 0.0,
+                ground_time_constant_s: 0.0,
+                handover_height: height,
+                ..HeightCoupling::default()
+            };
+            let mut st = HeightStage::new(c, gait, 0.01, coupling).expect("stage");
+            st.start_step(Side::Right, &kin(0.0, 0.0), 0.0);
+            let (mut before, mut after) = (HeightOut::default(), HeightOut::default());
+            for i in 0..200 {
+                let t = 1.0 + f64::from(i) * 1e-3;
+                // 8 mm off the orbit laterally (η = 1, full authority), pushed by −0.6 m/s at 0.1 s.
+                let k = if i < 100 {
+                    kin(0.008, 0.0)
+                } else {
+                    kin(0.008, -0.6)
+                };
+                let o = st.update(&single(Side::Right), 0.0, &k, t);
+                if i == 99 {
+                    before = o;
+                }
+                after = o;
+            }
+            (before, after)
+        };
+        let (before, nominal) = run(HandoverHeight::Nominal);
+        assert_eq!(before.authority, 1.0, "{before:?}");
+        assert!(before.eta > 0.0, "{before:?}");
+        assert!(
+            (before.target.pos - z_n).abs() > 1e-3,
+            "the oscillation moved the height: {before:?}"
+        );
+        assert_eq!(nominal.authority, 0.0, "{nominal:?}");
+        assert!((nominal.target.pos - z_n).abs() < 1e-12, "{nominal:?}");
+        assert_eq!((nominal.target.vel, nominal.target.acc), (0.0, 0.0));
+        let (before_held, held) = run(HandoverHeight::Held);
+        assert_eq!(before_held, before, "identical until the push");
+        assert_eq!(held.authority, 0.0, "{held:?}");
+        assert!(
+            (held.target.pos - before.target.pos).abs() < 1e-12,
+            "held at the last command: {held:?} vs {before:?}"
+        );
     }
 
     /// Standing: the nominal height above the feet's soles, the CoP between the feet, no com-mid signals.

@@ -48,7 +48,7 @@ pub use estimate::{Estimate, EstimateError, Estimator, EstimatorKind, GroundTrut
 pub use fall::{FallLimits, Stop, fall_check};
 pub use height::{HeightOut, HeightStage};
 pub use height_blend::HeightBlend;
-pub use height_coupling::{HeightCoupling, OrbitSource};
+pub use height_coupling::{HandoverHeight, HeightCoupling, OrbitSource};
 pub use kinematic_inertial::{KinematicInertial, KinematicInertialSettings};
 pub use kinematics::Kinematics;
 pub use noise::Gaussian;
