@@ -40,11 +40,11 @@ impl OrbitSource {
 pub enum HandoverHeight {
     /// The commanded height above the ground when the step started (or when it was handed over mid-step),
     /// held: wherever the oscillation (Eq. 23) happened to be, up to its amplitude (7.8 mm) off z_n.
+    #[default]
     Held,
     /// The nominal height z_n (the jump from the held height is blended like a stance switch): the height
     /// of the LIPM the foot placement assumes, ω = √(g / z_n), so a handed-over step is a constant-height
     /// step, the `constant` controller's.
-    #[default]
     Nominal,
 }
 
@@ -75,10 +75,11 @@ pub struct HeightCoupling {
     /// hybrid is pure oscillation, designed for millimetre errors on fixed footholds, and works against the
     /// placement (docs/robustness.md); this is the hybrid's η blending toward the placement's orbit.
     pub handover_m: Option<[f64; 2]>,
-    /// The height a handed-over step is walked at (its share 1 − w of the command): `nominal` (default,
-    /// z_n) or `held` (the height when the step started or was handed over). With `held` the hybrid's
-    /// worst cell of the push sweep (315°/0.17) fell at 20.0–20.5 N·s where `constant` survived
-    /// (docs/robustness.md).
+    /// The height a handed-over step is walked at (its share 1 − w of the command): `held` (default: the
+    /// height when the step started or was handed over) or `nominal` (z_n). `nominal` closes the hole of the
+    /// push sweep's 315°/0.17 cell (20–20.5 N·s) but makes the hybrid after a push the constant controller,
+    /// and the full ensemble sweep loses more than it gains (docs/robustness.md, "The handover walks at
+    /// z_n?"), so it is not the default.
     pub handover_height: HandoverHeight,
     /// The least fraction f of its static load the stance foot keeps under the commanded height, in [0, 1):
     /// every oscillation amplitude (the oscillation's and the hybrid's) is lowered until Algorithm 1's
@@ -99,7 +100,7 @@ impl Default for HeightCoupling {
             max_band_m: 0.02,
             ground_time_constant_s: 0.1,
             handover_m: None,
-            handover_height: HandoverHeight::Nominal,
+            handover_height: HandoverHeight::Held,
             min_stance_load: 0.5,
         }
     }
@@ -178,16 +179,16 @@ mod tests {
         }
     }
 
-    /// `handover_height` defaults to `nominal`, reads `held` from a scenario's table, and an unknown value is
+    /// `handover_height` defaults to `held`, reads `nominal` from a scenario's table, and an unknown value is
     /// an error naming the value and the choices.
     #[test]
-    fn handover_height_defaults_to_nominal_and_parses() {
+    fn handover_height_defaults_to_held_and_parses() {
         assert_eq!(
             HeightCoupling::default().handover_height,
-            HandoverHeight::Nominal
+            HandoverHeight::Held
         );
-        let c: HeightCoupling = toml::from_str("handover_height = \"held\"").expect("parses");
-        assert_eq!(c.handover_height, HandoverHeight::Held);
+        let c: HeightCoupling = toml::from_str("handover_height = \"nominal\"").expect("parses");
+        assert_eq!(c.handover_height, HandoverHeight::Nominal);
         let e = toml::from_str::<HeightCoupling>("handover_height = \"sideways\"")
             .expect_err("unknown value")
             .to_string();
