@@ -18,6 +18,7 @@ pub mod outputs;
 pub mod plan;
 pub mod plant_choice;
 pub mod plant_error;
+pub mod plot_window;
 pub mod plots;
 pub mod randomize;
 pub mod record;

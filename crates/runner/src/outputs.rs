@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::RunError;
+use crate::plot_window::{self, RunEvents};
 use crate::plots::{self, PlotInputs};
 use crate::record::{self, StepRecord, TickRow};
 use crate::report;
@@ -52,6 +53,30 @@ pub struct OutputInputs<'a> {
     pub plans: &'a [crate::closed_loop::PlanTrace],
     /// The actuated joints, plant order (the torque columns of `log.csv`, the torque plot).
     pub joints: &'a [String],
+    /// What the time series' zoom windows need besides the run ([`crate::plot_window`]).
+    pub zoom: ZoomInputs<'a>,
+}
+
+/// The scenario's part in the zoom windows of the time series.
+#[derive(Debug, Clone, Copy)]
+pub struct ZoomInputs<'a> {
+    /// `[output] zoom_window_s` `[s]`.
+    pub setting_s: Option<[f64; 2]>,
+    /// The nominal step time `[s]` (`walking.step_time_s`), the step period of a run with fewer than two steps.
+    pub step_time_s: f64,
+    /// The unknown obstacles (`[[obstacle]]`).
+    pub obstacles: &'a [crate::scenario::BoxObstacle],
+}
+
+impl<'a> ZoomInputs<'a> {
+    /// The scenario's zoom setting, step time and obstacles.
+    pub fn of(scenario: &'a crate::Scenario) -> Self {
+        Self {
+            setting_s: scenario.output.zoom_window_s,
+            step_time_s: scenario.walking.step_time_s,
+            obstacles: &scenario.obstacles,
+        }
+    }
 }
 
 /// Where the per-tick log of a run comes from.
@@ -92,8 +117,17 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
         map: o.map,
         plans: o.plans,
         joints: o.joints,
+        events: RunEvents {
+            t_first_s: o.rows.first().map_or(0.0, |r| r.t),
+            t_last_s: o.rows.last().map_or(0.0, |r| r.t),
+            setting_s: o.zoom.setting_s,
+            fall_s: o.summary.fell.then_some(o.summary.sim_time_s),
+            push_times_s: o.push_times,
+            obstacle_touchdown_s: plot_window::first_obstacle_touchdown(o.steps, o.zoom.obstacles),
+            step_period_s: plot_window::step_period(o.steps, o.zoom.step_time_s),
+        },
     };
-    let plots = plots::write_all(&plot_inputs, dir)?;
+    let plot_files = plots::write_all(&plot_inputs, dir)?;
     let report = dir.join("report.html");
     let replay = crate::replay::replay_json(&crate::replay::ReplayInputs {
         rows: o.rows,
@@ -104,7 +138,14 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
         map: o.map,
         fell: o.summary.fell,
     });
-    report::write_html(o.summary, o.description, &plots, Some(&replay), &report)?;
+    report::write_html(
+        o.summary,
+        o.description,
+        &plot_files,
+        Some(&replay),
+        &report,
+    )?;
+    let plots = plot_files.into_iter().map(|p| p.path).collect();
     Ok(OutputFiles {
         summary,
         log,
@@ -189,6 +230,7 @@ mod tests {
                 map: None,
                 plans: &[],
                 joints: &crate::record::PAPER_JOINTS.map(String::from),
+                zoom: ZoomInputs::of(&scenario),
             },
             &dir,
         )

@@ -1,12 +1,15 @@
 //! PNG plots of a run (plotters, bitmap backend, the DejaVu font embedded): CoM path against the plan,
 //! lateral phase portrait (the paper's Fig. 12), swing time per step (Fig. 11), CoM height, joint torques, the
-//! estimator's position and orientation errors.
+//! estimator's position and orientation errors. Each time series has two panels: the whole run as an overview,
+//! the zoom window shaded, and the zoom window itself ([`crate::plot_window`]), its y-range from the data inside
+//! the window.
 
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
 use crate::error::RunError;
+use crate::plot_window::{self, RunEvents, ZoomWindow};
 use crate::record::{StepRecord, TickRow};
 
 /// What the plots draw besides the log.
@@ -28,9 +31,29 @@ pub struct PlotInputs<'a> {
     pub plans: &'a [crate::closed_loop::PlanTrace],
     /// The actuated joints, plant order (the torque plot's curves).
     pub joints: &'a [String],
+    /// What the zoom windows of the time series are chosen from.
+    pub events: RunEvents<'a>,
+}
+
+/// A plot written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotFile {
+    /// The PNG.
+    pub path: PathBuf,
+    /// The zoom window of a time series (none for the other plots).
+    pub zoom: Option<ZoomWindow>,
 }
 
 const SIZE: (u32, u32) = (900, 600);
+
+/// A time series: the overview above the zoom panel.
+const SERIES_SIZE: (u32, u32) = (900, 820);
+
+/// The overview's share of a time series' height.
+const OVERVIEW_SHARE: f64 = 0.38;
+
+/// The zoom window's shade in the overview.
+const ZOOM_SHADE: RGBColor = RGBColor(255, 236, 160);
 
 /// A named, coloured signal of the log.
 type Curve<'a> = (&'a str, RGBColor, &'a dyn Fn(&TickRow) -> f64);
@@ -244,26 +267,101 @@ fn swing_times(p: &PlotInputs<'_>, path: &Path) -> Result<(), RunError> {
     root.present().map_err(|e| out_err(path, e))
 }
 
+/// A time series in two panels ([`draw_series_panels`]) written to `path`. Returns the window drawn.
 fn time_series(
     rows: &[TickRow],
+    events: &RunEvents<'_>,
     path: &Path,
     caption: &str,
     y_desc: &str,
     curves: &[Curve<'_>],
-) -> Result<(), RunError> {
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+) -> Result<ZoomWindow, RunError> {
+    let root = BitMapBackend::new(path, SERIES_SIZE).into_drawing_area();
+    let window = draw_series_panels(&root, rows, events, path, caption, y_desc, curves)?;
+    root.present().map_err(|e| out_err(path, e))?;
+    Ok(window)
+}
+
+/// Draws a time series in two panels on `root` ([`SERIES_SIZE`]): the whole run with the zoom window shaded,
+/// then the zoom window, whose y-range comes from the rows inside it. `path` names the file in errors.
+fn draw_series_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[TickRow],
+    events: &RunEvents<'_>,
+    path: &Path,
+    caption: &str,
+    y_desc: &str,
+    curves: &[Curve<'_>],
+) -> Result<ZoomWindow, RunError> {
     root.fill(&WHITE).map_err(|e| out_err(path, e))?;
-    let t_end = rows.last().map_or(1.0, |r| r.t.max(1e-3));
+    let kept: Vec<&TickRow> = thinned(rows).collect();
+    let t: Vec<f64> = kept.iter().map(|r| r.t).collect();
+    let values: Vec<Vec<f64>> = curves
+        .iter()
+        .map(|c| kept.iter().map(|r| (c.2)(r)).collect())
+        .collect();
+    let window = plot_window::choose(events, plot_window::largest_excursion(&t, &values));
+    let t_first = rows.first().map_or(0.0, |r| r.t);
+    let t_end = rows.last().map_or(1.0, |r| r.t).max(t_first + 1e-3);
+    let split = (f64::from(SERIES_SIZE.1) * OVERVIEW_SHARE) as u32;
+    let (top, bottom) = root.split_vertically(split);
+
+    // Overview: every kept row, the window shaded behind the curves.
+    let yr = range(values.iter().flatten().copied(), 0.02);
+    let mut chart = ChartBuilder::on(&top)
+        .caption(format!("{caption} (whole run)"), ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t_first..t_end, yr.clone())
+        .map_err(|e| out_err(path, e))?;
+    chart
+        .configure_mesh()
+        .y_desc(y_desc)
+        .max_light_lines(2)
+        .draw()
+        .map_err(|e| out_err(path, e))?;
+    let (w0, w1) = (window.t0_s.max(t_first), window.t1_s.min(t_end));
+    if w1 > w0 {
+        chart
+            .draw_series([Rectangle::new(
+                [(w0, yr.start), (w1, yr.end)],
+                ZOOM_SHADE.filled(),
+            )])
+            .map_err(|e| out_err(path, e))?;
+    }
+    for (c, v) in curves.iter().zip(&values) {
+        chart
+            .draw_series(LineSeries::new(
+                t.iter().copied().zip(v.iter().copied()),
+                c.1.stroke_width(1),
+            ))
+            .map_err(|e| out_err(path, e))?;
+    }
+    if w1 > w0 {
+        chart
+            .draw_series([Rectangle::new(
+                [(w0, yr.start), (w1, yr.end)],
+                BLACK.stroke_width(1),
+            )])
+            .map_err(|e| out_err(path, e))?;
+    }
+
+    // Zoom: the rows inside the window, thinned on their own.
+    // The rows are in time order.
+    let i0 = rows.partition_point(|r| r.t < window.t0_s);
+    let i1 = rows.partition_point(|r| r.t <= window.t1_s).max(i0);
+    let inside = &rows[i0..i1];
     let yr = range(
-        curves.iter().flat_map(|c| rows.iter().map(|r| (c.2)(r))),
+        curves.iter().flat_map(|c| inside.iter().map(|r| (c.2)(r))),
         0.02,
     );
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 20))
-        .margin(12)
+    let mut chart = ChartBuilder::on(&bottom)
+        .caption(window.to_string(), ("sans-serif", 20))
+        .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, yr)
+        .build_cartesian_2d(window.t0_s..window.t1_s, yr.clone())
         .map_err(|e| out_err(path, e))?;
     chart
         .configure_mesh()
@@ -271,10 +369,20 @@ fn time_series(
         .y_desc(y_desc)
         .draw()
         .map_err(|e| out_err(path, e))?;
+    if let Some(te) = window.reason.time_s() {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(te, yr.start), (te, yr.end)],
+                6,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(|e| out_err(path, e))?;
+    }
     for &(name, color, f) in curves {
         chart
             .draw_series(LineSeries::new(
-                thinned(rows).map(|r| (r.t, f(r))),
+                thinned(inside).map(|r| (r.t, f(r))),
                 color.stroke_width(1),
             ))
             .map_err(|e| out_err(path, e))?
@@ -287,35 +395,41 @@ fn time_series(
         .border_style(BLACK)
         .draw()
         .map_err(|e| out_err(path, e))?;
-    root.present().map_err(|e| out_err(path, e))
+    Ok(window)
 }
 
 /// Writes every plot into `dir`; returns the files written, in report order (the walk on the map first,
-/// when there is a map).
-pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunError> {
+/// when there is a map), each time series with its zoom window.
+pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PlotFile>, RunError> {
     register_font();
     let mut out = Vec::new();
+    let plain = |path: PathBuf| PlotFile { path, zoom: None };
     if let Some(map) = p.map {
         let f = dir.join("walk_map.png");
         crate::map_plot::draw(map, p.plans, p.steps, p.rows, &f)?;
-        out.push(f);
+        out.push(plain(f));
     }
-    let files = [
-        "com_path.png",
-        "phase_portrait.png",
-        "swing_times.png",
+    for (name, draw) in [
+        ("com_path.png", com_path as fn(&PlotInputs<'_>, &Path) -> _),
+        ("phase_portrait.png", phase_portrait),
+        ("swing_times.png", swing_times),
+    ] {
+        let f = dir.join(name);
+        draw(p, &f)?;
+        out.push(plain(f));
+    }
+    let ev = &p.events;
+    let mut series = |name: &str, caption: &str, y_desc: &str, curves: &[Curve<'_>]| {
+        let path = dir.join(name);
+        let zoom = time_series(p.rows, ev, &path, caption, y_desc, curves)?;
+        out.push(PlotFile {
+            path,
+            zoom: Some(zoom),
+        });
+        Ok::<(), RunError>(())
+    };
+    series(
         "com_height.png",
-        "torques.png",
-        "estimation_position.png",
-        "estimation_orientation.png",
-    ]
-    .map(|f| dir.join(f));
-    com_path(p, &files[0])?;
-    phase_portrait(p, &files[1])?;
-    swing_times(p, &files[2])?;
-    time_series(
-        p.rows,
-        &files[3],
         "CoM height: measured vs commanded (com-mid)",
         "z [m]",
         &[
@@ -336,17 +450,15 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
         .enumerate()
         .map(|(i, (l, g))| (l.as_str(), JOINT_COLORS[i % JOINT_COLORS.len()], g.as_ref()))
         .collect();
-    time_series(
-        p.rows,
-        &files[4],
+    series(
+        "torques.png",
         "Joint torques",
         "torque [N m]",
         &torque_curves,
     )?;
     use crate::estimation_error::{orientation_error, position_error, tilt_error};
-    time_series(
-        p.rows,
-        &files[5],
+    series(
+        "estimation_position.png",
         "Torso position estimate: estimated - true (0 with estimator = ground_truth)",
         "error [m]",
         &[
@@ -361,9 +473,8 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
             }),
         ],
     )?;
-    time_series(
-        p.rows,
-        &files[6],
+    series(
+        "estimation_orientation.png",
         "Torso orientation estimate: error angle",
         "error [rad]",
         &[
@@ -371,6 +482,90 @@ pub fn write_all(p: &PlotInputs<'_>, dir: &Path) -> Result<Vec<PathBuf>, RunErro
             ("tilt (roll, pitch)", RED, &tilt_error),
         ],
     )?;
-    out.extend(files);
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10 s CoM height at 1 kHz: 0.78 m with a 2 cm sway at 3 Hz, and a 0.5 m spike at 8.0–8.1 s.
+    fn rows() -> Vec<TickRow> {
+        (0..10_000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let spike = if (8.0..8.1).contains(&t) { 0.5 } else { 0.0 };
+                TickRow {
+                    t,
+                    p_world_com: [
+                        0.0,
+                        0.0,
+                        0.78 + 0.02 * (6.0 * std::f64::consts::PI * t).sin() + spike,
+                    ],
+                    ..TickRow::default()
+                }
+            })
+            .collect()
+    }
+
+    /// The pixel rows of the lower panel where columns 100–300 (the left of its plot area, which starts at
+    /// 70 px) hold the pure blue curve: (first, last), and the window drawn.
+    fn blue_rows(rows: &[TickRow], setting_s: [f64; 2]) -> (usize, usize, ZoomWindow) {
+        register_font();
+        let (w, h) = SERIES_SIZE;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let ev = RunEvents {
+            t_first_s: 0.0,
+            t_last_s: 10.0,
+            setting_s: Some(setting_s),
+            fall_s: None,
+            push_times_s: &[],
+            obstacle_touchdown_s: None,
+            step_period_s: 0.4,
+        };
+        let window = {
+            let root = BitMapBackend::with_buffer(&mut buf, SERIES_SIZE).into_drawing_area();
+            let curves: [Curve<'_>; 1] = [("z", BLUE, &|r: &TickRow| r.p_world_com[2])];
+            let win = draw_series_panels(
+                &root,
+                rows,
+                &ev,
+                Path::new("test.png"),
+                "z",
+                "z [m]",
+                &curves,
+            )
+            .expect("drawn");
+            root.present().expect("presented");
+            win
+        };
+        let top = (f64::from(h) * OVERVIEW_SHARE) as usize;
+        let blue: Vec<usize> = (top..h as usize)
+            .filter(|&y| {
+                (100..300).any(|x| {
+                    let i = 3 * (y * w as usize + x);
+                    buf[i..i + 3] == [0, 0, 255]
+                })
+            })
+            .collect();
+        assert!(!blue.is_empty(), "no curve in the lower panel");
+        (blue[0], blue[blue.len() - 1], window)
+    }
+
+    /// The zoom panel's y-range comes from the rows inside the window: the 4 cm sway at 2–4 s fills the
+    /// panel's ≈ 440 px plot height but the 8 % padding (≥ 400 px, so ≥ 300 px), although the whole run spans
+    /// 0.54 m. Negative control: in a window that holds the spike (6–9 s), the same sway (columns 100–300 are
+    /// 6.0–6.8 s) is drawn 14× smaller: 440 px × 0.04 m / (1.08 × 0.54 m) ≈ 30 px, so ≤ 60 px.
+    #[test]
+    fn the_zoom_panel_scales_to_the_data_inside_the_window() {
+        let rows = rows();
+        let (y0, y1, w) = blue_rows(&rows, [2.0, 4.0]);
+        assert_eq!((w.t0_s, w.t1_s), (2.0, 4.0));
+        assert!(y1 - y0 >= 300, "the sway spans {y0}..{y1} px");
+        let (s0, s1, _) = blue_rows(&rows, [6.0, 9.0]);
+        assert!(
+            s1 - s0 <= 60,
+            "negative control: the sway spans {s0}..{s1} px"
+        );
+    }
 }

@@ -3,11 +3,12 @@
 //! every network request (a browser logs a violation instead).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use base64::Engine as _;
 
 use crate::error::RunError;
+use crate::plots::PlotFile;
 use crate::summary::Summary;
 
 fn esc(s: &str) -> String {
@@ -28,11 +29,11 @@ const REPLAY_JS: &str = include_str!("replay.js");
 pub const REPLAY_BORDERS: [[u8; 3]; 2] = [[255, 170, 0], [0, 170, 255]];
 
 /// Writes the report: the replay when `replay_json` is given (the data of [`crate::replay::replay_json`]),
-/// summary table, expectations, and each PNG of `plots` inlined.
+/// summary table, expectations, and each PNG of `plots` inlined (a time series with its zoom window named).
 pub fn write_html(
     summary: &Summary,
     description: &str,
-    plots: &[PathBuf],
+    plots: &[PlotFile],
     replay_json: Option<&str>,
     path: &Path,
 ) -> Result<(), RunError> {
@@ -74,7 +75,8 @@ pub fn write_html(
         );
     }
     h.push_str("</table>\n<h2>Plots</h2>\n");
-    for p in plots {
+    for plot in plots {
+        let p = &plot.path;
         let bytes = std::fs::read(p).map_err(|e| RunError::Output {
             path: p.clone(),
             message: e.to_string(),
@@ -84,9 +86,17 @@ pub fn write_html(
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
+        let _ = writeln!(h, "<h3>{}</h3>", esc(&name));
+        if let Some(z) = &plot.zoom {
+            let _ = writeln!(
+                h,
+                "<p class=\"zoom\">Lower panel: {} (upper panel: the whole run, the window shaded).</p>",
+                esc(&z.to_string())
+            );
+        }
         let _ = writeln!(
             h,
-            "<h3>{}</h3>\n<img alt=\"{0}\" src=\"data:image/png;base64,{b64}\">",
+            "<img alt=\"{}\" src=\"data:image/png;base64,{b64}\">",
             esc(&name)
         );
     }

@@ -6,7 +6,7 @@ use std::path::Path;
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
 use crate::map_plot::MapRaster;
-use crate::outputs::{self, LogOutput, OutputFiles, OutputInputs};
+use crate::outputs::{self, LogOutput, OutputFiles, OutputInputs, ZoomInputs};
 use crate::record::LogSettings;
 use crate::scenario::Scenario;
 use crate::summary::Summary;
@@ -91,6 +91,7 @@ pub fn run_scenario_logged(
             map: map.as_ref(),
             plans: &sim.plans,
             joints: &sim.actuated_joint_names(),
+            zoom: ZoomInputs::of(scenario),
         },
         out_dir,
     )?;

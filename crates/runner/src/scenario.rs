@@ -141,6 +141,9 @@ pub struct Scenario {
     /// What must hold at the end of the run.
     #[serde(default)]
     pub expect: Expect,
+    /// Settings of the run's outputs (`[output]`): the plots' zoom window.
+    #[serde(default, skip_serializing_if = "Output::is_default")]
+    pub output: Output,
     /// Monte-Carlo ranges: a setting's dotted path → uniform `[lo, hi]` ([`crate::randomize`]). Checked at
     /// load; `run-scenario` runs the nominal scenario and draws nothing.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
@@ -309,6 +312,23 @@ pub struct BoxObstacle {
     /// Rotation about the vertical `[rad]`.
     #[serde(default)]
     pub yaw_rad: f64,
+}
+
+/// Settings of the run's outputs (`[output]`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// The zoom window `[t0, t1]` `[s]` of every time-series plot, 0 ≤ t0 < t1, t0 < `duration_s`; default
+    /// none: the plots choose it around the run's most interesting event ([`crate::plot_window`]).
+    #[serde(default)]
+    pub zoom_window_s: Option<[f64; 2]>,
+}
+
+impl Output {
+    /// Whether every setting has its default (the table is then left out when a scenario is written).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// What must hold at the end of a run; each present key is one expectation.
@@ -510,6 +530,28 @@ impl Scenario {
                 10.0,
                 false,
             )?;
+        }
+        if let Some([t0, t1]) = self.output.zoom_window_s {
+            let field = "output.zoom_window_s";
+            check(&format!("{field}[0]"), t0, 0.0, 3600.0, false)?;
+            check(&format!("{field}[1]"), t1, 0.0, 3600.0, false)?;
+            let reason = if t0 >= t1 {
+                Some(format!("[{t0}, {t1}]: the start must be before the end"))
+            } else if t0 >= self.duration_s {
+                Some(format!(
+                    "[{t0}, {t1}]: starts at or after the run's end (duration_s = {})",
+                    self.duration_s
+                ))
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(ScenarioError::Invalid {
+                    path: path.to_path_buf(),
+                    field: field.into(),
+                    reason,
+                });
+            }
         }
         let e = &self.expect;
         for (f, v) in [
@@ -942,6 +984,31 @@ mod tests {
             "{MINIMAL}[[obstacle]]\nposition_m = [1.0, 0.0]\nsize_m = [0.3, 0.3, 0.0]\n"
         ));
         assert!(msg.contains("obstacle[0].size_m[2]"), "message: {msg}");
+    }
+
+    /// `[output] zoom_window_s`: absent by default, kept when valid, refused with its field named when empty,
+    /// reversed, non-finite or after the run's end (`MINIMAL` lasts 2 s).
+    #[test]
+    fn the_zoom_window_setting_is_validated() {
+        assert_eq!(parse(MINIMAL).expect("minimal").output.zoom_window_s, None);
+        let s = parse(&format!("{MINIMAL}[output]\nzoom_window_s = [0.5, 1.5]\n")).expect("valid");
+        assert_eq!(s.output.zoom_window_s, Some([0.5, 1.5]));
+        for (window, says) in [
+            ("[1.5, 0.5]", "before the end"),
+            ("[1.0, 1.0]", "before the end"),
+            ("[2.0, 3.0]", "run's end"),
+            ("[nan, 1.0]", "NaN"),
+            ("[0.0, inf]", "inf"),
+            ("[-1.0, 1.0]", "-1"),
+        ] {
+            let msg = err_text(&format!("{MINIMAL}[output]\nzoom_window_s = {window}\n"));
+            assert!(
+                msg.contains("output.zoom_window_s") && msg.contains(says),
+                "{window}: message: {msg}"
+            );
+        }
+        let msg = err_text(&format!("{MINIMAL}[output]\nzoom_window_s = [1.0]\n"));
+        assert!(msg.contains("zoom_window_s"), "a single number: {msg}");
     }
 
     #[test]
