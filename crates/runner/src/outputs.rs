@@ -125,6 +125,10 @@ pub fn write_all(o: &OutputInputs<'_>, dir: &Path) -> Result<OutputFiles, RunErr
             push_times_s: o.push_times,
             obstacle_touchdown_s: plot_window::first_obstacle_touchdown(o.steps, o.zoom.obstacles),
             step_period_s: plot_window::step_period(o.steps, o.zoom.step_time_s),
+            walk_start_s: o
+                .steps
+                .first()
+                .map_or(o.rows.first().map_or(0.0, |r| r.t), |s| s.t_start),
         },
     };
     let plot_files = plots::write_all(&plot_inputs, dir)?;
@@ -278,6 +282,14 @@ mod tests {
             !html.contains("http://") && !html.contains("https://"),
             "no external resource"
         );
+        // The four time series name their zoom window. Every plotted signal of this run is constant (height,
+        // torques, zero estimation errors) and there is no event, so each zooms on the run's middle.
+        assert_eq!(
+            html.matches("<p class=\"zoom\">Lower panel: zoom ").count(),
+            4,
+            "every time series names its zoom window"
+        );
+        assert_eq!(html.matches("middle of the run").count(), 4, "{html}");
         assert!(
             html.contains("synthetic &lt;test&gt;"),
             "description escaped"

@@ -6,7 +6,7 @@
 //! 2. a fall: the summary's fall time (the run's end);
 //! 3. the first push that starts inside the run;
 //! 4. the first touchdown on an unknown obstacle (`[[obstacle]]`: the touchdown point inside a box's footprint);
-//! 5. the largest excursion of the plotted signal from its median (per plot);
+//! 5. the largest excursion of the plotted signal from its median (per plot), from the first step on;
 //! 6. the run's middle.
 //!
 //! Around the centre the window spans [`HALF_WIDTH_STEPS`] step periods either side, clipped to the run.
@@ -103,6 +103,9 @@ pub struct RunEvents<'a> {
     pub obstacle_touchdown_s: Option<f64>,
     /// One step period `[s]` ([`step_period`]).
     pub step_period_s: f64,
+    /// The first step's start `[s]` (the run's start without steps): rule 5 looks from here on, since the
+    /// settling of the stand phase before it would otherwise be every run's largest excursion.
+    pub walk_start_s: f64,
 }
 
 /// The zoom window of one plot: the run's event (rules 1–4), else the plotted signal's largest excursion
@@ -175,12 +178,15 @@ pub fn first_obstacle_touchdown(steps: &[StepRecord], obstacles: &[BoxObstacle])
         .map(|st| st.t_end)
 }
 
-/// The time `[s]` at which a curve of the plot is farthest from its own median: for curve `k`,
-/// `max_i |curves[k][i] − median_k|`, the largest over the curves (one plot shares one unit). Non-finite
-/// values are skipped; `None` when nothing is finite or every curve is constant.
-pub fn largest_excursion(t_s: &[f64], curves: &[Vec<f64>]) -> Option<f64> {
+/// The time `[s]` at which a curve of the plot is farthest from its own median, looking at the samples from
+/// `from_s` `[s]` on: for curve `k`, `max_i |curves[k][i] − median_k|`, the largest over the curves (one plot
+/// shares one unit). Non-finite values are skipped; `None` when nothing is finite or every curve is constant.
+pub fn largest_excursion(t_s: &[f64], curves: &[Vec<f64>], from_s: f64) -> Option<f64> {
+    let k = t_s.partition_point(|&t| t < from_s);
+    let t_s = &t_s[k..];
     let mut best: Option<(f64, f64)> = None;
     for c in curves {
+        let c = c.get(k..).unwrap_or(&[]);
         let mut finite: Vec<f64> = c.iter().copied().filter(|v| v.is_finite()).collect();
         if finite.is_empty() {
             continue;
@@ -212,6 +218,7 @@ mod tests {
             push_times_s: &[],
             obstacle_touchdown_s: None,
             step_period_s: 0.4,
+            walk_start_s: 0.3,
         }
     }
 
@@ -372,7 +379,7 @@ mod tests {
     }
 
     /// The curve farther from its own median wins, wherever its median sits: curve 0 has a large offset but
-    /// a small bump, curve 1 a large spike.
+    /// a small bump, curve 1 a large spike. Samples before `from_s` (the stand phase) do not count.
     #[test]
     fn the_largest_excursion_is_measured_from_each_curves_median() {
         let t: Vec<f64> = (0..10).map(f64::from).collect();
@@ -381,9 +388,15 @@ mod tests {
         let mut b = vec![0.0; 10];
         b[7] = -5.0;
         b[8] = f64::NAN;
-        assert_eq!(largest_excursion(&t, &[a.clone(), b]), Some(7.0));
-        assert_eq!(largest_excursion(&t, &[a]), Some(2.0));
-        assert_eq!(largest_excursion(&t, &[vec![3.0; 10]]), None);
-        assert_eq!(largest_excursion(&t, &[vec![f64::NAN; 10]]), None);
+        assert_eq!(
+            largest_excursion(&t, &[a.clone(), b.clone()], 0.0),
+            Some(7.0)
+        );
+        assert_eq!(largest_excursion(&t, &[a.clone()], 0.0), Some(2.0));
+        assert_eq!(largest_excursion(&t, &[vec![3.0; 10]], 0.0), None);
+        assert_eq!(largest_excursion(&t, &[vec![f64::NAN; 10]], 0.0), None);
+        // From t = 3 s on, curve 0's bump at 2 s is out of sight; from 8 s on, so is curve 1's spike.
+        assert_eq!(largest_excursion(&t, &[a.clone()], 3.0), None);
+        assert_eq!(largest_excursion(&t, &[a, b], 8.0), None);
     }
 }

@@ -52,6 +52,10 @@ const SERIES_SIZE: (u32, u32) = (900, 820);
 /// The overview's share of a time series' height.
 const OVERVIEW_SHARE: f64 = 0.38;
 
+/// The least y-span of the zoom panel, in the plot's unit (`[m]`, `[rad]`, `[N·m]`): 1 mm shows the CoM
+/// height's few-millimetre sway at full height, where the overview's 2 cm floor would flatten it.
+const ZOOM_MIN_SPAN: f64 = 1e-3;
+
 /// The zoom window's shade in the overview.
 const ZOOM_SHADE: RGBColor = RGBColor(255, 236, 160);
 
@@ -300,7 +304,8 @@ fn draw_series_panels<DB: DrawingBackend>(
         .iter()
         .map(|c| kept.iter().map(|r| (c.2)(r)).collect())
         .collect();
-    let window = plot_window::choose(events, plot_window::largest_excursion(&t, &values));
+    let excursion = plot_window::largest_excursion(&t, &values, events.walk_start_s);
+    let window = plot_window::choose(events, excursion);
     let t_first = rows.first().map_or(0.0, |r| r.t);
     let t_end = rows.last().map_or(1.0, |r| r.t).max(t_first + 1e-3);
     let split = (f64::from(SERIES_SIZE.1) * OVERVIEW_SHARE) as u32;
@@ -354,7 +359,7 @@ fn draw_series_panels<DB: DrawingBackend>(
     let inside = &rows[i0..i1];
     let yr = range(
         curves.iter().flat_map(|c| inside.iter().map(|r| (c.2)(r))),
-        0.02,
+        ZOOM_MIN_SPAN,
     );
     let mut chart = ChartBuilder::on(&bottom)
         .caption(window.to_string(), ("sans-serif", 20))
@@ -522,6 +527,7 @@ mod tests {
             push_times_s: &[],
             obstacle_touchdown_s: None,
             step_period_s: 0.4,
+            walk_start_s: 0.0,
         };
         let window = {
             let root = BitMapBackend::with_buffer(&mut buf, SERIES_SIZE).into_drawing_area();

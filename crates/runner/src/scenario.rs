@@ -8,8 +8,8 @@
 //! ([`wbos_low::FootPlacementSettings`]), `[gains]` ([`wbos_low::TaskGains`], each gain pair given whole:
 //! `swing_foot = { kp = 1500.0, kd = 80.0 }`), `[height_controller] settings` (com-mid's settings of the chosen
 //! kind; `[height_controller.coupling]` is the runner's [`crate::stages::HeightCoupling`]). `[walking]` is the walk every level shares; planner-high's `PlannerSettings::validate` judges it. The
-//! runner's own tables (`[route]`, `[replan]`, `[fall]`, `[[push]]`, `[[obstacle]]`, `[expect]`) state their
-//! ranges here.
+//! runner's own tables (`[route]`, `[replan]`, `[fall]`, `[[push]]`, `[[obstacle]]`, `[expect]`, `[output]`)
+//! state their ranges here.
 //!
 //! ```toml
 //! description = "Stepping in place on flat ground (Fig. 11a)."
