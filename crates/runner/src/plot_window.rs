@@ -178,9 +178,15 @@ pub fn first_obstacle_touchdown(steps: &[StepRecord], obstacles: &[BoxObstacle])
         .map(|st| st.t_end)
 }
 
+/// Excursions up to this size, in the plot's unit (`[m]`, `[rad]`, `[N·m]`), are round-off (the orientation
+/// error of a ground-truth estimator), not an event: six orders below the zoom panel's 1 mm / 1 mrad floor,
+/// they cannot be seen.
+pub const NEGLIGIBLE_EXCURSION: f64 = 1e-9;
+
 /// The time `[s]` at which a curve of the plot is farthest from its own median, looking at the samples from
 /// `from_s` `[s]` on: for curve `k`, `max_i |curves[k][i] − median_k|`, the largest over the curves (one plot
-/// shares one unit). Non-finite values are skipped; `None` when nothing is finite or every curve is constant.
+/// shares one unit). Non-finite values are skipped; `None` when nothing is finite or no curve moves more than
+/// [`NEGLIGIBLE_EXCURSION`].
 pub fn largest_excursion(t_s: &[f64], curves: &[Vec<f64>], from_s: f64) -> Option<f64> {
     let k = t_s.partition_point(|&t| t < from_s);
     let t_s = &t_s[k..];
@@ -195,7 +201,7 @@ pub fn largest_excursion(t_s: &[f64], curves: &[Vec<f64>], from_s: f64) -> Optio
         let median = finite[finite.len() / 2];
         for (&t, &v) in t_s.iter().zip(c) {
             let d = (v - median).abs();
-            if d.is_finite() && d > 0.0 && best.is_none_or(|(_, b)| d > b) {
+            if d.is_finite() && d > NEGLIGIBLE_EXCURSION && best.is_none_or(|(_, b)| d > b) {
                 best = Some((t, d));
             }
         }
@@ -395,6 +401,12 @@ mod tests {
         assert_eq!(largest_excursion(&t, &[a.clone()], 0.0), Some(2.0));
         assert_eq!(largest_excursion(&t, &[vec![3.0; 10]], 0.0), None);
         assert_eq!(largest_excursion(&t, &[vec![f64::NAN; 10]], 0.0), None);
+        // Round-off of 1e-12 is no event; 1e-6 (a micrometre, visible in a zoom on it) is.
+        let mut tiny = vec![0.0; 10];
+        tiny[4] = 1e-12;
+        assert_eq!(largest_excursion(&t, &[tiny.clone()], 0.0), None);
+        tiny[5] = 1e-6;
+        assert_eq!(largest_excursion(&t, &[tiny], 0.0), Some(5.0));
         // From t = 3 s on, curve 0's bump at 2 s is out of sight; from 8 s on, so is curve 1's spike.
         assert_eq!(largest_excursion(&t, &[a.clone()], 3.0), None);
         assert_eq!(largest_excursion(&t, &[a, b], 8.0), None);
