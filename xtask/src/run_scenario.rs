@@ -1,6 +1,7 @@
 //! `cargo xtask run-scenario <name | path> [--out DIR] [--plant rapier|mujoco] [--log-rate HZ] [--no-log]
-//! [--log-format csv|parquet|both]`: runs one closed-loop scenario through [`runner::run_scenario_logged`] and
-//! writes `summary.json`, `log.csv` (streamed as the run goes), the plots and `report.html`.
+//! [--log-format csv|parquet|both] [--rerun]`: runs one closed-loop scenario through
+//! [`runner::run_scenario_recorded`] and writes `summary.json`, `log.csv` (streamed as the run goes), the plots
+//! and `report.html`, and with `--rerun` the rerun recording `run.rrd`.
 //!
 //! Exit code 0 when every expectation of the scenario holds, 1 when one fails, 2 for bad input.
 
@@ -35,6 +36,10 @@ pub struct Args {
     /// `--features parquet`).
     #[arg(long)]
     log_format: Option<String>,
+    /// Also write the run as a rerun recording, `run.rrd` (needs a build with `--features rerun`; open it
+    /// with `rerun run.rrd`, see docs/rerun.md).
+    #[arg(long)]
+    rerun: bool,
 }
 
 impl Args {
@@ -88,7 +93,8 @@ pub fn run(args: Args) -> ExitCode {
         bar.set_position(((t / duration).clamp(0.0, 1.0) * 1000.0) as u64);
         bar.set_message(format!("t = {t:.1} / {duration:.1} s"));
     };
-    let result = runner::run_scenario_logged(&path, &scenario, &out, &log, &mut progress);
+    let result =
+        runner::run_scenario_recorded(&path, &scenario, &out, &log, args.rerun, &mut progress);
     bar.finish_and_clear();
     let report = match result {
         Ok(r) => r,
@@ -96,6 +102,13 @@ pub fn run(args: Args) -> ExitCode {
     };
     print!("{}", runner::summary_table(&report.summary));
     println!("outputs: {}", out.display());
+    if let Some(rrd) = &report.rrd {
+        println!(
+            "rerun recording: {} (open with `rerun {}`)",
+            rrd.display(),
+            rrd.display()
+        );
+    }
     if report.summary.all_ok() {
         ExitCode::SUCCESS
     } else {

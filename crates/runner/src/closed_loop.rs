@@ -413,6 +413,7 @@ impl<P: Plant> ClosedLoop<P> {
             ..of_stages
         };
         self.record.record(row, &self.steps, &mut self.rows);
+        self.record.observe_plant(&row, self.plant.sensed());
         if let Err(e) = pushed {
             self.stop = Some(Stop::SimFault(format!("push: {e}")));
         }

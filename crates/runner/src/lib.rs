@@ -38,7 +38,7 @@ pub use joint_values::{JointValues, MAX_ACTUATED};
 pub use outputs::{OutputFiles, OutputInputs};
 pub use record::{BaseState, ReplanRecord, StepRecord, TickRow};
 pub use record::{LogFormat, LogSettings};
-pub use run::{RunReport, run_scenario, run_scenario_logged, summary_table};
+pub use run::{RunReport, run_scenario, run_scenario_logged, run_scenario_recorded, summary_table};
 pub use scenario::{Expect, Scenario};
 pub use summary::{ExpectationResult, PushOutcome, RunFacts, Summary};
 pub use sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError};

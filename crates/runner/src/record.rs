@@ -14,6 +14,16 @@ mod csv;
 mod parquet;
 mod plot_rows;
 mod recorder;
+#[cfg(feature = "rerun")]
+pub mod rerun;
+#[cfg(feature = "rerun")]
+pub mod rerun_files;
+#[cfg(feature = "rerun")]
+pub mod rerun_read;
+#[cfg(feature = "rerun")]
+pub mod rerun_robot;
+#[cfg(all(test, feature = "rerun"))]
+mod rerun_tests;
 mod stats;
 pub mod units;
 
@@ -22,6 +32,8 @@ pub use csv::{CsvSink, PAPER_JOINTS, csv_header, format_csv_row, write_csv};
 pub use parquet::{ParquetSink, ROW_GROUP_ROWS};
 pub use plot_rows::{PLOT_ROWS_CAPACITY, PlotRows};
 pub use recorder::{LogFormat, LogSettings, Recorder, RowSink};
+#[cfg(feature = "rerun")]
+pub use rerun::{RERUN_RATE_HZ, RRD_FILE, RerunRecording};
 pub use stats::{PATH_SAMPLE_EVERY, TOUCHDOWN_STATE_DELAY_S, TickStats, TouchdownState};
 
 /// The torso's (floating base's) state, world frame: one of the true or the estimated base states of a

@@ -18,7 +18,13 @@ pub struct RunReport {
     pub summary: Summary,
     /// The files written.
     pub files: OutputFiles,
+    /// The rerun recording (`run.rrd`), when asked for ([`run_scenario_recorded`]).
+    pub rrd: Option<std::path::PathBuf>,
 }
+
+/// The error of `--rerun` in a build without the `rerun` feature.
+pub const RERUN_DISABLED: &str = "a rerun recording (`--rerun`, run.rrd) needs a build with the `rerun` \
+     feature (cargo xtask --features rerun run-scenario ...)";
 
 /// Runs `scenario` (read from `scenario_path`) and writes its outputs into `out_dir`, with the default log
 /// (`log.csv`, every tick): [`run_scenario_logged`].
@@ -50,9 +56,35 @@ pub fn run_scenario_logged(
     log: &LogSettings,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunReport, RunError> {
+    run_scenario_recorded(scenario_path, scenario, out_dir, log, false, progress)
+}
+
+/// [`run_scenario_logged`], and with `rerun` also the run as a rerun recording, `run.rrd` in `out_dir`
+/// (feature `rerun`; docs/rerun.md).
+///
+/// # Errors
+/// Those of [`run_scenario_logged`]; `rerun` asked of a build without the `rerun` feature (before the run).
+pub fn run_scenario_recorded(
+    scenario_path: &Path,
+    scenario: &Scenario,
+    out_dir: &Path,
+    log: &LogSettings,
+    rerun: bool,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunReport, RunError> {
+    if rerun && !cfg!(feature = "rerun") {
+        return Err(RunError::Setup {
+            level: "runner (rerun)",
+            message: RERUN_DISABLED.into(),
+        });
+    }
     let mut sim = ClosedLoop::new(scenario, scenario_path)?;
     sim.stream_only();
     crate::log_files::attach(&mut sim, log, out_dir)?;
+    #[cfg(feature = "rerun")]
+    if rerun {
+        crate::record::rerun_files::attach(&mut sim, scenario, scenario_path, out_dir)?;
+    }
     sim.run(progress);
     // A log that could not be written is reported after the other outputs, which are written all the same.
     let (logs, log_error) = match sim.record.finish() {
@@ -78,6 +110,10 @@ pub fn run_scenario_logged(
         .as_ref()
         .filter(|r| r.has_map)
         .map(|r| MapRaster::around(r.inflated(), &sim.plans, sim.record.plot.rows(), 1.0));
+    #[cfg(feature = "rerun")]
+    let rrd = crate::record::rerun_files::finish(&mut sim, map.as_ref());
+    #[cfg(not(feature = "rerun"))]
+    let rrd: Result<Option<std::path::PathBuf>, RunError> = Ok(None);
     let files = outputs::write_all(
         &OutputInputs {
             summary: &summary,
@@ -94,9 +130,14 @@ pub fn run_scenario_logged(
         },
         out_dir,
     )?;
+    let rrd = rrd?;
     match log_error {
         Some(e) => Err(e),
-        None => Ok(RunReport { summary, files }),
+        None => Ok(RunReport {
+            summary,
+            files,
+            rrd,
+        }),
     }
 }
 
@@ -121,4 +162,27 @@ pub fn summary_table(s: &Summary) -> String {
         );
     }
     t
+}
+
+#[cfg(all(test, not(feature = "rerun")))]
+mod tests {
+    /// Without the `rerun` feature, asking for the recording is refused before the run, naming the feature.
+    #[test]
+    fn rerun_without_the_feature_is_refused_naming_it() {
+        let path = crate::workspace_root().join("scenarios/stepping_in_place.toml");
+        let s = crate::Scenario::load(&path).expect("loads");
+        let out = std::env::temp_dir().join(format!("runner-no-rerun-{}", std::process::id()));
+        let e = super::run_scenario_recorded(
+            &path,
+            &s,
+            &out,
+            &crate::LogSettings::default(),
+            true,
+            &mut |_| {},
+        )
+        .expect_err("refused");
+        let msg = e.to_string();
+        assert!(msg.contains("`rerun` feature"), "{msg}");
+        assert!(!out.exists(), "refused before anything is written");
+    }
 }

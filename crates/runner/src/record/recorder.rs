@@ -118,6 +118,9 @@ pub struct Recorder {
     pub stats: TickStats,
     /// The decimated copy the plots draw.
     pub plot: PlotRows,
+    /// The rerun recording (`run.rrd`), fed every tick's row and sensed state ([`Recorder::observe_plant`]).
+    #[cfg(feature = "rerun")]
+    pub rerun: Option<super::RerunRecording>,
     sinks: Vec<Box<dyn RowSink>>,
     error: Option<RunError>,
     expected_rows: usize,
@@ -132,6 +135,8 @@ impl Recorder {
             keep_rows,
             stats: TickStats::with_step_capacity(max_steps),
             plot: PlotRows::new(expected_rows, PLOT_ROWS_CAPACITY),
+            #[cfg(feature = "rerun")]
+            rerun: None,
             sinks: Vec::new(),
             error: None,
             expected_rows,
@@ -164,6 +169,20 @@ impl Recorder {
                 rows.reserve_exact(self.expected_rows);
             }
             rows.push(row);
+        }
+    }
+
+    /// Passes the tick's row and the plant's sensed state after it to the recordings that draw the robot
+    /// (the rerun recording, feature `rerun`; nothing otherwise). A recording that fails is dropped, its
+    /// error kept for [`Recorder::finish`].
+    #[cfg_attr(not(feature = "rerun"), allow(unused_variables))]
+    pub fn observe_plant(&mut self, row: &TickRow, sensed: &biped_sim::Sensed) {
+        #[cfg(feature = "rerun")]
+        if let Some(r) = self.rerun.as_mut()
+            && let Err(e) = r.push(row, sensed)
+        {
+            self.rerun = None;
+            self.error.get_or_insert(e);
         }
     }
 
