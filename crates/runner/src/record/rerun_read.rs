@@ -65,7 +65,7 @@ impl RrdContents {
         let entity = chunk.entity_path().to_string();
         let entity = entity.trim_start_matches('/').to_string();
         self.entities.insert(entity.clone());
-        let timeline = rerun::TimelineName::new(TIMELINE);
+        let timeline = rerun::TimelineName::from_static_str(TIMELINE);
         let Some(times) = chunk.timelines().get(&timeline) else {
             return;
         };

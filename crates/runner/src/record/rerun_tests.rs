@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use biped_sim::Plant;
 use nalgebra::UnitQuaternion;
 
 use super::rerun::{
@@ -26,7 +27,7 @@ const POSITION_TOL_M: f64 = 2e-6;
 /// still far below the smallest tilt a wrong link would show.
 const ROTATION_TOL_RAD: f64 = 1e-6;
 
-/// `indoor_walk` (a map, a plan, replanning) shortened to `duration_s`, with a small push at 0.8 s so the
+/// `indoor_walk` (a map, a plan, replanning) shortened to `duration_s`, with a small push half-way so the
 /// recording has an event: the scenario file in a fresh temp dir.
 fn short_walk(tag: &str, duration_s: f64) -> (PathBuf, crate::Scenario) {
     let dir = std::env::temp_dir().join(format!("runner-rerun-{tag}-{}", std::process::id()));
@@ -36,10 +37,11 @@ fn short_walk(tag: &str, duration_s: f64) -> (PathBuf, crate::Scenario) {
         std::fs::read_to_string(crate::workspace_root().join("scenarios/indoor_walk.toml"))
             .expect("scenario")
             .replace("duration_s = 80.0", &format!("duration_s = {duration_s}"));
-    text.push_str(
-        "\n[[push]]\nt_s = 0.8\nlink = \"torso\"\npoint_m = [0.0, -0.15, 0.25]\n\
+    text.push_str(&format!(
+        "\n[[push]]\nt_s = {}\nlink = \"torso\"\npoint_m = [0.0, -0.15, 0.25]\n\
          force_n = [0.0, 20.0, 0.0]\nduration_s = 0.002\n",
-    );
+        0.5 * duration_s
+    ));
     let path = dir.join("short.toml");
     std::fs::write(&path, text).expect("written");
     let s = crate::Scenario::load(&path).expect("loads");
@@ -200,7 +202,7 @@ fn the_recording_holds_the_runs_entities_timeline_samples_and_poses() {
 /// altered after decoding).
 #[test]
 fn the_check_trips_on_a_moved_pose_and_a_missing_sample() {
-    let (path, s) = short_walk("altered", 0.4);
+    let (path, s) = short_walk("altered", 0.8);
     let (sim, file) = recorded_run(&path, &s, false);
     let good = RrdContents::read(&file).expect("decodes");
     let robot = s.load_robot(&path).expect("robot").spec;
