@@ -86,19 +86,6 @@ impl std::fmt::Debug for RapierBiped {
     }
 }
 
-pub(crate) fn link_pose_fk(
-    spec: &RobotSpec,
-    iso_world_root: &Isometry3<f64>,
-    q: &[f64],
-) -> Vec<Isometry3<f64>> {
-    let mut poses = vec![*iso_world_root; spec.links.len()];
-    for (j, joint) in spec.joints.iter().enumerate() {
-        let rot = UnitQuaternion::from_axis_angle(&joint.axis, q[j]);
-        poses[joint.child] = poses[joint.parent] * joint.iso_parent_child0 * rot;
-    }
-    poses
-}
-
 /// Rotation taking x̂ to `axis` (rapier's revolute multibody joints turn about their frame's x).
 fn x_to_axis(axis: &Unit<Vector3<f64>>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
@@ -223,7 +210,7 @@ impl RapierBiped {
         world.integration_parameters.max_ccd_substeps = 0;
 
         // Bodies at their initial forward-kinematics poses (the multibody re-derives them anyway).
-        let link_poses = link_pose_fk(&spec, &initial.iso_world_torso, &initial.joint_positions);
+        let link_poses = spec.link_poses(&initial.iso_world_torso, &initial.joint_positions);
         let mut body = Vec::with_capacity(spec.links.len());
         let mut body_colliders = Vec::new();
         let mut foot_colliders = vec![Vec::new(); feet.len()];

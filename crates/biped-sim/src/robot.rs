@@ -123,6 +123,19 @@ impl RobotSpec {
         self.links.iter().map(|l| l.mass).sum()
     }
 
+    /// World pose of every link frame (index as [`RobotSpec::links`]) by forward kinematics of the tree:
+    /// `T_world_child = T_world_parent · T_parent_child(q = 0) · R(axis, q_j)`, from the root's world pose and
+    /// one position per moving joint `[rad]` (a joint beyond `q`'s length is taken at 0).
+    pub fn link_poses(&self, iso_world_root: &Isometry3<f64>, q: &[f64]) -> Vec<Isometry3<f64>> {
+        let mut poses = vec![*iso_world_root; self.links.len()];
+        for (j, joint) in self.joints.iter().enumerate() {
+            let angle = q.get(j).copied().unwrap_or(0.0);
+            let rot = UnitQuaternion::from_axis_angle(&joint.axis, angle);
+            poses[joint.child] = poses[joint.parent] * joint.iso_parent_child0 * rot;
+        }
+        poses
+    }
+
     fn parse(text: &str, source_name: &str) -> Result<Self, BuildError> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| BuildError::Urdf {
             source_name: source_name.to_owned(),

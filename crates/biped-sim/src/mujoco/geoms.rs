@@ -154,7 +154,7 @@ pub fn lowest_foot_point(
     iso_world_torso: &Isometry3<f64>,
     q: &[f64],
 ) -> f64 {
-    let poses = crate::rapier_biped::link_pose_fk(spec, iso_world_torso, q);
+    let poses = spec.link_poses(iso_world_torso, q);
     geoms
         .iter()
         .filter(|g| g.foot.is_some())
