@@ -43,7 +43,7 @@ enum Command {
     Figures(figures::Args),
     /// Find the largest push the closed loop survives per direction and phase (push_sweep.json, polar plot);
     /// with --obstacle, the tallest unknown box it steps onto (obstacle_sweep.json).
-    PushSweep(push_sweep::Args),
+    PushSweep(Box<push_sweep::Args>),
     /// Monte-Carlo trials of a scenario's [randomize] table (trials.jsonl, monte_carlo.json, plot);
     /// --shard I/N runs one part, --trial i reruns one trial.
     MonteCarlo(monte_carlo::Args),
@@ -63,7 +63,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan::run(args),
         Command::Roa(args) => roa::run(args),
         Command::Figures(args) => figures::run(args),
-        Command::PushSweep(args) => push_sweep::run(args),
+        Command::PushSweep(args) => push_sweep::run(*args),
         Command::MonteCarlo(args) => monte_carlo::run(args),
         Command::MonteCarloMerge(args) => monte_carlo::merge(args),
         Command::RoaMerge(args) => roa::merge(args),

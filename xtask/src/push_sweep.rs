@@ -59,6 +59,13 @@ pub struct Args {
     /// Half-width of the spread of push start times of --jitter-trials [s] (default 0.002).
     #[arg(long)]
     jitter_s: Option<f64>,
+    /// How a cell searches: `bisection` (default: 9 impulses on [0, --max-impulse]) or `scan` (upward on a
+    /// grid of --scan-step to the first impulse that falls: the lower edge of the cell's first hole).
+    #[arg(long, default_value = "bisection", value_parser = runner::sweep::SweepSearch::parse)]
+    search: runner::sweep::SweepSearch,
+    /// Grid spacing of --search scan [N·s] (default 0.5).
+    #[arg(long)]
+    scan_step: Option<f64>,
     /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude),
     /// in (0, 0.1]; it also raises the closed loop's band limit ([height_controller.coupling] max_band_m,
     /// default 0.02 m) to it.
@@ -211,6 +218,8 @@ pub fn run(args: Args) -> ExitCode {
         settle_s: args.settle.unwrap_or(d.settle_s),
         jitter_trials: args.jitter_trials.unwrap_or(d.jitter_trials),
         jitter_s: args.jitter_s.unwrap_or(d.jitter_s),
+        search: args.search,
+        scan_step_ns: args.scan_step.unwrap_or(d.scan_step_ns),
         ..d
     };
     let out = args.out.clone().unwrap_or_else(|| {
@@ -344,10 +353,18 @@ fn table(r: &PushSweepReport) -> String {
     phases.dedup();
     phases.sort_by(f64::total_cmp);
     phases.dedup();
-    let _ = writeln!(
-        t,
-        "largest survived impulse [N·s] by bisection [conservative: every impulse tried up to it survived]; + = capped;"
-    );
+    if r.search == runner::sweep::SweepSearch::Scan.name() {
+        let _ = writeln!(
+            t,
+            "last survived impulse [N·s] of an upward scan in steps of {:.2} N·s before its first fall [the same]; + = capped;",
+            r.scan_step_ns.unwrap_or_default()
+        );
+    } else {
+        let _ = writeln!(
+            t,
+            "largest survived impulse [N·s] by bisection [conservative: every impulse tried up to it survived]; + = capped;"
+        );
+    }
     let b = &r.capture_bound;
     let _ = writeln!(
         t,
@@ -561,9 +578,18 @@ mod tests {
             &["--obstacle", "--position-span", "5"],
             &["--obstacle", "--scenario", "stepping_in_place"],
             &["--height-band", "0.5"],
+            &["--search", "scan", "--scan-step", "0"],
         ] {
             assert_eq!(code(argv), ExitCode::from(2), "{argv:?}");
         }
+    }
+
+    #[test]
+    fn an_unknown_search_is_refused_by_the_parser_with_the_choices() {
+        let e =
+            Wrap::try_parse_from(["push-sweep", "--search", "grid"]).expect_err("unknown search");
+        let text = e.to_string();
+        assert!(text.contains("bisection or scan"), "{text}");
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! Every trial is one deterministic closed-loop run of a base scenario (its pushes and expectations removed)
 //! with one push or one obstacle height; "survived" means the run's fall check never fired. Pushes are timed
 //! from a pilot run without a push: the simulation is deterministic, so a trial repeats the pilot exactly up
-//! to the push. Cells of a sweep run in parallel (rayon); the search inside a cell is a bisection.
+//! to the push. Cells of a sweep run in parallel (rayon); the search inside a cell is a bisection or an upward scan
+//! ([`SweepSearch`]).
 
 mod bisect;
 mod capture_bound;
@@ -13,6 +14,7 @@ mod merge;
 mod metrics;
 mod obstacle;
 mod push;
+mod scan;
 mod settings;
 
 pub use bisect::{Bisection, bisect_largest};
@@ -24,4 +26,5 @@ pub use obstacle::{
     obstacle_height_sweep,
 };
 pub use push::{PilotFacts, PushResult, PushSweep, PushSweepReport, TrialOutcome, sweep_base};
-pub use settings::PushSweepSettings;
+pub use scan::{Scan, ScanLevel, decided_majority, scan_first_fall, scan_grid};
+pub use settings::{PushSweepSettings, SweepSearch};

@@ -4,7 +4,7 @@
 //! bracket is as narrow as the tolerance.
 
 use com_mid::ControllerKind;
-use runner::sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError};
+use runner::sweep::{PushSweep, PushSweepReport, PushSweepSettings, SweepError, SweepSearch};
 
 #[test]
 fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
@@ -145,6 +145,58 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
         // 1 + log2(80 / 5) bisection trials, plus a check at ¼, ½, ¾ of the result when it is positive.
         assert_eq!(trials, if j > 0.0 { 8 } else { 5 }, "{r}");
     }
+}
+
+/// The upward scan (`SweepSearch::Scan`) of one cell (forward push, mid-swing) with an ensemble of 3: the grid
+/// is climbed from its first point without a gap, every level before the last survived by majority and the
+/// last fell, a level runs only the 2 or 3 trials that decide its majority, the result is the last survived
+/// level, and re-running the first fall's ensemble repeats the fall (the trials are deterministic). A step of
+/// 8 N·s keeps it to a few levels: the cell falls between 8 and 40 N·s (bisection above: 15–25 N·s).
+#[test]
+fn the_scan_climbs_the_grid_to_the_first_fall_of_a_cell() {
+    let path = e2e_tests::repo_path("scenarios/stepping_in_place.toml");
+    let scenario = runner::Scenario::load(&path).unwrap_or_else(|e| panic!("scenario: {e}"));
+    let settings = PushSweepSettings {
+        directions: 1,
+        phases: 1,
+        push_after_s: 1.5,
+        pilot_s: 3.0,
+        settle_s: 2.0,
+        max_impulse_ns: 80.0,
+        jitter_trials: 3,
+        search: SweepSearch::Scan,
+        scan_step_ns: 8.0,
+        ..PushSweepSettings::default()
+    };
+    let sweep = PushSweep::new(&scenario, &path, Some(ControllerKind::Constant), settings)
+        .unwrap_or_else(|e| panic!("pilot: {e}"));
+    let report = sweep
+        .run(&|_, _| {})
+        .unwrap_or_else(|e| panic!("sweep: {e}"));
+    assert_eq!(report.search, "scan");
+    assert_eq!(report.scan_step_ns, Some(8.0));
+    let r = &report.results[0];
+    let curve = &r.curve;
+    let fall = r
+        .first_fall_ns
+        .unwrap_or_else(|| panic!("80 N·s survived: {r:?}"));
+    assert!((8.0..=40.0).contains(&fall), "first fall {fall}: {r:?}");
+    for (k, level) in curve.iter().enumerate() {
+        // k·8 N·s is exact in floating point.
+        assert_eq!(level.impulse_ns, 8.0 * (k + 1) as f64, "{curve:?}");
+        assert!((2..=3).contains(&level.trials), "{level:?}");
+        let survived = 2 * level.survived >= level.trials;
+        assert_eq!(survived, k + 1 < curve.len(), "level {k} of {curve:?}");
+    }
+    assert_eq!(curve.last().map(|l| l.impulse_ns), Some(fall));
+    assert_eq!(r.max_impulse_ns, fall - 8.0);
+    assert_eq!(r.robust_impulse_ns, r.max_impulse_ns);
+    assert!(!r.non_monotone);
+    assert_eq!(r.trials, curve.iter().map(|l| l.trials).sum::<usize>());
+    let again = sweep
+        .survives(0.0, 0.5, fall)
+        .unwrap_or_else(|e| panic!("re-run: {e}"));
+    assert!(!again, "the first fall at {fall} N·s survived when re-run");
 }
 
 /// The push-envelope levers in the closed loop, at the sweep's weakest cell before them (docs/robustness.md):

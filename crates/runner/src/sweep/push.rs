@@ -1,5 +1,5 @@
 //! The push sweep: for each push direction and swing phase, the largest horizontal impulse on the torso the
-//! closed loop survives, by bisection; cells in parallel (rayon).
+//! closed loop survives, by bisection or by an upward scan to the first fall; cells in parallel (rayon).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -12,7 +12,8 @@ use super::bisect::bisect_largest;
 use super::capture_bound::CaptureBound;
 use super::error::SweepError;
 use super::metrics::{HeightMetrics, height_metrics};
-use super::settings::PushSweepSettings;
+use super::scan::{ScanLevel, decided_majority, scan_first_fall};
+use super::settings::{PushSweepSettings, SweepSearch};
 use crate::closed_loop::ClosedLoop;
 use crate::error::RunError;
 use crate::shard::Shard;
@@ -94,6 +95,10 @@ pub struct PushResult {
     pub capture_bound_ns: f64,
     /// `max_impulse_ns / capture_bound_ns`.
     pub fraction_of_bound: f64,
+    /// The scan's grid impulses, ascending, with their trials and survivors ([`SweepSearch::Scan`]; empty
+    /// for a bisection).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub curve: Vec<ScanLevel>,
 }
 
 /// Whether `survived` of `n` trials is at least half of them (an ensemble's median outcome is survival).
@@ -104,6 +109,11 @@ fn at_least_half(survived: usize, n: usize) -> bool {
 /// One trial per impulse: the default of reports without `jitter_trials`.
 fn one() -> usize {
     1
+}
+
+/// The search of reports without one: the bisection, the only search before the scan.
+fn bisection() -> String {
+    SweepSearch::Bisection.name().to_owned()
 }
 
 /// `push_sweep.json`.
@@ -123,6 +133,12 @@ pub struct PushSweepReport {
     pub bisection_max_ns: f64,
     /// See `bisection_max_ns`.
     pub tolerance_ns: f64,
+    /// The search of every cell ([`SweepSearch::name`]); `"bisection"` in reports from before the scan.
+    #[serde(default = "bisection")]
+    pub search: String,
+    /// Grid spacing of the scan [N·s]; absent for a bisection.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scan_step_ns: Option<f64>,
     /// Trials per impulse (an impulse survives when half of them do) and the spread of their push starts
     /// `[s]` ([`PushSweepSettings::jitter_trials`]); 1 and 0 in reports from before the ensemble.
     #[serde(default = "one")]
@@ -324,15 +340,24 @@ impl PushSweep {
         phase: f64,
         impulse_ns: f64,
     ) -> Result<bool, SweepError> {
+        let (survived, run) = self.ensemble(direction_deg, phase, impulse_ns)?;
+        Ok(at_least_half(survived, run))
+    }
+
+    /// The ensemble of an impulse, its trials in the order of their offsets and stopped as soon as the majority
+    /// is decided ([`decided_majority`]: the same verdict as all of them): (survived, trials run).
+    pub fn ensemble(
+        &self,
+        direction_deg: f64,
+        phase: f64,
+        impulse_ns: f64,
+    ) -> Result<(usize, usize), SweepError> {
         let offsets = self.settings.jitter_offsets_s();
-        let mut survived = 0;
-        for dt in &offsets {
-            survived += usize::from(
-                self.trial_at(direction_deg, phase, impulse_ns, *dt)?
-                    .survived,
-            );
-        }
-        Ok(at_least_half(survived, offsets.len()))
+        decided_majority(offsets.len(), |i| {
+            Ok(self
+                .trial_at(direction_deg, phase, impulse_ns, offsets[i])?
+                .survived)
+        })
     }
 
     /// Runs one trial with the push start offset by `dt_s` `[s]`.
@@ -368,40 +393,98 @@ impl PushSweep {
         })
     }
 
+    /// One cell, searched as [`PushSweepSettings::search`] says.
+    pub fn cell(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
+        match self.settings.search {
+            SweepSearch::Bisection => self.cell_bisection(direction_deg, phase),
+            SweepSearch::Scan => self.cell_scan(direction_deg, phase),
+        }
+    }
+
     /// Bisection of one cell on [0, max_impulse_ns], then three checks below its result (¼, ½, ¾ of it),
     /// since nothing guarantees that survival is monotone in the impulse.
-    pub fn cell(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
+    fn cell_bisection(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
         let s = &self.settings;
         let mut tried: Vec<(f64, bool)> = Vec::new();
-        let b = bisect_largest(0.0, s.max_impulse_ns, s.tolerance_ns, |j| {
-            let ok = self.survives(direction_deg, phase, j)?;
+        let mut trials = 0;
+        let mut survives = |j: f64| -> Result<bool, SweepError> {
+            let (survived, run) = self.ensemble(direction_deg, phase, j)?;
+            trials += run;
+            let ok = at_least_half(survived, run);
             tried.push((j, ok));
-            Ok::<bool, SweepError>(ok)
-        })?;
+            Ok(ok)
+        };
+        let b = bisect_largest(0.0, s.max_impulse_ns, s.tolerance_ns, &mut survives)?;
         for frac in [0.25, 0.5, 0.75] {
             let j = frac * b.max_survived;
             if j > 0.0 {
-                tried.push((j, self.survives(direction_deg, phase, j)?));
+                survives(j)?;
             }
         }
         tried.sort_by(|a, b| a.0.total_cmp(&b.0));
         let robust_impulse_ns = tried.iter().take_while(|t| t.1).last().map_or(0.0, |t| t.0);
+        Ok(self.result(
+            direction_deg,
+            phase,
+            b.max_survived,
+            b.min_failed,
+            robust_impulse_ns,
+            tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
+            trials,
+            Vec::new(),
+        ))
+    }
+
+    /// Upward scan of one cell ([`scan_first_fall`] on the grid of `scan_step_ns` up to `max_impulse_ns`): the
+    /// result is the last grid impulse before the first fall, and so is the conservative value.
+    fn cell_scan(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
+        let s = &self.settings;
+        let scan = scan_first_fall(s.scan_step_ns, s.max_impulse_ns, |j| {
+            self.ensemble(direction_deg, phase, j)
+        })?;
+        let trials = scan.levels.iter().map(|l| l.trials).sum();
+        Ok(self.result(
+            direction_deg,
+            phase,
+            scan.last_survived,
+            scan.first_failed,
+            scan.last_survived,
+            false,
+            trials,
+            scan.levels,
+        ))
+    }
+
+    /// A cell's row: the search's figures, the push time and the capture bound of the cell.
+    #[allow(clippy::too_many_arguments)]
+    fn result(
+        &self,
+        direction_deg: f64,
+        phase: f64,
+        max_impulse_ns: f64,
+        first_fall_ns: Option<f64>,
+        robust_impulse_ns: f64,
+        non_monotone: bool,
+        trials: usize,
+        curve: Vec<ScanLevel>,
+    ) -> PushResult {
         let push_t_s = self.push_time(phase);
         let capture_bound_ns = self
             .bound
             .impulse_ns(push_t_s - self.pilot.pushed_swing_start_s);
-        Ok(PushResult {
+        PushResult {
             direction_deg,
             phase,
-            max_impulse_ns: b.max_survived,
-            first_fall_ns: b.min_failed,
+            max_impulse_ns,
+            first_fall_ns,
             robust_impulse_ns,
-            non_monotone: tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
+            non_monotone,
             push_t_s,
-            trials: tried.len() * s.jitter_offsets_s().len(),
+            trials,
             capture_bound_ns,
-            fraction_of_bound: b.max_survived / capture_bound_ns,
-        })
+            fraction_of_bound: max_impulse_ns / capture_bound_ns,
+            curve,
+        }
     }
 
     /// Every cell, in parallel; `progress(done, total)` is called as cells finish (from worker threads).
@@ -456,6 +539,8 @@ impl PushSweep {
             settle_s: s.settle_s,
             bisection_max_ns: s.max_impulse_ns,
             tolerance_ns: s.tolerance_ns,
+            search: s.search.name().to_owned(),
+            scan_step_ns: (s.search == SweepSearch::Scan).then_some(s.scan_step_ns),
             jitter_trials: s.jitter_trials,
             jitter_s: if s.jitter_trials > 1 { s.jitter_s } else { 0.0 },
             swing_foot: "left".to_owned(),

@@ -2,6 +2,41 @@
 
 use super::error::SweepError;
 
+/// How a cell of the push sweep searches for its largest survived impulse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SweepSearch {
+    /// Bisection on [0, `max_impulse_ns`] to `tolerance_ns` (the default): 9 impulses per cell, but it assumes
+    /// survival is monotone in the impulse, and where a cell has a hole its second probe decides which edge
+    /// it reports.
+    #[default]
+    Bisection,
+    /// Upward scan on the grid `scan_step_ns, 2 scan_step_ns, …` up to `max_impulse_ns`, stopping at the first
+    /// impulse that falls ([`super::scan`]): the lower edge of the cell's first hole, every impulse below it on
+    /// the grid tried and survived. About 40 impulses per cell at 0.5 N·s.
+    Scan,
+}
+
+impl SweepSearch {
+    /// `"bisection"` or `"scan"`, as in `push_sweep.json` and `--search`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bisection => "bisection",
+            Self::Scan => "scan",
+        }
+    }
+
+    /// Parses [`name`](Self::name); the error names the choices.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "bisection" => Ok(Self::Bisection),
+            "scan" => Ok(Self::Scan),
+            other => Err(format!(
+                "unknown search `{other}` (expected bisection or scan)"
+            )),
+        }
+    }
+}
+
 /// How the push sweep pushes and judges. Defaults in [`Default`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PushSweepSettings {
@@ -41,6 +76,11 @@ pub struct PushSweepSettings {
     /// Half-width of the spread of push start times of an ensemble `[s]`, in [0, 0.05]. Default 0.002
     /// (±2 ms, 0.6 % of a 0.31 s swing: the same phase to the eye).
     pub jitter_s: f64,
+    /// How each cell searches; default [`SweepSearch::Bisection`].
+    pub search: SweepSearch,
+    /// Grid spacing of [`SweepSearch::Scan`] [N·s], in [0.01, max_impulse_ns]. Default 0.5 (2.5 % of a 20 N·s
+    /// cell, a quarter of the 10 % margin of issue 14's comparison).
+    pub scan_step_ns: f64,
 }
 
 impl Default for PushSweepSettings {
@@ -58,6 +98,8 @@ impl Default for PushSweepSettings {
             hip_height_m: None,
             jitter_trials: 1,
             jitter_s: 0.002,
+            search: SweepSearch::Bisection,
+            scan_step_ns: 0.5,
         }
     }
 }
@@ -147,6 +189,13 @@ impl PushSweepSettings {
             (0.0..=0.05).contains(&v),
             "must be in [0, 0.05] s",
         )?;
+        let v = self.scan_step_ns;
+        check(
+            "scan_step_ns",
+            v,
+            v >= 0.01 && v <= self.max_impulse_ns,
+            "must be in [0.01, max_impulse_ns] N·s",
+        )?;
         for (i, v) in self.p_torso_point_m.iter().flatten().enumerate() {
             check(
                 [
@@ -215,6 +264,16 @@ mod tests {
         for (got, want) in ph.iter().zip([1.0 / 6.0, 0.5, 5.0 / 6.0]) {
             assert!((got - want).abs() < 1e-15, "{got} vs {want}");
         }
+    }
+
+    #[test]
+    fn search_names_round_trip_and_errors_name_the_choices() {
+        for s in [SweepSearch::Bisection, SweepSearch::Scan] {
+            assert_eq!(SweepSearch::parse(s.name()), Ok(s));
+        }
+        let e = SweepSearch::parse("grid").expect_err("unknown");
+        assert!(e.contains("grid") && e.contains("bisection or scan"), "{e}");
+        assert_eq!(PushSweepSettings::default().search, SweepSearch::Bisection);
     }
 
     #[test]
@@ -295,6 +354,13 @@ mod tests {
                 "tolerance_ns",
                 PushSweepSettings {
                     tolerance_ns: 50.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "scan_step_ns",
+                PushSweepSettings {
+                    scan_step_ns: 0.0,
                     ..Default::default()
                 },
             ),
