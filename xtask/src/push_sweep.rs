@@ -1,5 +1,5 @@
 //! `cargo xtask push-sweep`: the largest push the closed loop survives per push direction and swing phase
-//! (bisection on the impulse, cells in parallel), through [`runner::sweep::PushSweep`]; writes
+//! (an upward scan to the first fall or a bisection on the impulse, cells in parallel), through [`runner::sweep::PushSweep`]; writes
 //! `push_sweep.json` and `push_sweep_polar.png`. With `--obstacle`, the obstacle sweep instead
 //! ([`runner::sweep::obstacle_height_sweep`]): the tallest unknown box stepped onto, per position of its
 //! near edge (`--obstacle-positions N` over one step length), and the worst position; writes
@@ -43,25 +43,27 @@ pub struct Args {
     /// Push duration [s] (default 0.002, the paper's impulsive push).
     #[arg(long)]
     push_duration: Option<f64>,
-    /// Upper end of the bisection [N·s].
+    /// Largest impulse tried [N·s] (the bisection's range, the scan's top; default 40).
     #[arg(long)]
     max_impulse: Option<f64>,
-    /// Bisection tolerance [N·s].
+    /// Bisection tolerance [N·s] (--search bisection only; default 0.25).
     #[arg(long)]
     tolerance: Option<f64>,
     /// Time after the push start that must pass without a fall [s].
     #[arg(long)]
     settle: Option<f64>,
     /// Trials per impulse, their push starts spread over ±--jitter-s; an impulse survives when half of them
-    /// do (default 1: one trial). The closed loop is chaotic at the margin, so compare controllers with 5.
+    /// do (default 5; 1 for a quick look). The closed loop is chaotic at the margin: compare controllers with
+    /// the ensemble.
     #[arg(long)]
     jitter_trials: Option<usize>,
     /// Half-width of the spread of push start times of --jitter-trials [s] (default 0.002).
     #[arg(long)]
     jitter_s: Option<f64>,
-    /// How a cell searches: `bisection` (default: 9 impulses on [0, --max-impulse]) or `scan` (upward on a
-    /// grid of --scan-step to the first impulse that falls: the lower edge of the cell's first hole).
-    #[arg(long, default_value = "bisection", value_parser = runner::sweep::SweepSearch::parse)]
+    /// How a cell searches: `scan` (default: upward on a grid of --scan-step to the first impulse that falls,
+    /// the lower edge of the cell's first hole) or `bisection` (9 impulses on [0, --max-impulse], assuming
+    /// survival is monotone in the impulse; the quick look).
+    #[arg(long, default_value = "scan", value_parser = runner::sweep::SweepSearch::parse)]
     search: runner::sweep::SweepSearch,
     /// Grid spacing of --search scan [N·s] (default 0.5).
     #[arg(long)]

@@ -21,6 +21,8 @@ fn small_sweep_has_the_schema_and_brackets_between_tiny_and_huge_pushes() {
         settle_s: 2.0,
         max_impulse_ns: 80.0,
         tolerance_ns: 5.0,
+        search: SweepSearch::Bisection,
+        jitter_trials: 1,
         ..PushSweepSettings::default()
     };
     let sweep = PushSweep::new(

@@ -5,14 +5,15 @@ use super::error::SweepError;
 /// How a cell of the push sweep searches for its largest survived impulse.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SweepSearch {
-    /// Bisection on [0, `max_impulse_ns`] to `tolerance_ns` (the default): 9 impulses per cell, but it assumes
-    /// survival is monotone in the impulse, and where a cell has a hole its second probe decides which edge
-    /// it reports.
-    #[default]
+    /// Bisection on [0, `max_impulse_ns`] to `tolerance_ns`: 9 impulses per cell (and 3 checks below), but it
+    /// assumes survival is monotone in the impulse, and where a cell has a hole its second probe decides which
+    /// edge it reports. The quick look.
     Bisection,
     /// Upward scan on the grid `scan_step_ns, 2 scan_step_ns, …` up to `max_impulse_ns`, stopping at the first
     /// impulse that falls ([`super::scan`]): the lower edge of the cell's first hole, every impulse below it on
-    /// the grid tried and survived. About 40 impulses per cell at 0.5 N·s.
+    /// the grid tried and survived. About 40 impulses per cell at 0.5 N·s. The default: it is the guarantee a
+    /// user can rely on, and the measure by which controllers are compared (docs/robustness.md).
+    #[default]
     Scan,
 }
 
@@ -55,7 +56,8 @@ pub struct PushSweepSettings {
     /// Duration of the pilot run without a push `[s]`, ≥ push_after_s + 1: it times the pushed swing and gives
     /// the height metrics.
     pub pilot_s: f64,
-    /// Upper end of the bisection [N·s], in (0, 1000]; a cell surviving it is reported as capped.
+    /// Largest impulse tried [N·s], in (0, 1000]: the bisection's upper end, the scan's top; a cell surviving
+    /// it is reported as capped.
     pub max_impulse_ns: f64,
     /// Bisection stops when the bracket is this narrow [N·s], in (0, max_impulse_ns).
     pub tolerance_ns: f64,
@@ -69,14 +71,15 @@ pub struct PushSweepSettings {
     pub hip_height_m: Option<f64>,
     /// Trials per impulse, in [1, 15]: the push start is spread evenly over ±[`jitter_s`](Self::jitter_s)
     /// around the phase's time and the impulse counts as survived when at least half of the trials survive
-    /// (their median outcome). Default 1 (one trial, no spread). The closed loop is chaotic at the margin:
-    /// a 10⁻¹³ s change of the push time moves a cell's bisection result by ±1 N·s (docs/robustness.md), so a
-    /// comparison of controllers cell by cell needs the ensemble.
+    /// (their median outcome; the trials stop once it is decided). Default 5. The closed loop is chaotic at
+    /// the margin: a 10⁻¹³ s change of the push time moves a cell's bisection result by ±1 N·s
+    /// (docs/robustness.md), so a comparison of controllers cell by cell needs the ensemble; 1 is the quick
+    /// look.
     pub jitter_trials: usize,
     /// Half-width of the spread of push start times of an ensemble `[s]`, in [0, 0.05]. Default 0.002
     /// (±2 ms, 0.6 % of a 0.31 s swing: the same phase to the eye).
     pub jitter_s: f64,
-    /// How each cell searches; default [`SweepSearch::Bisection`].
+    /// How each cell searches; default [`SweepSearch::Scan`].
     pub search: SweepSearch,
     /// Grid spacing of [`SweepSearch::Scan`] [N·s], in [0.01, max_impulse_ns]. Default 0.5 (2.5 % of a 20 N·s
     /// cell, a quarter of the 10 % margin of issue 14's comparison).
@@ -96,9 +99,9 @@ impl Default for PushSweepSettings {
             tolerance_ns: 0.25,
             p_torso_point_m: None,
             hip_height_m: None,
-            jitter_trials: 1,
+            jitter_trials: 5,
             jitter_s: 0.002,
-            search: SweepSearch::Bisection,
+            search: SweepSearch::Scan,
             scan_step_ns: 0.5,
         }
     }
@@ -273,12 +276,15 @@ mod tests {
         }
         let e = SweepSearch::parse("grid").expect_err("unknown");
         assert!(e.contains("grid") && e.contains("bisection or scan"), "{e}");
-        assert_eq!(PushSweepSettings::default().search, SweepSearch::Bisection);
+        assert_eq!(PushSweepSettings::default().search, SweepSearch::Scan);
     }
 
     #[test]
     fn jitter_offsets_are_symmetric_and_span_the_spread() {
-        let one = PushSweepSettings::default();
+        let one = PushSweepSettings {
+            jitter_trials: 1,
+            ..Default::default()
+        };
         assert_eq!(one.jitter_offsets_s(), vec![0.0]);
         let five = PushSweepSettings {
             jitter_trials: 5,
