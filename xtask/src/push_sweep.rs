@@ -65,7 +65,7 @@ pub struct Args {
     /// survival is monotone in the impulse; the quick look).
     #[arg(long, default_value = "scan", value_parser = runner::sweep::SweepSearch::parse)]
     search: runner::sweep::SweepSearch,
-    /// Grid spacing of --search scan [N·s] (default 0.5).
+    /// Grid spacing of --search scan [N·s] (default 1/80 of --max-impulse: 0.5 at the default 40).
     #[arg(long)]
     scan_step: Option<f64>,
     /// Half-width of the com-mid height band [m] for the chosen controller (also the oscillation amplitude),
@@ -221,7 +221,7 @@ pub fn run(args: Args) -> ExitCode {
         jitter_trials: args.jitter_trials.unwrap_or(d.jitter_trials),
         jitter_s: args.jitter_s.unwrap_or(d.jitter_s),
         search: args.search,
-        scan_step_ns: args.scan_step.unwrap_or(d.scan_step_ns),
+        scan_step_ns: args.scan_step,
         ..d
     };
     let out = args.out.clone().unwrap_or_else(|| {

@@ -167,7 +167,7 @@ fn the_scan_climbs_the_grid_to_the_first_fall_of_a_cell() {
         max_impulse_ns: 80.0,
         jitter_trials: 3,
         search: SweepSearch::Scan,
-        scan_step_ns: 8.0,
+        scan_step_ns: Some(8.0),
         ..PushSweepSettings::default()
     };
     let sweep = PushSweep::new(&scenario, &path, Some(ControllerKind::Constant), settings)

@@ -33,8 +33,13 @@ pub fn polar(r: &PushSweepReport, path: &Path) -> Result<(), String> {
     let lim = r_max * 1.32;
     let root = BitMapBackend::new(path, (760, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let what = if r.search == runner::sweep::SweepSearch::Scan.name() {
+        "every push up to it survived"
+    } else {
+        "largest survived push"
+    };
     let title = format!(
-        "{}: largest survived push [N·s], {} ms, {:.1} kg",
+        "{}: {what} [N·s], {} ms, {:.1} kg",
         r.controller,
         r.push_duration_s * 1e3,
         r.mass_kg

@@ -439,7 +439,7 @@ impl PushSweep {
     /// result is the last grid impulse before the first fall, and so is the conservative value.
     fn cell_scan(&self, direction_deg: f64, phase: f64) -> Result<PushResult, SweepError> {
         let s = &self.settings;
-        let scan = scan_first_fall(s.scan_step_ns, s.max_impulse_ns, |j| {
+        let scan = scan_first_fall(s.scan_step(), s.max_impulse_ns, |j| {
             self.ensemble(direction_deg, phase, j)
         })?;
         let trials = scan.levels.iter().map(|l| l.trials).sum();
@@ -540,7 +540,7 @@ impl PushSweep {
             bisection_max_ns: s.max_impulse_ns,
             tolerance_ns: s.tolerance_ns,
             search: s.search.name().to_owned(),
-            scan_step_ns: (s.search == SweepSearch::Scan).then_some(s.scan_step_ns),
+            scan_step_ns: (s.search == SweepSearch::Scan).then_some(s.scan_step()),
             jitter_trials: s.jitter_trials,
             jitter_s: if s.jitter_trials > 1 { s.jitter_s } else { 0.0 },
             swing_foot: "left".to_owned(),

@@ -81,9 +81,11 @@ pub struct PushSweepSettings {
     pub jitter_s: f64,
     /// How each cell searches; default [`SweepSearch::Scan`].
     pub search: SweepSearch,
-    /// Grid spacing of [`SweepSearch::Scan`] [N·s], in [0.01, max_impulse_ns]. Default 0.5 (2.5 % of a 20 N·s
-    /// cell, a quarter of the 10 % margin of issue 14's comparison).
-    pub scan_step_ns: f64,
+    /// Grid spacing of [`SweepSearch::Scan`] [N·s], in [1e-4, max_impulse_ns]. Default (`None`) 1/80 of
+    /// `max_impulse_ns`, so that the grid scales with the range asked for a robot: 0.5 N·s at the default
+    /// 40 N·s (2.5 % of a 20 N·s cell of the 30 kg robot, a quarter of the 10 % margin of issue 14's
+    /// comparison), 0.02 N·s at the 1.6 N·s of the 2 kg robot.
+    pub scan_step_ns: Option<f64>,
 }
 
 impl Default for PushSweepSettings {
@@ -102,7 +104,7 @@ impl Default for PushSweepSettings {
             jitter_trials: 5,
             jitter_s: 0.002,
             search: SweepSearch::Scan,
-            scan_step_ns: 0.5,
+            scan_step_ns: None,
         }
     }
 }
@@ -192,13 +194,14 @@ impl PushSweepSettings {
             (0.0..=0.05).contains(&v),
             "must be in [0, 0.05] s",
         )?;
-        let v = self.scan_step_ns;
-        check(
-            "scan_step_ns",
-            v,
-            v >= 0.01 && v <= self.max_impulse_ns,
-            "must be in [0.01, max_impulse_ns] N·s",
-        )?;
+        if let Some(v) = self.scan_step_ns {
+            check(
+                "scan_step_ns",
+                v,
+                v >= 1e-4 && v <= self.max_impulse_ns,
+                "must be in [1e-4, max_impulse_ns] N·s",
+            )?;
+        }
         for (i, v) in self.p_torso_point_m.iter().flatten().enumerate() {
             check(
                 [
@@ -234,6 +237,11 @@ impl PushSweepSettings {
         (0..self.phases)
             .map(|j| (j as f64 + 0.5) / self.phases as f64)
             .collect()
+    }
+
+    /// The scan's grid spacing [N·s]: [`scan_step_ns`](Self::scan_step_ns), or 1/80 of `max_impulse_ns`.
+    pub fn scan_step(&self) -> f64 {
+        self.scan_step_ns.unwrap_or(self.max_impulse_ns / 80.0)
     }
 
     /// Offsets of the push start of an ensemble's trials from the phase's time `[s]`: evenly spaced over
@@ -276,7 +284,20 @@ mod tests {
         }
         let e = SweepSearch::parse("grid").expect_err("unknown");
         assert!(e.contains("grid") && e.contains("bisection or scan"), "{e}");
-        assert_eq!(PushSweepSettings::default().search, SweepSearch::Scan);
+        let d = PushSweepSettings::default();
+        assert_eq!(d.search, SweepSearch::Scan);
+        // The grid follows the range: 40/80 and 1.6/80 N·s (exact in binary floating point up to one rounding).
+        assert_eq!(d.scan_step(), 0.5);
+        let small = PushSweepSettings {
+            max_impulse_ns: 1.6,
+            ..d.clone()
+        };
+        assert!((small.scan_step() - 0.02).abs() < 1e-15);
+        let given = PushSweepSettings {
+            scan_step_ns: Some(0.25),
+            ..d
+        };
+        assert_eq!(given.scan_step(), 0.25);
     }
 
     #[test]
@@ -366,7 +387,7 @@ mod tests {
             (
                 "scan_step_ns",
                 PushSweepSettings {
-                    scan_step_ns: 0.0,
+                    scan_step_ns: Some(0.0),
                     ..Default::default()
                 },
             ),
