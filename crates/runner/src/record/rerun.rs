@@ -28,8 +28,6 @@ pub const TIMELINE: &str = "sim_time";
 pub const RERUN_RATE_HZ: f64 = 50.0;
 /// Length of a contact-force arrow per newton `[m/N]`: the robot's weight (≈ 300 N) is drawn 0.3 m long.
 pub const FORCE_ARROW_M_PER_N: f64 = 0.001;
-/// Gravity for the capture point's fallback pendulum constant `[m/s²]`.
-const G: f64 = 9.81;
 
 /// The world (3D view), z up.
 pub const WORLD_PATH: &str = "world";
@@ -139,7 +137,7 @@ pub fn capture_point(r: &TickRow) -> [f64; 3] {
     let lambda = if r.lambda.is_finite() && r.lambda > 0.0 {
         r.lambda
     } else {
-        G / z.max(1e-3)
+        biped_core::GRAVITY / z.max(1e-3)
     };
     let omega = lambda.sqrt();
     [

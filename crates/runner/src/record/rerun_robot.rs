@@ -82,20 +82,14 @@ impl RobotVisuals {
         })
     }
 
-    /// World pose of every link frame (plant order) for the sensed torso pose and joint positions `[rad]`:
-    /// `T_world_child = T_world_parent · T_parent_child(q = 0) · R(axis, q_j)`.
+    /// World pose of every link frame (plant order) for the sensed torso pose and joint positions `[rad]`
+    /// ([`biped_sim::RobotSpec::link_poses`]).
     pub fn link_poses(&self, sensed: &Sensed) -> Vec<Isometry3<f64>> {
         let root = Isometry3::from_parts(
             Translation3::from(sensed.p_world_torso),
             sensed.q_world_torso,
         );
-        let mut poses = vec![root; self.spec.links.len()];
-        for (j, joint) in self.spec.joints.iter().enumerate() {
-            let q = sensed.joint_positions.get(j).copied().unwrap_or(0.0);
-            let rot = UnitQuaternion::from_axis_angle(&joint.axis, q);
-            poses[joint.child] = poses[joint.parent] * joint.iso_parent_child0 * rot;
-        }
-        poses
+        self.spec.link_poses(&root, &sensed.joint_positions)
     }
 }
 
