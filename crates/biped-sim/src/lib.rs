@@ -22,7 +22,9 @@ pub use push::Push;
 pub use rapier_biped::RapierBiped;
 pub use robot::{CollisionSpec, JointSpec, LinkSpec, RobotSpec, ShapeSpec};
 pub use sensing::{FootContact, IndexMask, JointInfo, Sensed, StepEvents};
-pub use settings::{AnkleSpring, FootShape, SimSettings};
+pub use settings::{
+    AnkleSpring, FootShape, SimSettings, TORSION_SLIP_RAD_S, torsional_friction_torque,
+};
 pub use world::{BoxObstacle, World};
 
 /// A simulated robot driven only by joint torques.

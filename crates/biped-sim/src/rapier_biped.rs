@@ -51,6 +51,8 @@ pub struct RapierBiped {
     pub(crate) base_dofs: usize,
     /// Per foot: its colliders.
     pub(crate) foot_colliders: Vec<Vec<ColliderHandle>>,
+    /// Per foot: its link (index into the spec's links).
+    pub(crate) foot_link: Vec<usize>,
     /// Robot colliders that are not on a foot.
     pub(crate) body_colliders: Vec<ColliderHandle>,
     /// Per actuated joint (torque-vector index): moving-joint index.
@@ -406,6 +408,7 @@ impl RapierBiped {
             })
             .collect();
         let n_feet = feet.len();
+        let foot_link = feet.clone();
         let mut plant = Self {
             spec,
             settings,
@@ -416,6 +419,7 @@ impl RapierBiped {
             mb,
             base_dofs,
             foot_colliders,
+            foot_link,
             body_colliders,
             actuated,
             spring_joints,

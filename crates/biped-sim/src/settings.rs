@@ -99,6 +99,27 @@ pub struct SimSettings {
     /// Contact geometry of foot boxes (other foot shapes are used as the URDF gives them).
     /// Default [`FootShape::SoleLine`].
     pub foot_shape: FootShape,
+    /// Torsional friction of a foot's contact: the largest yaw moment it carries is `μ_t F_z`, with `μ_t`
+    /// this length `[m]` and `F_z` the foot's normal force. It is what a real point foot's rubber patch
+    /// gives; MuJoCo calls it the torsional friction coefficient (`condim="4"`, default 0.005 m there).
+    /// In [0, 0.1]; default 0: no torsional friction, the plants as before. MuJoCo solves it in its
+    /// contact (condim 4). rapier's multibody contacts have none, so the rapier plant adds
+    /// [`torsional_friction_torque`] on each foot in contact.
+    pub torsional_friction_m: f64,
+}
+
+/// The yaw slip rate of the rapier plant's torsional friction `ω_s` `[rad/s]`: below it the regularised
+/// Coulomb law [`torsional_friction_torque`] is viscous. Small enough that a held yaw moment creeps by at
+/// most a few degrees per second. Explicit stability needs `μ_t F_z / ω_s · dt / I_z < 2`, with `I_z` the
+/// robot's yaw inertia about the contact. That holds for the 2 kg robot at μ_t = 0.005 m (F_z ≈ 20 N,
+/// I_z ≈ 0.005 kg·m², dt = 1 ms: 0.4) and for the 30 kg robot (F_z ≈ 290 N, I_z ≈ 1 kg·m²: 0.03).
+pub const TORSION_SLIP_RAD_S: f64 = 0.05;
+
+/// The torsional friction moment about world z on a foot in contact `[N·m]`: `−μ_t F_z tanh(ω_z / ω_s)`, for a
+/// normal force `normal_n` `[N]` and the foot's yaw rate `w_z` `[rad/s]` (regularised Coulomb friction,
+/// bounded by `μ_t F_z`, [`TORSION_SLIP_RAD_S`]). 0 for μ_t = 0, no load or no spin.
+pub fn torsional_friction_torque(mu_t_m: f64, normal_n: f64, w_z: f64) -> f64 {
+    -mu_t_m * normal_n.max(0.0) * (w_z / TORSION_SLIP_RAD_S).tanh()
 }
 
 impl Default for SimSettings {
@@ -114,6 +135,7 @@ impl Default for SimSettings {
             contact_force_threshold: 1.0,
             body_collisions: true,
             foot_shape: FootShape::SoleLine,
+            torsional_friction_m: 0.0,
         }
     }
 }
@@ -135,6 +157,7 @@ impl SimSettings {
         non_negative.check("ankle_spring.damping", s.damping)?;
         non_negative.check("extra_joint_damping", self.extra_joint_damping)?;
         non_negative.check("contact_force_threshold", self.contact_force_threshold)?;
+        Range::closed(0.0, 0.1).check("torsional_friction_m", self.torsional_friction_m)?;
         Ok(())
     }
 }
@@ -143,6 +166,28 @@ impl SimSettings {
 mod tests {
     use super::*;
 
+    /// The regularised Coulomb law: opposes the spin, saturates at μ_t F_z (within 1e-9 relative above
+    /// 20 ω_s, where tanh 20 = 1 − 8e-18), is linear with slope μ_t F_z / ω_s near rest, and vanishes without
+    /// a coefficient, a load or a spin; a pulling (negative) normal force carries nothing.
+    #[test]
+    fn torsional_friction_opposes_the_spin_and_saturates() {
+        let (mu, n) = (0.005, 20.0);
+        let cap = mu * n;
+        for w in [20.0 * TORSION_SLIP_RAD_S, 1.0, 10.0] {
+            let t = torsional_friction_torque(mu, n, w);
+            assert!((t + cap).abs() <= 1e-9 * cap, "{w}: {t}");
+            assert_eq!(torsional_friction_torque(mu, n, -w), -t);
+        }
+        // Near rest: tanh x = x − x³/3, so at x = 1e-3 the slope is exact to 1e-6 relative.
+        let w = 1e-3 * TORSION_SLIP_RAD_S;
+        let t = torsional_friction_torque(mu, n, w);
+        assert!((t + cap * 1e-3).abs() <= 1e-6 * cap * 1e-3, "{t}");
+        assert_eq!(torsional_friction_torque(0.0, n, 1.0), 0.0);
+        assert_eq!(torsional_friction_torque(mu, 0.0, 1.0), 0.0);
+        assert_eq!(torsional_friction_torque(mu, -5.0, 1.0), 0.0);
+        assert_eq!(torsional_friction_torque(mu, n, 0.0), 0.0);
+    }
+
     #[test]
     fn default_settings_are_valid() {
         SimSettings::default().validate().expect("defaults valid");
@@ -150,7 +195,14 @@ mod tests {
 
     #[test]
     fn out_of_range_settings_are_rejected_by_name() {
-        let cases: [(&str, SimSettings); 5] = [
+        let cases: [(&str, SimSettings); 6] = [
+            (
+                "torsional_friction_m",
+                SimSettings {
+                    torsional_friction_m: -0.001,
+                    ..Default::default()
+                },
+            ),
             (
                 "dt",
                 SimSettings {

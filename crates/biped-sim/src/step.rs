@@ -225,6 +225,31 @@ impl RapierBiped {
         }
     }
 
+    /// Adds the torsional friction moment about world z to each foot in contact at the end of the last step
+    /// ([`crate::settings::torsional_friction_torque`] of its normal force and yaw rate); nothing at the
+    /// default μ_t = 0.
+    fn apply_torsional_friction(&mut self) {
+        let mu_t = self.settings.torsional_friction_m;
+        if mu_t == 0.0 {
+            return;
+        }
+        for f in 0..self.foot_link.len() {
+            let contact = &self.truth.feet[f];
+            if !contact.in_contact {
+                continue;
+            }
+            let link = self.foot_link[f];
+            let t_z = crate::settings::torsional_friction_torque(
+                mu_t,
+                contact.normal_force,
+                self.w_world_link(link).z,
+            );
+            if let Some(rb) = self.world.bodies.get_mut(self.body[link]) {
+                rb.add_torque(vec_to_glam(&Vector3::new(0.0, 0.0, t_z)), false);
+            }
+        }
+    }
+
     /// Adds the active pushes' forces (at their points) and ages them.
     fn apply_pushes(&mut self) {
         let dt = self.settings.dt;
@@ -311,6 +336,7 @@ impl Plant for RapierBiped {
         self.add_ankle_springs();
         self.apply_joint_torques();
         self.apply_pushes();
+        self.apply_torsional_friction();
         self.gate_joint_limits();
         let was_in_contact = IndexMask::in_contact(&self.truth.feet);
 
@@ -396,6 +422,46 @@ mod tests {
             out.extend(f.f_world.iter().map(|v| v.to_bits()));
         }
         out
+    }
+
+    /// The torsional friction acts on feet in contact only, and it brakes a spin about the vertical.
+    /// - In the air (no contact) the histories with and without it are the same bit for bit.
+    /// - Standing, with an initial yaw rate of 2 rad/s and zero torques, it turns the robot less over 0.1 s
+    ///   than the soles' sliding friction alone. Its cap, 0.05 m × ≈ 290 N ≈ 15 N·m, is of the order of that
+    ///   friction's couple (≈ 29 N·m for feet 0.2 m apart), so the difference is far above rounding.
+    #[test]
+    fn torsional_friction_brakes_a_spin_on_the_ground_and_does_nothing_in_the_air() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/biped.urdf");
+        let run = |mu_t: f64, init: &InitialState| {
+            let settings = SimSettings {
+                torsional_friction_m: mu_t,
+                ..SimSettings::default()
+            };
+            let mut p = RapierBiped::from_urdf_path(&path, settings, &World::default(), init)
+                .expect("builds");
+            let mut history = Vec::new();
+            for _ in 0..100 {
+                p.set_torques(&[0.0; 6]).expect("torques");
+                p.step().expect("steps");
+                history.extend(bits(p.sensed()));
+            }
+            (history, p.sensed().q_world_torso.euler_angles().2)
+        };
+        let air = InitialState {
+            w_world_torso: nalgebra::Vector3::new(0.0, 0.0, 2.0),
+            ..InitialState::biped_in_air(1.5)
+        };
+        assert_eq!(run(0.0, &air).0, run(0.05, &air).0, "in the air");
+        let spinning = InitialState {
+            w_world_torso: nalgebra::Vector3::new(0.0, 0.0, 2.0),
+            ..InitialState::biped_standing()
+        };
+        let (_, yaw_sliding) = run(0.0, &spinning);
+        let (_, yaw_torsion) = run(0.05, &spinning);
+        assert!(
+            yaw_sliding > 0.0 && yaw_torsion < yaw_sliding - 1e-3,
+            "yaw after 0.1 s: {yaw_torsion} with torsional friction, {yaw_sliding} without"
+        );
     }
 
     #[test]

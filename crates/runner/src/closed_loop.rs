@@ -146,6 +146,7 @@ pub fn plant_inputs(
     })?;
     let settings = SimSettings {
         ground_friction: s.ground.friction,
+        torsional_friction_m: s.ground.torsional_friction_m,
         foot_links,
         ..SimSettings::default()
     };

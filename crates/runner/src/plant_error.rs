@@ -39,11 +39,18 @@ pub struct Ground {
     /// Coulomb friction coefficient of the ground and obstacles (biped-sim's `SimSettings::ground_friction`),
     /// in [0, 5]. Default 1.
     pub friction: f64,
+    /// Torsional friction of the feet's contacts `[m]`: a contact carries a yaw moment up to this times its
+    /// normal force (biped-sim's `SimSettings::torsional_friction_m`, MuJoCo's torsional coefficient), in
+    /// [0, 0.1]. Default 0 (none). A point foot without hip yaw needs it to hold its heading (docs/robot.md).
+    pub torsional_friction_m: f64,
 }
 
 impl Default for Ground {
     fn default() -> Self {
-        Self { friction: 1.0 }
+        Self {
+            friction: 1.0,
+            torsional_friction_m: 0.0,
+        }
     }
 }
 

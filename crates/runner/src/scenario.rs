@@ -660,6 +660,9 @@ impl Scenario {
         biped_core::Range::closed(0.0, 5.0)
             .check("friction", self.ground.friction)
             .map_err(|r| invalid("ground.friction".into(), r.to_string()))?;
+        biped_core::Range::closed(0.0, 0.1)
+            .check("torsional_friction_m", self.ground.torsional_friction_m)
+            .map_err(|r| invalid("ground.torsional_friction_m".into(), r.to_string()))?;
         self.planner_settings().validate().map_err(|e| match e {
             planner_high::SettingsError::OutOfRange(r) => {
                 invalid(planner_field(&r).to_owned(), r.to_string())
@@ -945,6 +948,20 @@ mod tests {
             "{MINIMAL}[[push]]\nt_s = 1.0\nforce_n = [inf, 0.0, 0.0]\nduration_s = 0.1\n"
         ));
         assert!(msg.contains("push[0].force_n[0]"), "message: {msg}");
+    }
+
+    /// The ground's torsional friction is a length in [0, 0.1] m; outside it the error names the field.
+    #[test]
+    fn torsional_friction_out_of_range_is_rejected_naming_the_field() {
+        for bad in ["-0.01", "0.5", "nan"] {
+            let msg = err_text(&format!(
+                "{MINIMAL}[ground]\ntorsional_friction_m = {bad}\n"
+            ));
+            assert!(
+                msg.contains("ground.torsional_friction_m"),
+                "{bad}: message: {msg}"
+            );
+        }
     }
 
     /// The levels judge the walk (planner-high's ranges here) and the error names the scenario's field.

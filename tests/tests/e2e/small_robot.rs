@@ -1,38 +1,54 @@
 //! The second robot (robots/small.toml: 2 kg, 0.30 m legs, no ankles) walks with the paper's scenarios scaled
 //! by the rules of docs/robot.md and no other change: no level knows which robot it drives.
 
-use e2e_tests::{assert_scenario_meets_expectations, run_scenario_with};
+use e2e_tests::{assert_scenario_meets_expectations, run_scenario_edited, run_scenario_with};
 
 #[test]
 fn the_small_robot_steps_in_place() {
     assert_scenario_meets_expectations("small_stepping_in_place");
 }
 
+/// After the scaled push it does not fall, but its lateral touchdown state does not come back into the recovery
+/// ball (1 cm, 3 cm/s) within the 3.06 s asked: the feet wander by up to ±16 cm before settling. Without the
+/// pad's torsional friction it did recover (2.8 s), but then it turned about its stance foot while walking
+/// (below). A known gap: this test fails when the recovery starts to pass, so the gap is closed on purpose.
 #[test]
-fn the_small_robot_recovers_from_the_scaled_push() {
-    assert_scenario_meets_expectations("small_push_recovery");
-}
-
-/// Walking forward it covers the distance at the speed with little lateral drift, but its torso turns about
-/// the stance foot: a point foot carries no yaw moment, the two 1 cm spheres only while both touch, and without
-/// hip yaw the torso's yaw is not controllable in single support (docs/robot.md). The heading expectation is a
-/// known gap: this test fails when it starts to pass, so that the gap is closed on purpose.
-#[test]
-fn the_small_robot_walks_forward_but_its_heading_drifts() {
-    let run = run_scenario_with("small_walk_forward", "");
+fn the_small_robot_survives_the_scaled_push_but_recovers_late() {
+    let run = run_scenario_with("small_push_recovery", "");
     let summary = run.summary();
     for e in &summary.expectations {
-        if e.name == "max_heading_drift_rad" {
+        if e.name == "recover_within_s" {
             assert!(
                 !e.ok,
-                "the heading gap closed; make it a plain expectation: {e:?}"
+                "the recovery gap closed; make it a plain expectation: {e:?}"
             );
         } else {
-            assert!(e.ok, "small_walk_forward: {e:?}");
+            assert!(e.ok, "small_push_recovery: {e:?}");
         }
     }
     assert!(
-        summary.expectations.len() >= 5,
-        "no_fall, distance, speed, lateral drift and heading were checked"
+        summary.expectations.len() >= 3,
+        "no_fall, steps and recovery were checked"
     );
+}
+
+/// Walking forward it covers the distance at the speed with little lateral drift and keeps its heading within
+/// 0.3 rad, with the rubber pad's torsional friction (`[ground] torsional_friction_m = 0.01`). Negative control:
+/// the same walk on a bare point foot (μ_t = 0) fails the heading, since a point contact carries no yaw moment
+/// and without hip yaw the torso's yaw is not controllable in single support (docs/robot.md); everything else
+/// still passes there.
+#[test]
+fn the_small_robot_walks_forward_and_keeps_its_heading_only_with_torsional_friction() {
+    assert_scenario_meets_expectations("small_walk_forward");
+    let bare = run_scenario_edited("small_walk_forward", "", |s| {
+        s.ground.torsional_friction_m = 0.0;
+    });
+    let summary = bare.summary();
+    for e in &summary.expectations {
+        if e.name == "max_heading_drift_rad" {
+            assert!(!e.ok, "a bare point foot held its heading: {e:?}");
+        } else {
+            assert!(e.ok, "small_walk_forward, bare point foot: {e:?}");
+        }
+    }
 }

@@ -20,7 +20,10 @@
 //! - friction: rapier combines the robot's coefficient 1 with the ground's by the average; MuJoCo
 //!   takes the larger of two geoms' coefficients, so every geom gets the average
 //!   `(1 + ground_friction) / 2` and the pairs see rapier's value. `condim="3"`: sliding friction
-//!   only, no torsional or rolling friction (rapier has none either);
+//!   only, no torsional or rolling friction (rapier's contacts have none either), unless
+//!   [`SimSettings::torsional_friction_m`] is set: then the robot's geoms get `condim="4"` with that
+//!   torsional coefficient (MuJoCo takes the larger condim and coefficient of a pair), and the rapier
+//!   plant adds the same bound as an explicit torque;
 //! - `<option timestep integrator="Euler" cone="elliptic">`. MuJoCo's Euler is a semi-implicit
 //!   step like rapier's (velocity first, the position with the new velocity; joint damping
 //!   implicit); its acceleration is the model's `M⁻¹(τ − b)` at the step's start, which is what the
@@ -164,6 +167,7 @@ pub fn write_mjcf(
         spec,
         geoms: &geoms,
         mu,
+        torsion: settings.torsional_friction_m,
         extra_damping: settings.extra_joint_damping,
         fixed_base,
     };
@@ -192,6 +196,8 @@ struct BodyContext<'a> {
     geoms: &'a [RobotGeom],
     /// Friction coefficient of every geom.
     mu: f64,
+    /// [`SimSettings::torsional_friction_m`] `[m]` (0: condim 3).
+    torsion: f64,
     /// [`SimSettings::extra_joint_damping`] `[N·m·s/rad]`.
     extra_damping: f64,
     fixed_base: bool,
@@ -202,6 +208,7 @@ fn write_body(x: &mut String, ctx: &BodyContext<'_>, link: usize, indent: usize)
         spec,
         geoms,
         mu,
+        torsion,
         extra_damping,
         fixed_base,
     } = *ctx;
@@ -243,10 +250,11 @@ fn write_body(x: &mut String, ctx: &BodyContext<'_>, link: usize, indent: usize)
             );
         }
     }
+    let condim = if torsion > 0.0 { 4 } else { 3 };
     for g in geoms.iter().filter(|g| g.link == link) {
         let _ = writeln!(
             x,
-            "{pad}  <geom name=\"{}\" {} {} contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"{mu} 0 0\" {}/>",
+            "{pad}  <geom name=\"{}\" {} {} contype=\"1\" conaffinity=\"0\" condim=\"{condim}\" friction=\"{mu} {torsion} 0\" {}/>",
             g.name,
             shape(&g.shape),
             pose(&g.iso_link_geom),
@@ -392,6 +400,36 @@ mod tests {
         assert_eq!(count(x, &solref), 2 + 2, "{x}");
         assert_eq!(count(x, "<geom "), 2 + 2, "{x}");
         assert!((CONTACT_TIMECONST_S - 0.00265).abs() < 1e-5);
+    }
+
+    /// With a torsional coefficient the robot's geoms get condim 4 and carry it as their second friction
+    /// coefficient; the world's geoms keep condim 3 (MuJoCo takes the larger of a pair). Without one (the
+    /// default) no geom has condim 4.
+    #[test]
+    fn torsional_friction_gives_the_robot_geoms_condim_4() {
+        let spec = biped();
+        let plain =
+            write_mjcf(&spec, &SimSettings::default(), &World::default(), false).expect("mjcf");
+        assert_eq!(count(&plain.xml, "condim=\"4\""), 0, "{}", plain.xml);
+        let settings = SimSettings {
+            torsional_friction_m: 0.01,
+            ..Default::default()
+        };
+        let m = write_mjcf(&spec, &settings, &World::default(), false).expect("mjcf");
+        let robot_geoms = m.geoms.len();
+        assert!(robot_geoms > 0);
+        assert_eq!(
+            count(&m.xml, "condim=\"4\" friction=\"1 0.01 0\""),
+            robot_geoms,
+            "{}",
+            m.xml
+        );
+        assert_eq!(
+            count(&m.xml, "condim=\"3\""),
+            1,
+            "the ground only: {}",
+            m.xml
+        );
     }
 
     #[test]
