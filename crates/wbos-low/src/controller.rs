@@ -47,6 +47,11 @@ pub struct WbosSettings {
     /// swing foot's yaw are tasks too, and each stance foot's yaw is held by its contact (the sole's yaw
     /// friction). Needs at least 8 actuated joints. Default false: today's tasks, bit for bit.
     pub yaw_tasks: bool,
+    /// The stance foot's yaw held by its contact in single support (a fourth contact row, the foot's world-z
+    /// angular acceleration 0), without the yaw tasks: for a foot whose contact carries a yaw moment
+    /// (torsional friction) on a robot without hip yaw. Double support keeps 3 rows per foot. Implied by
+    /// `yaw_tasks`. Default false: today's contact model, bit for bit.
+    pub yaw_contact: bool,
 }
 
 impl Default for WbosSettings {
@@ -59,6 +64,7 @@ impl Default for WbosSettings {
             contact_point: Vector3::zeros(),
             clamp_to_effort: true,
             yaw_tasks: false,
+            yaw_contact: false,
         }
     }
 }
@@ -188,7 +194,7 @@ impl WbosController {
         let (kmax, mmax) = if settings.yaw_tasks {
             (8, MAX_TASKS)
         } else {
-            (6, 6)
+            (6, 6) // Single support with the yaw contact: 4 rows.
         };
         let projection = Projection::new(nv, &actuated_dofs, kmax, mmax, settings.projection);
         let na = act.len();
@@ -358,11 +364,8 @@ impl WbosController {
             feet.get(1).copied().unwrap_or(fr),
         ];
         let n_lin = 3 * feet.len();
-        let k = if self.settings.yaw_tasks {
-            4 * feet.len()
-        } else {
-            n_lin
-        };
+        let yaw_rows = self.settings.yaw_tasks || (self.settings.yaw_contact && feet.len() == 1);
+        let k = if yaw_rows { 4 * feet.len() } else { n_lin };
         for (n, &foot) in feet_arr.iter().take(feet.len()).enumerate() {
             if point_jacobian(&self.model, &self.data, foot, &cp, &mut self.jfoot).is_err() {
                 return self.fail(FailReason::NonFinite, stance);
@@ -374,7 +377,7 @@ impl WbosController {
                 }
                 self.jc_dot_v[3 * n + r] = jdv[r];
             }
-            if self.settings.yaw_tasks {
+            if yaw_rows {
                 self.hold_foot_yaw(n_lin + n, jdv[5]);
             }
         }

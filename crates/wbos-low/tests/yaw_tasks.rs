@@ -3,7 +3,8 @@
 //! `ė = ψ̇_des − ω_z`, the swing foot's likewise, both computed here from forward kinematics only (ZYX yaw of
 //! `link_rotation`, ω_z from central differences along `integrate`); the constrained model then realises them
 //! (`J_ωz q̈ + J̇_ωz v = u`) and holds the stance foot's yaw (`ω̇_z = 0`). Off, the yaw targets do not reach
-//! the torques at all (bit for bit), and the setting is refused on the 6-joint robot.
+//! the torques at all (bit for bit), and the setting is refused on the 6-joint robot. The yaw contact alone
+//! (`WbosSettings::yaw_contact`) holds a stance foot's yaw on a robot without hip yaw.
 
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
@@ -86,6 +87,23 @@ fn yaw_and_rate(m: &RobotModel, q: &DVector<f64>, v: &DVector<f64>, link: &str) 
     let minus = rot(&wbos_low::integrate(m, q, v, -H).expect("q-"));
     let w = (plus * minus.inverse()).scaled_axis() / (2.0 * H);
     (r0[(1, 0)].atan2(r0[(0, 0)]), w.z)
+}
+
+/// A link's world-z angular acceleration `J_ωz q̈ + J̇_ωz v` `[rad/s²]` at (q, v) for the accelerations `qdd`.
+fn world_yaw_acceleration(
+    m: &RobotModel,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    qdd: &DVector<f64>,
+    link: &str,
+) -> f64 {
+    let mut d = DynamicsData::new(m);
+    wbos_low::compute_all_terms(m, &mut d, q, v).expect("terms");
+    let mut j = DMatrix::zeros(6, m.nv());
+    let id = m.link_id(link).expect("link");
+    wbos_low::point_jacobian(m, &d, id, &Vector3::zeros(), &mut j).expect("jacobian");
+    let drift = wbos_low::point_jacobian_dot_v(m, &d, id, &Vector3::zeros()).expect("drift")[5];
+    (0..m.nv()).map(|k| j[(5, k)] * qdd[k]).sum::<f64>() + drift
 }
 
 fn targets(r: &mut Rng) -> TaskTargets {
@@ -204,16 +222,7 @@ fn the_model_realises_the_yaw_commands_and_holds_the_stance_foot() {
                 continue;
             }
             exact += 1;
-            let mut d = DynamicsData::new(&m);
-            wbos_low::compute_all_terms(&m, &mut d, &q, &v).expect("terms");
-            let mut j = DMatrix::zeros(6, m.nv());
-            let mut ang_z = |link: &str| {
-                let id = m.link_id(link).expect("link");
-                wbos_low::point_jacobian(&m, &d, id, &Vector3::zeros(), &mut j).expect("jacobian");
-                let drift = wbos_low::point_jacobian_dot_v(&m, &d, id, &Vector3::zeros())
-                    .expect("drift")[5];
-                (0..m.nv()).map(|k| j[(5, k)] * out.qdd[k]).sum::<f64>() + drift
-            };
+            let ang_z = |link: &str| world_yaw_acceleration(&m, &q, &v, &out.qdd, link);
             let scale = 1.0 + out.u[6].abs() + out.u[7].abs() + out.qdd.amax();
             let tol = 1e-7 * scale;
             let (torso, swing, held) = (ang_z("torso"), ang_z(swing_link), ang_z(stance_link));
@@ -322,4 +331,66 @@ fn yaw_tasks_need_hip_yaw() {
     let err = WbosController::new(&model("biped.urdf"), yaw_settings()).expect_err("6 joints");
     assert_eq!(err, ControllerError::YawTasksNeedHipYaw { got: 6 });
     assert!(err.to_string().contains("hip yaw"), "{err}");
+}
+
+/// The yaw contact alone (`WbosSettings::yaw_contact`, for a foot with torsional friction on a robot without
+/// hip yaw: the 6-joint small robot, whose feet are its shanks' ends): in single support the stance foot's
+/// world-z angular acceleration is 0 in the constrained model (tolerance as above), with the six tasks of
+/// today. Negative control: without it the same states yaw the stance foot (|ω̇z| > 1e-3 rad/s² in most of
+/// them). Double support keeps 3 rows per foot, so its torques are the same bit for bit either way.
+#[test]
+fn the_yaw_contact_holds_the_stance_foot_of_a_robot_without_hip_yaw() {
+    let m = model("small.urdf");
+    let settings = |yaw_contact: bool| WbosSettings {
+        left_foot_link: "left_shank".into(),
+        right_foot_link: "right_shank".into(),
+        contact_point: Vector3::new(0.0, 0.0, -0.15),
+        yaw_contact,
+        ..WbosSettings::default()
+    };
+    let mut on = WbosController::new(&m, settings(true)).expect("controller");
+    let mut off = WbosController::new(&m, settings(false)).expect("controller");
+    let mut r = Rng(0x5EED_F00D_5A11_B1D5);
+    let (mut exact, mut yawing) = (0, 0);
+    for _ in 0..40 {
+        let (q, v) = state(&m, &mut r);
+        let t = TaskTargets {
+            com_height: ScalarTarget::hold(0.30),
+            ..targets(&mut r)
+        };
+        for (stance, stance_link) in [
+            (Support::Left, "left_shank"),
+            (Support::Right, "right_shank"),
+        ] {
+            let held = on.compute(&q, &v, stance, &t).clone();
+            let free = off.compute(&q, &v, stance, &t).clone();
+            assert_eq!(held.n_tasks, 6, "the yaw contact adds no task");
+            let solved = |o: &wbos_low::controller::WbosOutput| {
+                matches!(
+                    o.status.solve,
+                    SolveStatus::Exact | SolveStatus::PseudoInverse { .. }
+                )
+            };
+            if !(solved(&held) && solved(&free)) {
+                continue;
+            }
+            exact += 1;
+            let scale = 1.0 + held.qdd.amax();
+            let a_held = world_yaw_acceleration(&m, &q, &v, &held.qdd, stance_link);
+            assert!(
+                a_held.abs() < 1e-7 * scale,
+                "stance foot ω̇z {a_held} with the yaw contact"
+            );
+            let a_free = world_yaw_acceleration(&m, &q, &v, &free.qdd, stance_link);
+            yawing += usize::from(a_free.abs() > 1e-3);
+        }
+        let a = on.compute(&q, &v, Support::Double, &t).clone();
+        let b = off.compute(&q, &v, Support::Double, &t).clone();
+        assert_eq!(a.tau, b.tau, "double support changed");
+    }
+    assert!(exact >= 60, "only {exact} of 80 cases solved exactly");
+    assert!(
+        yawing * 10 >= exact * 9,
+        "without the yaw contact only {yawing} of {exact} feet yawed"
+    );
 }

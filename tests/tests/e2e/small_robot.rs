@@ -3,6 +3,29 @@
 
 use e2e_tests::{assert_scenario_meets_expectations, run_scenario_edited, run_scenario_with};
 
+/// Every expectation of `run` holds but `failing`, which fails (`why` says what its passing would mean); at
+/// least `checked` expectations were checked.
+fn only_this_expectation_fails(
+    run: &runner::closed_loop::ClosedLoop,
+    failing: &str,
+    why: &str,
+    checked: usize,
+) {
+    let summary = run.summary();
+    for e in &summary.expectations {
+        if e.name == failing {
+            assert!(!e.ok, "{why}: {e:?}");
+        } else {
+            assert!(e.ok, "{}: {e:?}", summary.scenario);
+        }
+    }
+    assert!(
+        summary.expectations.len() >= checked,
+        "{} expectations checked, {checked} expected",
+        summary.expectations.len()
+    );
+}
+
 #[test]
 fn the_small_robot_steps_in_place() {
     assert_scenario_meets_expectations("small_stepping_in_place");
@@ -15,20 +38,12 @@ fn the_small_robot_steps_in_place() {
 #[test]
 fn the_small_robot_survives_the_scaled_push_but_recovers_late() {
     let run = run_scenario_with("small_push_recovery", "");
-    let summary = run.summary();
-    for e in &summary.expectations {
-        if e.name == "recover_within_s" {
-            assert!(
-                !e.ok,
-                "the recovery gap closed; make it a plain expectation: {e:?}"
-            );
-        } else {
-            assert!(e.ok, "small_push_recovery: {e:?}");
-        }
-    }
-    assert!(
-        summary.expectations.len() >= 3,
-        "no_fall, steps and recovery were checked"
+    // no_fall, min_steps and the recovery.
+    only_this_expectation_fails(
+        &run,
+        "recover_within_s",
+        "the recovery gap closed; make it a plain expectation",
+        3,
     );
 }
 
@@ -43,12 +58,11 @@ fn the_small_robot_walks_forward_and_keeps_its_heading_only_with_torsional_frict
     let bare = run_scenario_edited("small_walk_forward", "", |s| {
         s.ground.torsional_friction_m = 0.0;
     });
-    let summary = bare.summary();
-    for e in &summary.expectations {
-        if e.name == "max_heading_drift_rad" {
-            assert!(!e.ok, "a bare point foot held its heading: {e:?}");
-        } else {
-            assert!(e.ok, "small_walk_forward, bare point foot: {e:?}");
-        }
-    }
+    // no_fall, distance, speed, lateral drift and heading.
+    only_this_expectation_fails(
+        &bare,
+        "max_heading_drift_rad",
+        "a bare point foot held its heading",
+        5,
+    );
 }

@@ -73,6 +73,8 @@ pub(super) fn wbos_settings(s: &Scenario, robot: &Robot) -> WbosSettings {
         right_foot_link: d.feet.right.link.clone(),
         contact_point: Vector3::from(d.feet.left.contact_point_m),
         yaw_tasks: s.yaw_tasks.unwrap_or(d.has_hip_yaw()),
+        // A contact that carries a yaw moment (the ground's torsional friction) holds the stance foot's yaw.
+        yaw_contact: s.ground.torsional_friction_m > 0.0,
         ..WbosSettings::default()
     }
 }

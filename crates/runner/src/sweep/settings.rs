@@ -10,7 +10,7 @@ pub enum SweepSearch {
     /// edge it reports. The quick look.
     Bisection,
     /// Upward scan on the grid `scan_step_ns, 2 scan_step_ns, …` up to `max_impulse_ns`, stopping at the first
-    /// impulse that falls ([`super::scan`]): the lower edge of the cell's first hole, every impulse below it on
+    /// impulse that falls ([`super::scan_first_fall`]): the lower edge of the cell's first hole, every impulse below it on
     /// the grid tried and survived. About 40 impulses per cell at 0.5 N·s. The default: it is the guarantee a
     /// user can rely on, and the measure by which controllers are compared (docs/robustness.md).
     #[default]
