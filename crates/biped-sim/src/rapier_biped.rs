@@ -408,7 +408,6 @@ impl RapierBiped {
             })
             .collect();
         let n_feet = feet.len();
-        let foot_link = feet.clone();
         let mut plant = Self {
             spec,
             settings,
@@ -419,7 +418,7 @@ impl RapierBiped {
             mb,
             base_dofs,
             foot_colliders,
-            foot_link,
+            foot_link: feet,
             body_colliders,
             actuated,
             spring_joints,

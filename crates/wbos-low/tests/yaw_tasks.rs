@@ -89,20 +89,20 @@ fn yaw_and_rate(m: &RobotModel, q: &DVector<f64>, v: &DVector<f64>, link: &str) 
     (r0[(1, 0)].atan2(r0[(0, 0)]), w.z)
 }
 
-/// A link's world-z angular acceleration `J_ωz q̈ + J̇_ωz v` `[rad/s²]` at (q, v) for the accelerations `qdd`.
-fn world_yaw_acceleration(
-    m: &RobotModel,
-    q: &DVector<f64>,
-    v: &DVector<f64>,
-    qdd: &DVector<f64>,
-    link: &str,
-) -> f64 {
+/// The terms of the state (q, v), for [`world_yaw_acceleration`].
+fn terms(m: &RobotModel, q: &DVector<f64>, v: &DVector<f64>) -> DynamicsData {
     let mut d = DynamicsData::new(m);
     wbos_low::compute_all_terms(m, &mut d, q, v).expect("terms");
+    d
+}
+
+/// A link's world-z angular acceleration `J_ωz q̈ + J̇_ωz v` `[rad/s²]` for the accelerations `qdd`, at the
+/// state whose terms `d` holds ([`terms`]).
+fn world_yaw_acceleration(m: &RobotModel, d: &DynamicsData, qdd: &DVector<f64>, link: &str) -> f64 {
     let mut j = DMatrix::zeros(6, m.nv());
     let id = m.link_id(link).expect("link");
-    wbos_low::point_jacobian(m, &d, id, &Vector3::zeros(), &mut j).expect("jacobian");
-    let drift = wbos_low::point_jacobian_dot_v(m, &d, id, &Vector3::zeros()).expect("drift")[5];
+    wbos_low::point_jacobian(m, d, id, &Vector3::zeros(), &mut j).expect("jacobian");
+    let drift = wbos_low::point_jacobian_dot_v(m, d, id, &Vector3::zeros()).expect("drift")[5];
     (0..m.nv()).map(|k| j[(5, k)] * qdd[k]).sum::<f64>() + drift
 }
 
@@ -222,7 +222,8 @@ fn the_model_realises_the_yaw_commands_and_holds_the_stance_foot() {
                 continue;
             }
             exact += 1;
-            let ang_z = |link: &str| world_yaw_acceleration(&m, &q, &v, &out.qdd, link);
+            let d = terms(&m, &q, &v);
+            let ang_z = |link: &str| world_yaw_acceleration(&m, &d, &out.qdd, link);
             let scale = 1.0 + out.u[6].abs() + out.u[7].abs() + out.qdd.amax();
             let tol = 1e-7 * scale;
             let (torso, swing, held) = (ang_z("torso"), ang_z(swing_link), ang_z(stance_link));
@@ -376,12 +377,13 @@ fn the_yaw_contact_holds_the_stance_foot_of_a_robot_without_hip_yaw() {
             }
             exact += 1;
             let scale = 1.0 + held.qdd.amax();
-            let a_held = world_yaw_acceleration(&m, &q, &v, &held.qdd, stance_link);
+            let d = terms(&m, &q, &v);
+            let a_held = world_yaw_acceleration(&m, &d, &held.qdd, stance_link);
             assert!(
                 a_held.abs() < 1e-7 * scale,
                 "stance foot ω̇z {a_held} with the yaw contact"
             );
-            let a_free = world_yaw_acceleration(&m, &q, &v, &free.qdd, stance_link);
+            let a_free = world_yaw_acceleration(&m, &d, &free.qdd, stance_link);
             yawing += usize::from(a_free.abs() > 1e-3);
         }
         let a = on.compute(&q, &v, Support::Double, &t).clone();

@@ -101,6 +101,16 @@ pub struct PushResult {
     pub curve: Vec<ScanLevel>,
 }
 
+/// What a cell's search found (the fields of [`PushResult`] of the same names).
+struct Found {
+    max_impulse_ns: f64,
+    first_fall_ns: Option<f64>,
+    robust_impulse_ns: f64,
+    non_monotone: bool,
+    trials: usize,
+    curve: Vec<ScanLevel>,
+}
+
 /// Whether `survived` of `n` trials is at least half of them (an ensemble's median outcome is survival).
 fn at_least_half(survived: usize, n: usize) -> bool {
     2 * survived >= n
@@ -426,12 +436,14 @@ impl PushSweep {
         Ok(self.result(
             direction_deg,
             phase,
-            b.max_survived,
-            b.min_failed,
-            robust_impulse_ns,
-            tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
-            trials,
-            Vec::new(),
+            Found {
+                max_impulse_ns: b.max_survived,
+                first_fall_ns: b.min_failed,
+                robust_impulse_ns,
+                non_monotone: tried.iter().any(|t| !t.1 && t.0 < b.max_survived),
+                trials,
+                curve: Vec::new(),
+            },
         ))
     }
 
@@ -442,32 +454,30 @@ impl PushSweep {
         let scan = scan_first_fall(s.scan_step(), s.max_impulse_ns, |j| {
             self.ensemble(direction_deg, phase, j)
         })?;
-        let trials = scan.levels.iter().map(|l| l.trials).sum();
         Ok(self.result(
             direction_deg,
             phase,
-            scan.last_survived,
-            scan.first_failed,
-            scan.last_survived,
-            false,
-            trials,
-            scan.levels,
+            Found {
+                max_impulse_ns: scan.last_survived,
+                first_fall_ns: scan.first_failed,
+                robust_impulse_ns: scan.last_survived,
+                non_monotone: false,
+                trials: scan.levels.iter().map(|l| l.trials).sum(),
+                curve: scan.levels,
+            },
         ))
     }
 
-    /// A cell's row: the search's figures, the push time and the capture bound of the cell.
-    #[allow(clippy::too_many_arguments)]
-    fn result(
-        &self,
-        direction_deg: f64,
-        phase: f64,
-        max_impulse_ns: f64,
-        first_fall_ns: Option<f64>,
-        robust_impulse_ns: f64,
-        non_monotone: bool,
-        trials: usize,
-        curve: Vec<ScanLevel>,
-    ) -> PushResult {
+    /// A cell's row: what its search found, the push time and the capture bound of the cell.
+    fn result(&self, direction_deg: f64, phase: f64, found: Found) -> PushResult {
+        let Found {
+            max_impulse_ns,
+            first_fall_ns,
+            robust_impulse_ns,
+            non_monotone,
+            trials,
+            curve,
+        } = found;
         let push_t_s = self.push_time(phase);
         let capture_bound_ns = self
             .bound
