@@ -8,6 +8,7 @@ use nalgebra::DVector;
 pub mod config;
 pub mod controller;
 pub mod deflation;
+pub mod direct;
 pub mod dynamics;
 pub mod error;
 pub mod foot_placement;
@@ -44,7 +45,7 @@ pub use foot_placement::{
 pub use gait::{GaitEvent, GaitPhase, GaitSettings, GaitStateMachine};
 pub use load::{LoadOptions, LoadWarning, LoadedModel, WarningKind};
 pub use model::{Joint, JointKind, LinkId, RobotModel};
-pub use projection::{FailReason, Projection, ProjectionSettings, SolveStatus};
+pub use projection::{FailReason, Projection, ProjectionSettings, Route, SolveStatus};
 pub use step_over::{
     StepOverKind, StepOverSettings, clear_of_edge, step_over_landing, step_over_target,
 };

@@ -25,6 +25,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::SettingsError;
 
 use crate::deflation::{DeflationWork, rank_one_deficient_pinv};
+use crate::direct::DirectSolve;
 use crate::gram::{
     Blocks, column_ranges, contact_backward, contact_forward, forward_solve_rows, gram_upper,
     partial_cholesky,
@@ -89,6 +90,14 @@ pub struct ProjectionSettings {
     pub singular_threshold: f64,
     /// Damping `δ² / max diag(J* Φ J*ᵀ)` of the damped inverse [-]. Range (0, 1]; default 1e-6.
     pub damping: f64,
+    /// Solve the square case (`m = n_a`: single support) and the case of one internal force (`m = n_a − 1`:
+    /// double support) directly (module [`crate::direct`]): the same torques by one elimination on the
+    /// constrained dynamics, without `Φ`, `μ*`, `p*`. Default true.
+    pub direct_route: bool,
+    /// The direct route declines (and the general route solves) when a pivot of its equilibrated
+    /// elimination is below this fraction of the largest [-]. Range (0, 1e-2]; default 1e-4, chosen so that
+    /// it declines every state the general route damps (test `direct_route`).
+    pub direct_pivot_tol: f64,
 }
 
 impl Default for ProjectionSettings {
@@ -97,6 +106,8 @@ impl Default for ProjectionSettings {
             phi_rank_tol: 1e-6,
             singular_threshold: 1e-10,
             damping: 1e-6,
+            direct_route: true,
+            direct_pivot_tol: 1e-4,
         }
     }
 }
@@ -110,6 +121,7 @@ impl ProjectionSettings {
         Range::open_closed(0.0, 1e-3).check("phi_rank_tol", self.phi_rank_tol)?;
         Range::open_closed(0.0, 1e-2).check("singular_threshold", self.singular_threshold)?;
         Range::open_closed(0.0, 1.0).check("damping", self.damping)?;
+        Range::open_closed(0.0, 1e-2).check("direct_pivot_tol", self.direct_pivot_tol)?;
         Ok(())
     }
 }
@@ -203,6 +215,21 @@ pub struct Projection {
     tmpm: DVector<f64>,
     /// Status of the last call.
     pub status: SolveStatus,
+    /// Which route the last successful call took. After [`Route::Direct`], `tau`, `qdd` and
+    /// `contact_force` are that call's; `phi`, `mu_star`, `p_star` and `force` still hold the last
+    /// operational-space solve's.
+    pub route: Route,
+    direct: DirectSolve,
+}
+
+/// The route of a projection solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    /// Eq. 40–42 written out: `Φ`, `J*`, `Λ*`, `μ*`, `p*`, `F`, `τ = J*ᵀ F`.
+    OperationalSpace,
+    /// The square case (`m = n_a`) or one internal force (`m = n_a − 1`) by one elimination on the
+    /// constrained dynamics (module [`crate::direct`]): the same torques.
+    Direct,
 }
 
 impl Projection {
@@ -261,6 +288,8 @@ impl Projection {
             tmpk: DVector::zeros(kk),
             tmpm: DVector::zeros(mm),
             status: SolveStatus::Exact,
+            route: Route::OperationalSpace,
+            direct: DirectSolve::new(nv, actuated, kk),
         }
     }
 
@@ -272,8 +301,49 @@ impl Projection {
     /// Runs Eq. 40–42 and the torque law; returns the status (also stored in `self.status`). On failure the
     /// torques are left as they were.
     pub fn solve(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
+        if self.settings.direct_route && self.fits(inp) {
+            let na = self.actuated.len();
+            if let Some(internal) = self.direct.solve(
+                inp,
+                self.nv,
+                &self.actuated,
+                self.settings.direct_pivot_tol,
+                self.tau.as_mut_slice(),
+                self.qdd.as_mut_slice(),
+                self.contact_force.as_mut_slice(),
+            ) {
+                self.route = Route::Direct;
+                self.status = if internal == 0 {
+                    SolveStatus::Exact
+                } else {
+                    SolveStatus::PseudoInverse {
+                        rank: na - internal,
+                    }
+                };
+                return self.status;
+            }
+        }
         self.status = self.solve_inner(inp);
+        if !matches!(self.status, SolveStatus::Failed(_)) {
+            self.route = Route::OperationalSpace;
+        }
         self.status
+    }
+
+    /// The input's sizes fit the workspace and are what it states (`k`, `m`, `nv`), and its vectors are
+    /// long enough: otherwise a slice copy would read across a matrix's columns.
+    fn fits(&self, inp: &ProjectionInput<'_>) -> bool {
+        let nv = self.nv;
+        let fits = |a: &DMatrix<f64>, rows: usize| a.nrows() >= rows && a.ncols() >= nv;
+        inp.k <= self.w_c.len()
+            && inp.m <= self.xdd0.len()
+            && fits(inp.mass_matrix, nv)
+            && fits(inp.jc, inp.k)
+            && fits(inp.jt, inp.m)
+            && inp.bias.len() >= nv
+            && inp.jc_dot_v.len() >= inp.k
+            && inp.jt_dot_v.len() >= inp.m
+            && inp.u.len() >= inp.m
     }
 
     fn solve_inner(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
@@ -281,13 +351,7 @@ impl Projection {
         let na = self.actuated.len();
         let (k, m) = (inp.k, inp.m);
         // Sizes the slice copies below rely on (a short matrix would be read across its columns).
-        let fits = |a: &DMatrix<f64>, rows: usize| a.nrows() >= rows && a.ncols() >= nv;
-        if k > self.w_c.len()
-            || m > self.xdd0.len()
-            || !fits(inp.mass_matrix, nv)
-            || !fits(inp.jc, k)
-            || !fits(inp.jt, m)
-        {
+        if !self.fits(inp) {
             return SolveStatus::Failed(FailReason::NonFinite);
         }
         // A = L Lᵀ.

@@ -1,0 +1,351 @@
+//! The projection solved directly: when there are as many tasks as actuated joints (`m = n_a`, single
+//! support), or one fewer with one internal force between the feet (double support), the torques of
+//! Eq. 41–42 are characterised by linear equations, and one elimination on the constrained dynamics gives
+//! them.
+//!
+//! **Why it is the same controller.** With `q̈ = W τ + q̈₀` (Eq. 40, module [`crate::projection`]) the tasks
+//! ask `J W τ = u − ẍ₀`, and Eq. 41–42 give `τ = J*ᵀ F = Φ⁺ (J W)ᵀ Λ* (u − ẍ₀)`.
+//!
+//! - Square case: `J W` is square and invertible, `J* = J W Φ⁻¹`, `Λ* = (J W)⁻ᵀ Φ (J W)⁻¹`, and
+//!   `τ = Φ⁻¹ (J W)ᵀ (J W)⁻ᵀ Φ (J W)⁻¹ (u − ẍ₀) = (J W)⁻¹ (u − ẍ₀)`: the only torques that meet the tasks.
+//! - One internal force: `Φ z = 0` exactly when `Sᵀ z = J_cᵀ Δf` with `J_c,uᵀ Δf = 0` (a force pair between
+//!   the feet that the unactuated rows do not feel), so `z = J_c,aᵀ Δf`, `W z = 0` and `J W z = 0`. The
+//!   torques of Eq. 41–42 lie in the range of `Φ⁺`, orthogonal to `z`, and meet the tasks: with `J W` of
+//!   full row rank they are the unique `τ` with `J W τ = u − ẍ₀` and `zᵀ τ = 0`.
+//!
+//! `μ*`, `p*` and `F` are Eq. 41's splitting of the same torques; this route does not form them.
+//!
+//! **The system.** Unknowns the contact force `f` (k) and `q̈` (nv), from `A q̈ + h = Sᵀ τ + J_cᵀ f`:
+//!
+//! - the `nv − n_a` unactuated rows of the dynamics, where `τ` does not enter: `A_u q̈ − J_c,uᵀ f = −h_u`;
+//! - the contact constraints `J_c q̈ = −J̇_c v`;
+//! - the tasks `J q̈ = u − J̇ v`.
+//!
+//! That is `nv + k − (n_a − m)` equations in `nv + k` unknowns. Gaussian elimination with row equilibration
+//! eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
+//! a force column with nothing left to pivot on (free: its particular value 0, and with it set to 1 and the
+//! right-hand side 0 the back substitution gives `(Δf, q̈ = 0)`), then the `q̈` columns with partial
+//! pivoting. Then `τ₀ = A_a q̈ + h_a − J_c,aᵀ f` (the actuated rows), and with an internal force
+//! `τ = τ₀ + α z`, `f ← f + α Δf`, `α = −zᵀ τ₀ / zᵀ z`. About `(nv + k)³ / 3` multiply-adds: no Cholesky of
+//! `A`, no Gram matrix, no `Φ` and no pseudo-inverse.
+//!
+//! **When it declines.** A small pivot of the equilibrated elimination (below `pivot_tol` of the largest)
+//! means the tasks are nearly dependent (`J W` near singular, e.g. straight knees), where the projection
+//! damps `Λ*`: the direct route then returns `false` and the caller takes the general route, which decides
+//! between exact and damped. It also declines when the number of free force columns is not `n_a − m`, or
+//! `n_a − m > 1` (the yaw robot's double support). The test `tests/direct_route.rs` compares both routes on
+//! random states of three robots and checks, on sweeps to the straight knee, that the direct route declines
+//! every state the general route damps.
+
+use crate::projection::ProjectionInput;
+
+/// Workspace of the direct solve, sized at construction (no allocation afterwards).
+#[derive(Debug, Clone)]
+pub struct DirectSolve {
+    /// Unactuated velocity indices (the base and the passive joints), ascending.
+    passive: Vec<usize>,
+    /// Row-major augmented matrix, row stride `width`.
+    a: Vec<f64>,
+    width: usize,
+    /// Solution `[f; q̈]` (forces in the pivoted column order until [`DirectSolve::solve`] restores it).
+    x: Vec<f64>,
+    /// The internal force `[Δf; 0]` when there is one (double support).
+    null: Vec<f64>,
+    /// `f_order[p]`: the contact row whose force column sits at column `p` after pivoting.
+    f_order: Vec<usize>,
+    /// The forces and the internal force in contact-row order (2 k).
+    forces: Vec<f64>,
+    /// The torques until they are known to be finite (n_a).
+    tau: Vec<f64>,
+}
+
+impl DirectSolve {
+    /// Workspace for `nv` velocities, the actuated indices `actuated` and at most `max_contacts` rows.
+    pub fn new(nv: usize, actuated: &[usize], max_contacts: usize) -> Self {
+        let n = nv + max_contacts;
+        let width = n + 1;
+        Self {
+            passive: (0..nv).filter(|d| !actuated.contains(d)).collect(),
+            a: vec![0.0; n * width],
+            width,
+            x: vec![0.0; n],
+            null: vec![0.0; n],
+            f_order: vec![0; max_contacts],
+            forces: vec![0.0; 2 * max_contacts],
+            tau: vec![0.0; actuated.len()],
+        }
+    }
+
+    /// Solves the square case (`m = n_a`) or the case of one internal force (`m = n_a − 1`, module docs);
+    /// on success writes `τ` (in the order of `actuated`), `q̈` and the contact force into the slices and
+    /// returns the number of internal forces (0 or 1: `n_a` minus the rank of `Φ`). Returns `None`, leaving
+    /// the outputs untouched, for any other `m`, an input that does not fit, a pivot below `pivot_tol` of
+    /// the largest, or internal forces other than the one expected.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        inp: &ProjectionInput<'_>,
+        nv: usize,
+        actuated: &[usize],
+        pivot_tol: f64,
+        tau: &mut [f64],
+        qdd: &mut [f64],
+        contact_force: &mut [f64],
+    ) -> Option<usize> {
+        let (k, m, na) = (inp.k, inp.m, actuated.len());
+        let n = nv + k;
+        if m > na || na - m > 1 || self.passive.len() + na != nv || n + 1 > self.width {
+            return None;
+        }
+        let internal = na - m;
+        let rows = n - internal;
+        self.assemble(inp, nv, rows);
+        let nf = self.eliminate(k, n, rows, pivot_tol)?;
+        if k - nf != internal {
+            return None;
+        }
+        self.back_substitute(nf, k, n);
+        let (ldm, ldc) = (inp.mass_matrix.nrows(), inp.jc.nrows());
+        let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
+        // Undo the column order of the forces: column p holds force f_order[p].
+        let (f, q) = self.x[..n].split_at_mut(k);
+        let fnull = &mut self.null[..k];
+        let (f_true, fnull_true) = self.forces[..2 * k].split_at_mut(k);
+        for (p, &o) in self.f_order[..k].iter().enumerate() {
+            f_true[o] = f[p];
+            fnull_true[o] = fnull[p];
+        }
+        f.copy_from_slice(f_true);
+        fnull.copy_from_slice(fnull_true);
+        // τ₀ from the actuated rows; with an internal force, its torque z = −J_c,aᵀ Δf is removed:
+        // τ = τ₀ + α z with zᵀ τ = 0.
+        let (mut zz, mut zt) = (0.0, 0.0);
+        let tau_new = &mut self.tau[..na];
+        for (t, &d) in tau_new.iter_mut().zip(actuated) {
+            // Row d of the symmetric A is its column d, contiguous.
+            let mut s = inp.bias[d];
+            for (&a, &x) in ma[d * ldm..d * ldm + nv].iter().zip(&*q) {
+                s += a * x;
+            }
+            let mut z = 0.0;
+            for ((&c, &fp), &dp) in jc[d * ldc..d * ldc + k].iter().zip(&*f).zip(&*fnull) {
+                s -= c * fp;
+                z -= c * dp;
+            }
+            *t = s;
+            zz += z * z;
+            zt += z * s;
+        }
+        if internal == 1 {
+            if zz.is_nan() || zz <= 0.0 {
+                return None;
+            }
+            let alpha = -zt / zz;
+            for (t, &d) in tau_new.iter_mut().zip(actuated) {
+                let z: f64 = jc[d * ldc..d * ldc + k]
+                    .iter()
+                    .zip(&*fnull)
+                    .map(|(&c, &dp)| -c * dp)
+                    .sum();
+                *t += alpha * z;
+            }
+            for (fp, &dp) in f.iter_mut().zip(&*fnull) {
+                *fp += alpha * dp;
+            }
+        }
+        if !tau_new.iter().chain(&*f).chain(&*q).all(|x| x.is_finite()) {
+            return None;
+        }
+        tau[..na].copy_from_slice(tau_new);
+        qdd[..nv].copy_from_slice(q);
+        contact_force[..k].copy_from_slice(f);
+        Some(internal)
+    }
+
+    /// Writes the `rows` rows of the system (module docs) into `a`, each scaled so its largest coefficient
+    /// is 1.
+    fn assemble(&mut self, inp: &ProjectionInput<'_>, nv: usize, rows: usize) {
+        let (k, m) = (inp.k, inp.m);
+        let n = nv + k;
+        let w = self.width;
+        let (ldm, ldc, ldt) = (inp.mass_matrix.nrows(), inp.jc.nrows(), inp.jt.nrows());
+        let (ma, jc, jt) = (
+            inp.mass_matrix.as_slice(),
+            inp.jc.as_slice(),
+            inp.jt.as_slice(),
+        );
+        // Columns: f first, then q̈. Only the unactuated rows have f terms, so the first k pivots update
+        // only those rows (the others are skipped by their zero multiplier), and the rest is nv × nv.
+        let mut r = 0;
+        for &d in &self.passive {
+            let row = &mut self.a[r * w..r * w + n + 1];
+            for (x, &c) in row[..k].iter_mut().zip(&jc[d * ldc..d * ldc + k]) {
+                *x = -c;
+            }
+            row[k..n].copy_from_slice(&ma[d * ldm..d * ldm + nv]);
+            row[n] = -inp.bias[d];
+            r += 1;
+        }
+        for p in 0..k {
+            let row = &mut self.a[r * w..r * w + n + 1];
+            row[..k].fill(0.0);
+            for (c, x) in row[k..n].iter_mut().enumerate() {
+                *x = jc[c * ldc + p];
+            }
+            row[n] = -inp.jc_dot_v[p];
+            r += 1;
+        }
+        for t in 0..m {
+            let row = &mut self.a[r * w..r * w + n + 1];
+            row[..k].fill(0.0);
+            for (c, x) in row[k..n].iter_mut().enumerate() {
+                *x = jt[c * ldt + t];
+            }
+            row[n] = inp.u[t] - inp.jt_dot_v[t];
+            r += 1;
+        }
+        debug_assert_eq!(r, rows);
+        for row in self.a[..rows * w].chunks_exact_mut(w) {
+            let big = row[..n].iter().fold(0.0f64, |b, x| b.max(x.abs()));
+            if big > 0.0 && big.is_finite() {
+                let s = 1.0 / big;
+                for x in &mut row[..=n] {
+                    *x *= s;
+                }
+            }
+        }
+        for (p, o) in self.f_order.iter_mut().enumerate() {
+            *o = p;
+        }
+    }
+
+    /// Gaussian elimination of the `rows × n` system: first the `k` force columns with complete pivoting
+    /// (rows and force columns swapped in place, the order kept in `f_order`), which stops when every
+    /// remaining force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns
+    /// are free: internal forces); then the `nv` columns of `q̈` with partial pivoting. Returns the number of
+    /// force pivots, or `None` when a pivot is not finite or below `pivot_tol` of the largest so far, or the
+    /// rows do not match the free columns.
+    fn eliminate(&mut self, k: usize, n: usize, rows: usize, pivot_tol: f64) -> Option<usize> {
+        let w = self.width;
+        let mut max_pivot = 0.0f64;
+        let mut first = 0.0f64;
+        let mut nf = k;
+        for j in 0..k {
+            let (mut bi, mut bc, mut best) = (j, j, -1.0f64);
+            for (i, row) in self.a[j * w..rows * w].chunks_exact(w).enumerate() {
+                for (c, x) in row[j..k].iter().enumerate() {
+                    if x.abs() > best {
+                        (bi, bc, best) = (j + i, j + c, x.abs());
+                    }
+                }
+            }
+            if !best.is_finite() {
+                return None;
+            }
+            if j == 0 {
+                first = best;
+            }
+            if best <= FREE_TOL * first {
+                nf = j;
+                break;
+            }
+            if best < pivot_tol * max_pivot.max(best) {
+                return None;
+            }
+            max_pivot = max_pivot.max(best);
+            if bc != j {
+                for row in self.a[..rows * w].chunks_exact_mut(w) {
+                    row.swap(j, bc);
+                }
+                self.f_order.swap(j, bc);
+            }
+            self.pivot_step(j, bi, j, n, rows);
+        }
+        if rows != nf + (n - k) {
+            return None;
+        }
+        for c in k..n {
+            let r = nf + (c - k);
+            let (mut bi, mut best) = (r, -1.0f64);
+            for (i, row) in self.a[r * w..rows * w].chunks_exact(w).enumerate() {
+                let v = row[c].abs();
+                if v > best {
+                    (bi, best) = (r + i, v);
+                }
+            }
+            if !best.is_finite() || best <= 0.0 || best < pivot_tol * max_pivot.max(best) {
+                return None;
+            }
+            max_pivot = max_pivot.max(best);
+            self.pivot_step(r, bi, c, n, rows);
+        }
+        Some(nf)
+    }
+
+    /// Moves row `best` to row `r` and eliminates column `c` from the rows below it (entries from `c` on).
+    fn pivot_step(&mut self, r: usize, best: usize, c: usize, n: usize, rows: usize) {
+        let w = self.width;
+        let (head, rest) = self.a.split_at_mut((r + 1) * w);
+        let pivot_row = &mut head[r * w..(r + 1) * w];
+        if best != r {
+            let o = (best - r - 1) * w;
+            pivot_row[c..=n].swap_with_slice(&mut rest[o + c..o + n + 1]);
+        }
+        let pivot_row = &pivot_row[c..=n];
+        let inv = 1.0 / pivot_row[0];
+        for row in rest[..(rows - r - 1) * w].chunks_exact_mut(w) {
+            let l = row[c] * inv;
+            if l != 0.0 {
+                eliminate_row(&mut row[c + 1..=n], &pivot_row[1..], l);
+            }
+        }
+    }
+
+    /// Back substitution: the particular solution (free force columns 0) into `x`, and with one free column
+    /// (`nf = k − 1`) the internal force (that column 1, `q̈` 0, the right-hand side 0) into `null`.
+    fn back_substitute(&mut self, nf: usize, k: usize, n: usize) {
+        let w = self.width;
+        self.x[nf..k].fill(0.0);
+        self.null[..n].fill(0.0);
+        if nf < k {
+            self.null[nf] = 1.0;
+        }
+        for c in (k..n).rev() {
+            let r = nf + (c - k);
+            let row = &self.a[r * w..r * w + n + 1];
+            let mut s = row[n];
+            for (&a, &x) in row[c + 1..n].iter().zip(&self.x[c + 1..n]) {
+                s -= a * x;
+            }
+            self.x[c] = s / row[c];
+        }
+        for j in (0..nf).rev() {
+            let row = &self.a[j * w..j * w + n + 1];
+            let (mut s, mut t) = (row[n], 0.0);
+            for ((&a, &x), &y) in row[j + 1..n]
+                .iter()
+                .zip(&self.x[j + 1..n])
+                .zip(&self.null[j + 1..n])
+            {
+                s -= a * x;
+                t -= a * y;
+            }
+            self.x[j] = s / row[j];
+            self.null[j] = t / row[j];
+        }
+    }
+}
+
+/// A force column whose largest remaining entry is below this fraction of the first force pivot is free
+/// (an internal force) [-]. Structural zeros come out at rounding level (≈ 1e-16 of the entries); genuine
+/// pivots of the two-foot contact lie above 1e-3 of the first (the foot separation in metres over the body's
+/// size); between the two the route declines (the pivot test).
+const FREE_TOL: f64 = 1e-10;
+
+/// `x ← x − l y` (equal lengths): one row's elimination step.
+#[inline]
+fn eliminate_row(x: &mut [f64], y: &[f64], l: f64) {
+    for (a, &b) in x.iter_mut().zip(y) {
+        *a -= l * b;
+    }
+}
