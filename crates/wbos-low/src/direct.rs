@@ -21,15 +21,15 @@
 //! - the contact constraints `J_c q̈ = −J̇_c v`;
 //! - the tasks `J q̈ = u − J̇ v`.
 //!
-//! That is `nv + k − (n_a − m)` equations in `nv + k` unknowns. Gaussian elimination with row equilibration
-//! eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
+//! That is `nv + k − (n_a − m)` equations in `nv + k` unknowns. Gaussian elimination with scaled pivoting (each row
+//! weighted by its largest coefficient) eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
 //! a force column with nothing left to pivot on (free: its particular value 0, and with it set to 1 and the
 //! right-hand side 0 the back substitution gives `(Δf, q̈ = 0)`), then the `q̈` columns with partial
 //! pivoting. Then `τ₀ = A_a q̈ + h_a − J_c,aᵀ f` (the actuated rows), and with an internal force
 //! `τ = τ₀ + α z`, `f ← f + α Δf`, `α = −zᵀ τ₀ / zᵀ z`. About `(nv + k)³ / 3` multiply-adds: no Cholesky of
 //! `A`, no Gram matrix, no `Φ` and no pseudo-inverse.
 //!
-//! **When it declines.** A small pivot of the equilibrated elimination (below `pivot_tol` of the largest)
+//! **When it declines.** A small scaled pivot of the elimination (below `pivot_tol` of the largest)
 //! means the tasks are nearly dependent (`J W` near singular, e.g. straight knees), where the projection
 //! damps `Λ*`: the direct route then returns `false` and the caller takes the general route, which decides
 //! between exact and damped. It also declines when the number of free force columns is not `n_a − m`, or
@@ -57,6 +57,10 @@ pub struct DirectSolve {
     forces: Vec<f64>,
     /// The torques until they are known to be finite (n_a).
     tau: Vec<f64>,
+    /// `1 / max_j |a_ij|` of every row: the scaled pivoting's weights.
+    scale: Vec<f64>,
+    /// `1 / pivot` of every pivot row.
+    recip: Vec<f64>,
 }
 
 impl DirectSolve {
@@ -73,6 +77,8 @@ impl DirectSolve {
             f_order: vec![0; max_contacts],
             forces: vec![0.0; 2 * max_contacts],
             tau: vec![0.0; actuated.len()],
+            scale: vec![1.0; n],
+            recip: vec![0.0; n],
         }
     }
 
@@ -162,8 +168,8 @@ impl DirectSolve {
         Some(internal)
     }
 
-    /// Writes the `rows` rows of the system (module docs) into `a`, each scaled so its largest coefficient
-    /// is 1.
+    /// Writes the `rows` rows of the system (module docs) into `a`, and the reciprocal of each row's
+    /// largest coefficient into `scale`.
     fn assemble(&mut self, inp: &ProjectionInput<'_>, nv: usize, rows: usize) {
         let (k, m) = (inp.k, inp.m);
         let n = nv + k;
@@ -205,37 +211,41 @@ impl DirectSolve {
             r += 1;
         }
         debug_assert_eq!(r, rows);
-        for row in self.a[..rows * w].chunks_exact_mut(w) {
+        for (row, scale) in self.a[..rows * w].chunks_exact(w).zip(&mut self.scale) {
             let big = row[..n].iter().fold(0.0f64, |b, x| b.max(x.abs()));
-            if big > 0.0 && big.is_finite() {
-                let s = 1.0 / big;
-                for x in &mut row[..=n] {
-                    *x *= s;
-                }
-            }
+            *scale = if big > 0.0 && big.is_finite() {
+                1.0 / big
+            } else {
+                1.0
+            };
         }
         for (p, o) in self.f_order.iter_mut().enumerate() {
             *o = p;
         }
     }
 
-    /// Gaussian elimination of the `rows × n` system: first the `k` force columns with complete pivoting
-    /// (rows and force columns swapped in place, the order kept in `f_order`), which stops when every
-    /// remaining force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns
-    /// are free: internal forces); then the `nv` columns of `q̈` with partial pivoting. Returns the number of
-    /// force pivots, or `None` when a pivot is not finite or below `pivot_tol` of the largest so far, or the
-    /// rows do not match the free columns.
+    /// Gaussian elimination of the `rows × n` system with scaled pivoting (candidates compared by
+    /// `|a_ij| · scale_i`, as if every row were divided by its largest coefficient): first the `k` force
+    /// columns with complete pivoting among the unactuated rows, the only rows with force terms (rows and
+    /// force columns swapped in place, the column order kept in `f_order`), which stops when every remaining
+    /// force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns are free:
+    /// internal forces); then the `nv` columns of `q̈` with partial pivoting. Returns the number of force
+    /// pivots, or `None` when a pivot is not finite or below `pivot_tol` of the largest so far, or the rows
+    /// do not match the free columns.
     fn eliminate(&mut self, k: usize, n: usize, rows: usize, pivot_tol: f64) -> Option<usize> {
         let w = self.width;
+        let force_rows = self.passive.len().min(rows);
         let mut max_pivot = 0.0f64;
         let mut first = 0.0f64;
         let mut nf = k;
         for j in 0..k {
-            let (mut bi, mut bc, mut best) = (j, j, -1.0f64);
-            for (i, row) in self.a[j * w..rows * w].chunks_exact(w).enumerate() {
+            let (mut bi, mut bc, mut best) = (j, j, 0.0f64);
+            let cand = self.a[j * w..force_rows.max(j) * w].chunks_exact(w);
+            for (i, (row, &sc)) in cand.zip(&self.scale[j..]).enumerate() {
                 for (c, x) in row[j..k].iter().enumerate() {
-                    if x.abs() > best {
-                        (bi, bc, best) = (j + i, j + c, x.abs());
+                    let v = x.abs() * sc;
+                    if v > best {
+                        (bi, bc, best) = (j + i, j + c, v);
                     }
                 }
             }
@@ -249,31 +259,32 @@ impl DirectSolve {
                 nf = j;
                 break;
             }
-            if best < pivot_tol * max_pivot.max(best) {
+            if best < pivot_tol * max_pivot {
                 return None;
             }
             max_pivot = max_pivot.max(best);
             if bc != j {
-                for row in self.a[..rows * w].chunks_exact_mut(w) {
+                for row in self.a[..force_rows * w].chunks_exact_mut(w) {
                     row.swap(j, bc);
                 }
                 self.f_order.swap(j, bc);
             }
-            self.pivot_step(j, bi, j, n, rows);
+            self.pivot_step(j, bi, j, n, force_rows);
         }
         if rows != nf + (n - k) {
             return None;
         }
         for c in k..n {
             let r = nf + (c - k);
-            let (mut bi, mut best) = (r, -1.0f64);
-            for (i, row) in self.a[r * w..rows * w].chunks_exact(w).enumerate() {
-                let v = row[c].abs();
+            let (mut bi, mut best) = (r, 0.0f64);
+            let cand = self.a[r * w..rows * w].chunks_exact(w);
+            for (i, (row, &sc)) in cand.zip(&self.scale[r..]).enumerate() {
+                let v = row[c].abs() * sc;
                 if v > best {
                     (bi, best) = (r + i, v);
                 }
             }
-            if !best.is_finite() || best <= 0.0 || best < pivot_tol * max_pivot.max(best) {
+            if !best.is_finite() || best <= 0.0 || best < pivot_tol * max_pivot {
                 return None;
             }
             max_pivot = max_pivot.max(best);
@@ -282,7 +293,8 @@ impl DirectSolve {
         Some(nf)
     }
 
-    /// Moves row `best` to row `r` and eliminates column `c` from the rows below it (entries from `c` on).
+    /// Moves row `best` to row `r` and eliminates column `c` from rows `r + 1 .. rows` (entries from `c`
+    /// on); keeps `1 / a_rc` in `recip[r]`.
     fn pivot_step(&mut self, r: usize, best: usize, c: usize, n: usize, rows: usize) {
         let w = self.width;
         let (head, rest) = self.a.split_at_mut((r + 1) * w);
@@ -290,9 +302,11 @@ impl DirectSolve {
         if best != r {
             let o = (best - r - 1) * w;
             pivot_row[c..=n].swap_with_slice(&mut rest[o + c..o + n + 1]);
+            self.scale.swap(r, best);
         }
         let pivot_row = &pivot_row[c..=n];
         let inv = 1.0 / pivot_row[0];
+        self.recip[r] = inv;
         for row in rest[..(rows - r - 1) * w].chunks_exact_mut(w) {
             let l = row[c] * inv;
             if l != 0.0 {
@@ -317,7 +331,7 @@ impl DirectSolve {
             for (&a, &x) in row[c + 1..n].iter().zip(&self.x[c + 1..n]) {
                 s -= a * x;
             }
-            self.x[c] = s / row[c];
+            self.x[c] = s * self.recip[r];
         }
         for j in (0..nf).rev() {
             let row = &self.a[j * w..j * w + n + 1];
@@ -330,8 +344,8 @@ impl DirectSolve {
                 s -= a * x;
                 t -= a * y;
             }
-            self.x[j] = s / row[j];
-            self.null[j] = t / row[j];
+            self.x[j] = s * self.recip[j];
+            self.null[j] = t * self.recip[j];
         }
     }
 }

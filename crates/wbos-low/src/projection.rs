@@ -94,7 +94,7 @@ pub struct ProjectionSettings {
     /// double support) directly (module [`crate::direct`]): the same torques by one elimination on the
     /// constrained dynamics, without `Φ`, `μ*`, `p*`. Default true.
     pub direct_route: bool,
-    /// The direct route declines (and the general route solves) when a pivot of its equilibrated
+    /// The direct route declines (and the general route solves) when a scaled pivot of its
     /// elimination is below this fraction of the largest [-]. Range (0, 1e-2]; default 1e-4, chosen so that
     /// it declines every state the general route damps (test `direct_route`).
     pub direct_pivot_tol: f64,
