@@ -371,10 +371,13 @@ impl WbosController {
                 return self.fail(FailReason::NonFinite, stance);
             }
             let jdv = point_jacobian_dot_v(&self.model, &self.data, foot, &cp).unwrap_or_default();
+            // Rows 3n..3n + 3 of the column-major J_c: three contiguous entries per column.
+            let ldc = self.jc.nrows();
+            let (jc, jf) = (self.jc.as_mut_slice(), self.jfoot.as_slice());
+            for c in 0..nv {
+                jc[c * ldc + 3 * n..c * ldc + 3 * n + 3].copy_from_slice(&jf[6 * c..6 * c + 3]);
+            }
             for r in 0..3 {
-                for c in 0..nv {
-                    self.jc[(3 * n + r, c)] = self.jfoot[(r, c)];
-                }
                 self.jc_dot_v[3 * n + r] = jdv[r];
             }
             if yaw_rows {
@@ -394,8 +397,12 @@ impl WbosController {
         let com = self.data.com();
         let mut m = 0;
         // CoM height: row z of the CoM Jacobian.
-        for c in 0..nv {
-            self.jt[(m, c)] = self.data.com_jacobian()[(2, c)];
+        let ldt = self.jt.nrows();
+        {
+            let (jt, jcom) = (self.jt.as_mut_slice(), self.data.com_jacobian().as_slice());
+            for c in 0..nv {
+                jt[c * ldt + m] = jcom[3 * c + 2];
+            }
         }
         let zdot = self.row_dot_v(m, v);
         let t = targets.com_height;
@@ -413,12 +420,12 @@ impl WbosController {
             (1usize, targets.torso_pitch, gains.torso_pitch),
             (0, targets.torso_roll, gains.torso_roll),
         ] {
+            let jt = self.jt.as_mut_slice();
             for c in 0..nv {
-                self.jt[(m, c)] = if (3..6).contains(&c) {
-                    r_h[(axis, c - 3)]
-                } else {
-                    0.0
-                };
+                jt[c * ldt + m] = 0.0;
+            }
+            for c in 3..6 {
+                jt[c * ldt + m] = r_h[(axis, c - 3)];
             }
             self.set_task(m, 0.0, e_h[axis], t.vel - omega_h[axis], t.acc, pd);
             m += 1;
@@ -438,10 +445,11 @@ impl WbosController {
                     point_jacobian_dot_v(&self.model, &self.data, swing, &cp).unwrap_or_default();
                 let p = point_position(&self.model, &self.data, swing, &cp).unwrap_or_default();
                 let t = targets.swing_foot;
+                let (jt, jf) = (self.jt.as_mut_slice(), self.jfoot.as_slice());
+                for c in 0..nv {
+                    jt[c * ldt + m..c * ldt + m + 3].copy_from_slice(&jf[6 * c..6 * c + 3]);
+                }
                 for i in 0..3 {
-                    for c in 0..nv {
-                        self.jt[(m, c)] = self.jfoot[(i, c)];
-                    }
                     let pv = self.row_dot_v(m, v);
                     self.set_task(
                         m,

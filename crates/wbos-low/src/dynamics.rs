@@ -452,7 +452,9 @@ pub fn point_jacobian(
             got: out.len(),
         });
     }
-    out.fill(0.0);
+    // Column-major 6 × nv: column c is `o[6 c..6 c + 6]`. Columns of joints off the link's path stay 0.
+    let o = out.as_mut_slice();
+    o[36..].fill(0.0);
     let p_world = data.world[body].transform_point(&offset.transform_point(p_link));
     let joints = model.joints();
     let mut b = body;
@@ -464,21 +466,23 @@ pub fn point_jacobian(
             JointKind::Prismatic => (axis_w, Vector3::zeros()),
             _ => (axis_w.cross(&(p_world - w.trans)), axis_w),
         };
-        for i in 0..3 {
-            out[(i, 6 + j)] = lin[i];
-            out[(3 + i, 6 + j)] = ang[i];
-        }
+        let col = &mut o[6 * (6 + j)..6 * (7 + j)];
+        col[..3].copy_from_slice(lin.as_slice());
+        col[3..].copy_from_slice(ang.as_slice());
         b = model.bodies[b].parent.unwrap_or(0);
     }
     let base = &data.world[0];
     let r = base.rot;
     let lin_w = -skew(&(p_world - base.trans)) * r;
-    for i in 0..3 {
-        for c in 0..3 {
-            out[(i, c)] = r[(i, c)];
-            out[(i, 3 + c)] = lin_w[(i, c)];
-            out[(3 + i, 3 + c)] = r[(i, c)];
-        }
+    let (rs, ls) = (r.as_slice(), lin_w.as_slice());
+    for c in 0..3 {
+        // Base translation (column c) and base rotation (column 3 + c), body-frame velocities.
+        let col = &mut o[6 * c..6 * c + 6];
+        col[..3].copy_from_slice(&rs[3 * c..3 * c + 3]);
+        col[3..].fill(0.0);
+        let col = &mut o[6 * (3 + c)..6 * (3 + c) + 6];
+        col[..3].copy_from_slice(&ls[3 * c..3 * c + 3]);
+        col[3..].copy_from_slice(&rs[3 * c..3 * c + 3]);
     }
     Ok(())
 }
