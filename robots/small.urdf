@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- A small point-foot biped, written for this workspace (issue 16): 2.0 kg, legs of 0.30 m (hip to foot),
      three actuated joints per leg (hip roll, hip pitch, knee) and NO ankle: the foot is a 1 cm sphere at the
-     shank's end (two, side by side). About the paper's robot scaled by 0.375 in length and 0.068 in mass; torques by m·g·l (5 N·m).
+     shank's end. About the paper's robot scaled by 0.375 in length and 0.068 in mass; torques by m·g·l (5 N·m).
      Inertias are those of the solid shapes named in each <visual>, of uniform density (the shank's includes
      its end sphere). Frames: x forward, y left, z up; the torso frame sits at the middle of the hip line.
      Description: robots/small.toml; docs/robot.md. -->
@@ -83,16 +83,13 @@
       <origin xyz="0 0 -0.15" rpy="0 0 0"/>
       <geometry><sphere radius="0.01"/></geometry>
     </visual>
-    <!-- The foot: two 1 cm spheres 2 cm apart across the shank (y), centred on its end. They roll
-         together as the shank pitches (a point foot for pitch), and their spacing gives the contact the
-         yaw friction the paper's robot gets from its 6 cm sole (scaled by 0.375): a single sphere lets the
-         robot spin about its stance foot. -->
+    <!-- The foot: one 1 cm sphere at the shank's end, centred on the controlled contact point. Its yaw
+         friction is the scenario's rubber pad ([ground] torsional_friction_m). Until 2026-12-23 it was two
+         spheres 2 cm apart across the shank, for yaw friction; the stance foot then rocked onto one of
+         them, moving the pivot ±1 cm off the contact point the controller models (docs/robot.md, "The small
+         robot's push recovery"). -->
     <collision>
-      <origin xyz="0 0.01 -0.15" rpy="0 0 0"/>
-      <geometry><sphere radius="0.01"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 -0.01 -0.15" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
       <geometry><sphere radius="0.01"/></geometry>
     </collision>
   </link>
@@ -158,16 +155,13 @@
       <origin xyz="0 0 -0.15" rpy="0 0 0"/>
       <geometry><sphere radius="0.01"/></geometry>
     </visual>
-    <!-- The foot: two 1 cm spheres 2 cm apart across the shank (y), centred on its end. They roll
-         together as the shank pitches (a point foot for pitch), and their spacing gives the contact the
-         yaw friction the paper's robot gets from its 6 cm sole (scaled by 0.375): a single sphere lets the
-         robot spin about its stance foot. -->
+    <!-- The foot: one 1 cm sphere at the shank's end, centred on the controlled contact point. Its yaw
+         friction is the scenario's rubber pad ([ground] torsional_friction_m). Until 2026-12-23 it was two
+         spheres 2 cm apart across the shank, for yaw friction; the stance foot then rocked onto one of
+         them, moving the pivot ±1 cm off the contact point the controller models (docs/robot.md, "The small
+         robot's push recovery"). -->
     <collision>
-      <origin xyz="0 0.01 -0.15" rpy="0 0 0"/>
-      <geometry><sphere radius="0.01"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 -0.01 -0.15" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
       <geometry><sphere radius="0.01"/></geometry>
     </collision>
   </link>
