@@ -194,20 +194,12 @@ impl DirectSolve {
         }
         for p in 0..k {
             let row = &mut self.a[r * w..r * w + n + 1];
-            row[..k].fill(0.0);
-            for (c, x) in row[k..n].iter_mut().enumerate() {
-                *x = jc[c * ldc + p];
-            }
-            row[n] = -inp.jc_dot_v[p];
+            kinematic_row(row, k, (jc, ldc, p), -inp.jc_dot_v[p]);
             r += 1;
         }
         for t in 0..m {
             let row = &mut self.a[r * w..r * w + n + 1];
-            row[..k].fill(0.0);
-            for (c, x) in row[k..n].iter_mut().enumerate() {
-                *x = jt[c * ldt + t];
-            }
-            row[n] = inp.u[t] - inp.jt_dot_v[t];
+            kinematic_row(row, k, (jt, ldt, t), inp.u[t] - inp.jt_dot_v[t]);
             r += 1;
         }
         debug_assert_eq!(r, rows);
@@ -355,6 +347,17 @@ impl DirectSolve {
 /// pivots of the two-foot contact lie above 1e-3 of the first (the foot separation in metres over the body's
 /// size); between the two the route declines (the pivot test).
 const FREE_TOL: f64 = 1e-10;
+
+/// A contact or task row of the system: no force terms, row `i` of the column-major Jacobian `(j, ld, i)` on
+/// the `q̈` columns, and the right-hand side last (`row` is `k + nv + 1` long).
+fn kinematic_row(row: &mut [f64], k: usize, (j, ld, i): (&[f64], usize, usize), rhs: f64) {
+    let n = row.len() - 1;
+    row[..k].fill(0.0);
+    for (c, x) in row[k..n].iter_mut().enumerate() {
+        *x = j[c * ld + i];
+    }
+    row[n] = rhs;
+}
 
 /// `x ← x − l y` (equal lengths): one row's elimination step.
 #[inline]

@@ -7,14 +7,16 @@
 //! wrong input (the bias off by 1 % in one entry) is told apart at the same tolerance: the negative control.
 
 use std::f64::consts::PI;
-use std::path::Path;
 
 use biped_core::Support;
-use nalgebra::{DVector, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Vector3};
 use wbos_low::controller::{WbosController, WbosSettings};
 use wbos_low::projection::{Projection, ProjectionInput, ProjectionSettings, Route, SolveStatus};
 use wbos_low::tasks::{PointTarget, ScalarTarget, TaskTargets};
 use wbos_low::{DynamicsData, RobotModel};
+
+mod common;
+use common::{Rng, model, state};
 
 /// Relative agreement of the two routes (τ, q̈, f, each against its own largest entry). Both are
 /// backward-stable solves of one linear problem; their difference is bounded by its conditioning times ε.
@@ -22,55 +24,6 @@ use wbos_low::{DynamicsData, RobotModel};
 /// gives 2e-10; the task map adds up to two orders near the workspace's edge (random joints span their
 /// whole range). 1e-8 leaves that margin and is still 1e6 times smaller than the negative control's 1 %.
 const TOL: f64 = 1e-8;
-
-fn model(file: &str) -> RobotModel {
-    RobotModel::from_urdf_path(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../robots")
-            .join(file),
-    )
-    .expect("loads")
-}
-
-/// A small deterministic generator (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next() - 1.0)
-    }
-}
-
-/// A random state: base at 0.7–0.9 m, roll and pitch ±0.2 rad, any yaw; joints uniform within their limits;
-/// base velocity ±0.3 m/s, angular velocity ±0.5 rad/s, joint rates ±1 rad/s.
-fn state(m: &RobotModel, r: &mut Rng) -> (DVector<f64>, DVector<f64>) {
-    let mut q = m.neutral_q();
-    let rot = UnitQuaternion::from_euler_angles(r.sym(0.2), r.sym(0.2), r.sym(PI));
-    q[0] = r.sym(1.0);
-    q[1] = r.sym(1.0);
-    q[2] = 0.8 + r.sym(0.1);
-    q[3] = rot.i;
-    q[4] = rot.j;
-    q[5] = rot.k;
-    q[6] = rot.w;
-    for (j, joint) in m.joints().iter().enumerate() {
-        q[7 + j] = joint.lower + (joint.upper - joint.lower) * r.next();
-    }
-    let mut v = DVector::zeros(m.nv());
-    for i in 0..3 {
-        v[i] = r.sym(0.3);
-        v[3 + i] = r.sym(0.5);
-    }
-    for i in 6..m.nv() {
-        v[i] = r.sym(1.0);
-    }
-    (q, v)
-}
 
 fn targets(r: &mut Rng) -> TaskTargets {
     let s = |r: &mut Rng, p: f64| ScalarTarget {

@@ -7,7 +7,6 @@
 //! (`WbosSettings::yaw_contact`) holds a stance foot's yaw on a robot without hip yaw.
 
 use std::f64::consts::{PI, TAU};
-use std::path::Path;
 
 use biped_core::Support;
 use nalgebra::{DMatrix, DVector, Rotation3, UnitQuaternion, Vector3};
@@ -15,58 +14,11 @@ use wbos_low::controller::{ControllerError, WbosController, WbosSettings};
 use wbos_low::tasks::{Pd, PointTarget, ScalarTarget, TaskGains, TaskTargets};
 use wbos_low::{DynamicsData, RobotModel, SolveStatus};
 
+mod common;
+use common::{Rng, model, state};
+
 /// Step of the central differences `[s]`.
 const H: f64 = 1e-5;
-
-fn model(file: &str) -> RobotModel {
-    RobotModel::from_urdf_path(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../robots")
-            .join(file),
-    )
-    .expect("loads")
-}
-
-/// A small deterministic generator (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next() - 1.0)
-    }
-}
-
-/// A random state: base within ±1 m at 0.7–0.9 m, roll and pitch ±0.2 rad, any yaw; joints uniform within
-/// their limits; base velocity ±0.3 m/s and angular velocity ±0.5 rad/s per axis, joint rates ±1 rad/s.
-fn state(m: &RobotModel, r: &mut Rng) -> (DVector<f64>, DVector<f64>) {
-    let mut q = m.neutral_q();
-    let (x, y, z) = (r.sym(1.0), r.sym(1.0), 0.8 + r.sym(0.1));
-    let rot = UnitQuaternion::from_euler_angles(r.sym(0.2), r.sym(0.2), r.sym(PI));
-    q[0] = x;
-    q[1] = y;
-    q[2] = z;
-    q[3] = rot.i;
-    q[4] = rot.j;
-    q[5] = rot.k;
-    q[6] = rot.w;
-    for (j, joint) in m.joints().iter().enumerate() {
-        q[7 + j] = joint.lower + (joint.upper - joint.lower) * r.next();
-    }
-    let mut v = DVector::zeros(m.nv());
-    for i in 0..3 {
-        v[i] = r.sym(0.3);
-        v[3 + i] = r.sym(0.5);
-    }
-    for i in 6..m.nv() {
-        v[i] = r.sym(1.0);
-    }
-    (q, v)
-}
 
 fn wrap(a: f64) -> f64 {
     let x = (a + PI).rem_euclid(TAU) - PI;
