@@ -44,7 +44,9 @@ use crate::projection::ProjectionInput;
 pub struct DirectSolve {
     /// Unactuated velocity indices (the base and the passive joints), ascending.
     passive: Vec<usize>,
-    /// Row-major augmented matrix, row stride `width`.
+    /// Row-major augmented matrix, each row divided by its largest coefficient (scaled pivoting), row
+    /// stride `width`: `n + 1` rounded up to whole blocks of [`LANES`], so that a row update runs on whole
+    /// blocks.
     a: Vec<f64>,
     width: usize,
     /// Solution `[f; q̈]` (forces in the pivoted column order until [`DirectSolve::solve`] restores it).
@@ -57,8 +59,8 @@ pub struct DirectSolve {
     forces: Vec<f64>,
     /// The torques until they are known to be finite (n_a).
     tau: Vec<f64>,
-    /// `1 / max_j |a_ij|` of every row: the scaled pivoting's weights.
-    scale: Vec<f64>,
+    /// The internal force's torque `z = −J_c,aᵀ Δf` (n_a).
+    z: Vec<f64>,
     /// `1 / pivot` of every pivot row.
     recip: Vec<f64>,
 }
@@ -67,7 +69,7 @@ impl DirectSolve {
     /// Workspace for `nv` velocities, the actuated indices `actuated` and at most `max_contacts` rows.
     pub fn new(nv: usize, actuated: &[usize], max_contacts: usize) -> Self {
         let n = nv + max_contacts;
-        let width = n + 1;
+        let width = (n + 1 + PAD).div_ceil(LANES) * LANES;
         Self {
             passive: (0..nv).filter(|d| !actuated.contains(d)).collect(),
             a: vec![0.0; n * width],
@@ -77,7 +79,7 @@ impl DirectSolve {
             f_order: vec![0; max_contacts],
             forces: vec![0.0; 2 * max_contacts],
             tau: vec![0.0; actuated.len()],
-            scale: vec![1.0; n],
+            z: vec![0.0; actuated.len()],
             recip: vec![0.0; n],
         }
     }
@@ -127,7 +129,8 @@ impl DirectSolve {
         // τ = τ₀ + α z with zᵀ τ = 0.
         let (mut zz, mut zt) = (0.0, 0.0);
         let tau_new = &mut self.tau[..na];
-        for (t, &d) in tau_new.iter_mut().zip(actuated) {
+        let z_all = &mut self.z[..na];
+        for ((t, zd), &d) in tau_new.iter_mut().zip(z_all.iter_mut()).zip(actuated) {
             // Row d of the symmetric A is its column d, contiguous.
             let mut s = inp.bias[d];
             for (&a, &x) in ma[d * ldm..d * ldm + nv].iter().zip(&*q) {
@@ -139,6 +142,7 @@ impl DirectSolve {
                 z -= c * dp;
             }
             *t = s;
+            *zd = z;
             zz += z * z;
             zt += z * s;
         }
@@ -147,12 +151,7 @@ impl DirectSolve {
                 return None;
             }
             let alpha = -zt / zz;
-            for (t, &d) in tau_new.iter_mut().zip(actuated) {
-                let z: f64 = jc[d * ldc..d * ldc + k]
-                    .iter()
-                    .zip(&*fnull)
-                    .map(|(&c, &dp)| -c * dp)
-                    .sum();
+            for (t, &z) in tau_new.iter_mut().zip(&*z_all) {
                 *t += alpha * z;
             }
             for (fp, &dp) in f.iter_mut().zip(&*fnull) {
@@ -168,8 +167,8 @@ impl DirectSolve {
         Some(internal)
     }
 
-    /// Writes the `rows` rows of the system (module docs) into `a`, and the reciprocal of each row's
-    /// largest coefficient into `scale`.
+    /// Writes the `rows` rows of the system (module docs) into `a`, each divided by its largest
+    /// coefficient.
     fn assemble(&mut self, inp: &ProjectionInput<'_>, nv: usize, rows: usize) {
         let (k, m) = (inp.k, inp.m);
         let n = nv + k;
@@ -180,44 +179,39 @@ impl DirectSolve {
             inp.jc.as_slice(),
             inp.jt.as_slice(),
         );
-        // Columns: f first, then q̈. Only the unactuated rows have f terms, so the first k pivots update
-        // only those rows (the others are skipped by their zero multiplier), and the rest is nv × nv.
+        // Columns: f first, then q̈. Only the unactuated rows have f terms, and only they take part in the
+        // first k pivots; the force columns of the other rows are never read (nor written here).
+        // Each row is followed by PAD zeros: the block updates of `pivot_step` run into them.
         let mut r = 0;
         for &d in &self.passive {
-            let row = &mut self.a[r * w..r * w + n + 1];
+            let row = &mut self.a[r * w..(r + 1) * w];
             for (x, &c) in row[..k].iter_mut().zip(&jc[d * ldc..d * ldc + k]) {
                 *x = -c;
             }
             row[k..n].copy_from_slice(&ma[d * ldm..d * ldm + nv]);
             row[n] = -inp.bias[d];
+            row[n + 1..n + 1 + PAD].copy_from_slice(&[0.0; PAD]);
+            scale_row(&mut row[..=n]);
             r += 1;
         }
         for p in 0..k {
-            let row = &mut self.a[r * w..r * w + n + 1];
-            kinematic_row(row, k, (jc, ldc, p), -inp.jc_dot_v[p]);
+            let row = &mut self.a[r * w..(r + 1) * w];
+            kinematic_row(&mut row[k..], nv, (jc, ldc, p), -inp.jc_dot_v[p]);
             r += 1;
         }
         for t in 0..m {
-            let row = &mut self.a[r * w..r * w + n + 1];
-            kinematic_row(row, k, (jt, ldt, t), inp.u[t] - inp.jt_dot_v[t]);
+            let row = &mut self.a[r * w..(r + 1) * w];
+            kinematic_row(&mut row[k..], nv, (jt, ldt, t), inp.u[t] - inp.jt_dot_v[t]);
             r += 1;
         }
         debug_assert_eq!(r, rows);
-        for (row, scale) in self.a[..rows * w].chunks_exact(w).zip(&mut self.scale) {
-            let big = row[..n].iter().fold(0.0f64, |b, x| b.max(x.abs()));
-            *scale = if big > 0.0 && big.is_finite() {
-                1.0 / big
-            } else {
-                1.0
-            };
-        }
         for (p, o) in self.f_order.iter_mut().enumerate() {
             *o = p;
         }
     }
 
     /// Gaussian elimination of the `rows × n` system with scaled pivoting (candidates compared by
-    /// `|a_ij| · scale_i`, as if every row were divided by its largest coefficient): first the `k` force
+    /// `|a_ij|`, every row having been divided by its largest coefficient): first the `k` force
     /// columns with complete pivoting among the unactuated rows, the only rows with force terms (rows and
     /// force columns swapped in place, the column order kept in `f_order`), which stops when every remaining
     /// force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns are free:
@@ -233,9 +227,9 @@ impl DirectSolve {
         for j in 0..k {
             let (mut bi, mut bc, mut best) = (j, j, 0.0f64);
             let cand = self.a[j * w..force_rows.max(j) * w].chunks_exact(w);
-            for (i, (row, &sc)) in cand.zip(&self.scale[j..]).enumerate() {
+            for (i, row) in cand.enumerate() {
                 for (c, x) in row[j..k].iter().enumerate() {
-                    let v = x.abs() * sc;
+                    let v = x.abs();
                     if v > best {
                         (bi, bc, best) = (j + i, j + c, v);
                     }
@@ -269,9 +263,9 @@ impl DirectSolve {
         for c in k..n {
             let r = nf + (c - k);
             let (mut bi, mut best) = (r, 0.0f64);
-            let cand = self.a[r * w..rows * w].chunks_exact(w);
-            for (i, (row, &sc)) in cand.zip(&self.scale[r..]).enumerate() {
-                let v = row[c].abs() * sc;
+            let cand = self.a[r * w + c..].iter().step_by(w).take(rows - r);
+            for (i, x) in cand.enumerate() {
+                let v = x.abs();
                 if v > best {
                     (bi, best) = (r + i, v);
                 }
@@ -285,24 +279,32 @@ impl DirectSolve {
         Some(nf)
     }
 
-    /// Moves row `best` to row `r` and eliminates column `c` from rows `r + 1 .. rows` (entries from `c`
-    /// on); keeps `1 / a_rc` in `recip[r]`.
+    /// Moves row `best` to row `r` and eliminates column `c` from rows `r + 1 .. rows`; keeps `1 / a_rc`
+    /// in `recip[r]`.
+    ///
+    /// The update runs on whole blocks of [`LANES`] from the block that holds column `c + 1`. The entries
+    /// it also writes left of `c + 1` in the rows below are dead (already eliminated columns, or the
+    /// multiplier's column `c`): nothing reads them again.
     fn pivot_step(&mut self, r: usize, best: usize, c: usize, n: usize, rows: usize) {
         let w = self.width;
+        let e = (n + 1).div_ceil(LANES) * LANES;
         let (head, rest) = self.a.split_at_mut((r + 1) * w);
-        let pivot_row = &mut head[r * w..(r + 1) * w];
+        let pivot_row = &mut head[r * w..];
         if best != r {
-            let o = (best - r - 1) * w;
-            pivot_row[c..=n].swap_with_slice(&mut rest[o + c..o + n + 1]);
-            self.scale.swap(r, best);
+            // Left of column c both rows are dead.
+            let (b, o) = (c / LANES * LANES, (best - r - 1) * w);
+            let (x, _) = pivot_row[b..e].as_chunks_mut::<LANES>();
+            let (y, _) = rest[o + b..o + e].as_chunks_mut::<LANES>();
+            x.swap_with_slice(y);
         }
-        let pivot_row = &pivot_row[c..=n];
-        let inv = 1.0 / pivot_row[0];
+        let inv = 1.0 / pivot_row[c];
         self.recip[r] = inv;
+        let b = (c + 1) / LANES * LANES;
+        let (pivot_blocks, _) = pivot_row[b..e].as_chunks::<LANES>();
         for row in rest[..(rows - r - 1) * w].chunks_exact_mut(w) {
             let l = row[c] * inv;
             if l != 0.0 {
-                eliminate_row(&mut row[c + 1..=n], &pivot_row[1..], l);
+                eliminate_row(row[b..e].as_chunks_mut::<LANES>().0, pivot_blocks, l);
             }
         }
     }
@@ -348,21 +350,46 @@ impl DirectSolve {
 /// size); between the two the route declines (the pivot test).
 const FREE_TOL: f64 = 1e-10;
 
-/// A contact or task row of the system: no force terms, row `i` of the column-major Jacobian `(j, ld, i)` on
-/// the `q̈` columns, and the right-hand side last (`row` is `k + nv + 1` long).
-fn kinematic_row(row: &mut [f64], k: usize, (j, ld, i): (&[f64], usize, usize), rhs: f64) {
-    let n = row.len() - 1;
-    row[..k].fill(0.0);
-    for (c, x) in row[k..n].iter_mut().enumerate() {
+/// The `q̈` part of a contact or task row (`row` starts at the first `q̈` column; the force columns are
+/// never read): row `i` of the column-major Jacobian `(j, ld, i)`, the right-hand side, [`PAD`] zeros; then
+/// scaled (`scale_row`).
+fn kinematic_row(row: &mut [f64], nv: usize, (j, ld, i): (&[f64], usize, usize), rhs: f64) {
+    for (c, x) in row[..nv].iter_mut().enumerate() {
         *x = j[c * ld + i];
     }
-    row[n] = rhs;
+    row[nv] = rhs;
+    row[nv + 1..nv + 1 + PAD].copy_from_slice(&[0.0; PAD]);
+    scale_row(&mut row[..=nv]);
 }
 
-/// `x ← x − l y` (equal lengths): one row's elimination step.
+/// Divides a row (coefficients, then the right-hand side last) by its largest coefficient, when that is
+/// finite and not zero: the scaled pivoting of [`DirectSolve::eliminate`]. A NaN is passed over here; it
+/// reaches the solution, which is checked.
+fn scale_row(row: &mut [f64]) {
+    let n = row.len() - 1;
+    let big = row[..n]
+        .iter()
+        .fold(0.0f64, |b, x| if x.abs() > b { x.abs() } else { b });
+    if big > 0.0 && big.is_finite() {
+        let scale = 1.0 / big;
+        for x in row {
+            *x *= scale;
+        }
+    }
+}
+
+/// Zeros after each row's right-hand side, enough to complete its last block of [`LANES`] [-].
+const PAD: usize = LANES - 1;
+
+/// Doubles per block of a row (two SSE2 or one AVX register) [-].
+const LANES: usize = 4;
+
+/// `x ← x − l y` block by block (equal lengths): one row's elimination step.
 #[inline]
-fn eliminate_row(x: &mut [f64], y: &[f64], l: f64) {
-    for (a, &b) in x.iter_mut().zip(y) {
-        *a -= l * b;
+fn eliminate_row(x: &mut [[f64; LANES]], y: &[[f64; LANES]], l: f64) {
+    for (a, b) in x.iter_mut().zip(y) {
+        // Every load of the block before any store: the compiler then keeps it in vector registers.
+        let (u, v) = (*a, *b);
+        *a = std::array::from_fn(|t| u[t] - l * v[t]);
     }
 }
