@@ -15,7 +15,8 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use thiserror::Error;
 
 use crate::dynamics::{
-    DynamicsData, compute_all_terms, point_jacobian, point_jacobian_dot_v, point_position,
+    DynamicsData, compute_tick_terms, point_jacobian, point_jacobian_dot_v, point_position,
+    refresh_gravity,
 };
 use crate::error::SettingsError;
 use crate::model::{LinkId, RobotModel};
@@ -242,7 +243,9 @@ impl WbosController {
         &self.settings
     }
 
-    /// The dynamics of the last tick (A, b + g, CoM, poses…).
+    /// The dynamics of the last tick (A, b + g, CoM, poses…). Its gravity vector `g(q)` is refreshed only
+    /// on ticks that take the general route of the projection (the direct route does not need it): compute
+    /// it with [`crate::dynamics::gravity_forces`] when needed.
     pub fn dynamics(&self) -> &DynamicsData {
         &self.data
     }
@@ -331,7 +334,7 @@ impl WbosController {
         {
             return Err(FailReason::NonFinite);
         }
-        if compute_all_terms(&self.model, &mut self.data, q, v).is_err() {
+        if compute_tick_terms(&self.model, &mut self.data, q, v).is_err() {
             return Err(FailReason::NonFinite);
         }
         self.prepared = true;
@@ -485,19 +488,30 @@ impl WbosController {
             }
         }
         self.out.n_tasks = m;
-        let inp = ProjectionInput {
-            mass_matrix: self.data.mass_matrix(),
-            bias: self.data.bias(),
-            gravity: self.data.gravity(),
-            jc: &self.jc,
-            jc_dot_v: &self.jc_dot_v,
-            k,
-            jt: &self.jt,
-            jt_dot_v: &self.jt_dot_v,
-            u: &self.u,
-            m,
+        macro_rules! input {
+            () => {
+                ProjectionInput {
+                    mass_matrix: self.data.mass_matrix(),
+                    bias: self.data.bias(),
+                    gravity: self.data.gravity(),
+                    jc: &self.jc,
+                    jc_dot_v: &self.jc_dot_v,
+                    k,
+                    jt: &self.jt,
+                    jt_dot_v: &self.jt_dot_v,
+                    u: &self.u,
+                    m,
+                }
+            };
+        }
+        // The direct route does not read g(q) (stale here); the general route gets it first.
+        let status = match self.projection.solve_direct(&input!()) {
+            Some(status) => status,
+            None => {
+                refresh_gravity(&self.model, &mut self.data);
+                self.projection.solve_general(&input!())
+            }
         };
-        let status = self.projection.solve(&inp);
         self.out.stance = stance;
         if let SolveStatus::Failed(_) = status {
             self.out.status = WbosStatus {

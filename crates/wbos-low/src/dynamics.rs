@@ -86,7 +86,8 @@ impl DynamicsData {
         &self.bias
     }
 
-    /// `g(q)` from the last [`gravity_forces`] or [`compute_all_terms`] [N, N·m].
+    /// `g(q)` from the last [`gravity_forces`] or [`compute_all_terms`] [N, N·m] (a controller tick refreshes it
+    /// only when it takes the general route, see `WbosController::dynamics`).
     pub fn gravity(&self) -> &DVector<f64> {
         &self.gravity
     }
@@ -289,6 +290,14 @@ pub fn rnea<'a>(
 
 /// Bias and gravity from velocity data already in `data` (poses, `vel`, `drift`).
 fn bias_and_gravity(model: &RobotModel, data: &mut DynamicsData) {
+    bias_only(model, data);
+    gravity_from_bias_pass(model, data);
+}
+
+/// Bias `b + g` from velocity data already in `data` (poses, `vel`, `drift`); leaves the gravity
+/// accelerations in `grav_acc` for [`gravity_from_bias_pass`]. Each body's force is
+/// `I (a_drift + a_g) + v ×* I v`: gravity as a fictitious base acceleration, one inertia product.
+fn bias_only(model: &RobotModel, data: &mut DynamicsData) {
     let g_base = data.world[0].rot.transpose() * (-model.gravity());
     data.grav_acc[0] = Motion {
         ang: Vector3::zeros(),
@@ -301,16 +310,20 @@ fn bias_and_gravity(model: &RobotModel, data: &mut DynamicsData) {
         }
         let ib = &model.bodies[b].inertia;
         let vb = &data.vel[b];
-        let fg = ib.mul_motion(&data.grav_acc[b]);
-        data.force_g[b] = fg;
         data.force[b] = ib
-            .mul_motion(&data.drift[b])
-            .add(&vb.cross_force(&ib.mul_motion(vb)))
-            .add(&fg);
+            .mul_motion(&data.drift[b].add(&data.grav_acc[b]))
+            .add(&vb.cross_force(&ib.mul_motion(vb)));
     }
     backward_forces(model, &data.local, &mut data.force);
-    backward_forces(model, &data.local, &mut data.force_g);
     write_generalized(model, &data.force, &mut data.bias);
+}
+
+/// Gravity `g(q)` from the gravity accelerations that [`bias_only`] left in `data`.
+fn gravity_from_bias_pass(model: &RobotModel, data: &mut DynamicsData) {
+    for b in 0..model.n_bodies() {
+        data.force_g[b] = model.bodies[b].inertia.mul_motion(&data.grav_acc[b]);
+    }
+    backward_forces(model, &data.local, &mut data.force_g);
     write_generalized(model, &data.force_g, &mut data.gravity);
 }
 
@@ -424,6 +437,26 @@ pub fn compute_all_terms(
     bias_and_gravity(model, data);
     com_impl(model, data, true);
     Ok(())
+}
+
+/// [`compute_all_terms`] without the gravity vector, which a controller tick needs only on the general
+/// route of the projection: afterwards [`DynamicsData::gravity`] is stale until [`refresh_gravity`].
+pub(crate) fn compute_tick_terms(
+    model: &RobotModel,
+    data: &mut DynamicsData,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<(), DynamicsError> {
+    kinematics(model, data, q, v)?;
+    crba_impl(model, data);
+    bias_only(model, data);
+    com_impl(model, data, true);
+    Ok(())
+}
+
+/// Fills [`DynamicsData::gravity`] after [`compute_tick_terms`] (same `q`).
+pub(crate) fn refresh_gravity(model: &RobotModel, data: &mut DynamicsData) {
+    gravity_from_bias_pass(model, data);
 }
 
 fn check_link(model: &RobotModel, link: LinkId) -> Result<(usize, Pose), DynamicsError> {

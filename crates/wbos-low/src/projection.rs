@@ -301,6 +301,16 @@ impl Projection {
     /// Runs Eq. 40–42 and the torque law; returns the status (also stored in `self.status`). On failure the
     /// torques are left as they were.
     pub fn solve(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
+        match self.solve_direct(inp) {
+            Some(status) => status,
+            None => self.solve_general(inp),
+        }
+    }
+
+    /// The direct route alone (module [`crate::direct`]), when `direct_route` is on: `Some(status)` when it
+    /// solved, `None` when it declined (nothing changed then; [`Self::solve_general`] solves). It does not
+    /// read `inp.gravity`.
+    pub fn solve_direct(&mut self, inp: &ProjectionInput<'_>) -> Option<SolveStatus> {
         if self.settings.direct_route && self.fits(inp) {
             let na = self.actuated.len();
             if let Some(internal) = self.direct.solve(
@@ -320,9 +330,15 @@ impl Projection {
                         rank: na - internal,
                     }
                 };
-                return self.status;
+                return Some(self.status);
             }
         }
+        None
+    }
+
+    /// The general (operational-space) route of Eq. 40–42 alone, whatever `direct_route` says; returns
+    /// the status (also stored in `self.status`). On failure the torques are left as they were.
+    pub fn solve_general(&mut self, inp: &ProjectionInput<'_>) -> SolveStatus {
         self.status = self.solve_inner(inp);
         if !matches!(self.status, SolveStatus::Failed(_)) {
             self.route = Route::OperationalSpace;

@@ -336,3 +336,53 @@ fn foot_jacobian(m: &RobotModel, d: &DynamicsData, link: &str) -> nalgebra::DMat
     wbos_low::point_jacobian(m, d, id, &Vector3::zeros(), &mut j).expect("jacobian");
     j
 }
+
+/// The controller computes `g(q)` only for ticks on the general route (the direct route does not read it):
+/// there the gravity vector it hands the projection must be that of `q`, by an independent computation
+/// (`gravity_forces`, RNEA at zero velocity), on random states with the direct route off, and on a state
+/// where the direct route declines (straight knee) right after ticks it solved on other states.
+#[test]
+fn the_general_route_reads_the_gravity_vector_of_the_tick() {
+    let m = model("biped.urdf");
+    let mut r = Rng(11);
+    let settings = WbosSettings::default();
+    let mut general = WbosController::new(&m, with_route(&settings, false)).expect("general");
+    let mut direct = WbosController::new(&m, settings).expect("direct");
+    let mut fresh = DynamicsData::new(&m);
+    let g_of = |fresh: &mut DynamicsData, q: &DVector<f64>| {
+        wbos_low::dynamics::gravity_forces(&m, fresh, q)
+            .expect("gravity")
+            .clone()
+    };
+    for _ in 0..20 {
+        let (q, v) = state(&m, &mut r);
+        let t = targets(&mut r);
+        general.compute(&q, &v, Support::Left, &t);
+        assert_eq!(general.projection().route, Route::OperationalSpace);
+        let g = g_of(&mut fresh, &q);
+        let e = rel(
+            general.dynamics().gravity().as_slice(),
+            g.as_slice(),
+            m.nv(),
+        );
+        assert!(e < 1e-12, "stale gravity on the general route: {e:e}");
+        direct.compute(&q, &v, Support::Left, &t);
+    }
+    // Straight legs, the pose of the sweep's end: the direct route declines, the general route damps, with
+    // the gravity of this q.
+    let mut q = m.neutral_q();
+    q[2] = 0.81;
+    q[6] = 1.0;
+    let hold = TaskTargets {
+        com_height: ScalarTarget::hold(0.8),
+        ..TaskTargets::default()
+    };
+    direct.compute(&q, &DVector::zeros(m.nv()), Support::Left, &hold);
+    assert_eq!(direct.projection().route, Route::OperationalSpace);
+    let g = g_of(&mut fresh, &q);
+    let e = rel(direct.dynamics().gravity().as_slice(), g.as_slice(), m.nv());
+    assert!(
+        e < 1e-12,
+        "stale gravity after the direct route declined: {e:e}"
+    );
+}
