@@ -185,13 +185,18 @@ impl DirectSolve {
         let mut r = 0;
         for &d in &self.passive {
             let row = &mut self.a[r * w..(r + 1) * w];
+            let mut big = 0.0f64;
             for (x, &c) in row[..k].iter_mut().zip(&jc[d * ldc..d * ldc + k]) {
                 *x = -c;
+                big = max_abs(big, c);
             }
-            row[k..n].copy_from_slice(&ma[d * ldm..d * ldm + nv]);
+            for (x, &c) in row[k..n].iter_mut().zip(&ma[d * ldm..d * ldm + nv]) {
+                *x = c;
+                big = max_abs(big, c);
+            }
             row[n] = -inp.bias[d];
             row[n + 1..n + 1 + PAD].copy_from_slice(&[0.0; PAD]);
-            scale_row(&mut row[..=n]);
+            scale_row(&mut row[..=n], big);
             r += 1;
         }
         for p in 0..k {
@@ -354,22 +359,27 @@ const FREE_TOL: f64 = 1e-10;
 /// never read): row `i` of the column-major Jacobian `(j, ld, i)`, the right-hand side, [`PAD`] zeros; then
 /// scaled (`scale_row`).
 fn kinematic_row(row: &mut [f64], nv: usize, (j, ld, i): (&[f64], usize, usize), rhs: f64) {
+    let mut big = 0.0f64;
     for (c, x) in row[..nv].iter_mut().enumerate() {
-        *x = j[c * ld + i];
+        let v = j[c * ld + i];
+        *x = v;
+        big = max_abs(big, v);
     }
     row[nv] = rhs;
     row[nv + 1..nv + 1 + PAD].copy_from_slice(&[0.0; PAD]);
-    scale_row(&mut row[..=nv]);
+    scale_row(&mut row[..=nv], big);
 }
 
-/// Divides a row (coefficients, then the right-hand side last) by its largest coefficient, when that is
-/// finite and not zero: the scaled pivoting of [`DirectSolve::eliminate`]. A NaN is passed over here; it
-/// reaches the solution, which is checked.
-fn scale_row(row: &mut [f64]) {
-    let n = row.len() - 1;
-    let big = row[..n]
-        .iter()
-        .fold(0.0f64, |b, x| if x.abs() > b { x.abs() } else { b });
+/// `max(b, |x|)`, passing over a NaN `x`.
+#[inline]
+fn max_abs(b: f64, x: f64) -> f64 {
+    if x.abs() > b { x.abs() } else { b }
+}
+
+/// Divides a row (coefficients, then the right-hand side last) by its largest coefficient `big`, when that
+/// is finite and not zero: the scaled pivoting of [`DirectSolve::eliminate`]. A NaN is passed over (by
+/// [`max_abs`]); it reaches the solution, which is checked.
+fn scale_row(row: &mut [f64], big: f64) {
     if big > 0.0 && big.is_finite() {
         let scale = 1.0 / big;
         for x in row {

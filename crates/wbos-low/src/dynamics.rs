@@ -157,12 +157,20 @@ fn poses(
         let body = &model.bodies[b];
         let qj = q[7 + j];
         let pl = &body.placement;
-        let local = match joint.kind {
-            JointKind::Prismatic => Pose {
+        let local = match (joint.kind, body.unrotated) {
+            (JointKind::Prismatic, true) => Pose {
+                rot: pl.rot,
+                trans: pl.trans + joint.axis * qj,
+            },
+            (JointKind::Prismatic, false) => Pose {
                 rot: pl.rot,
                 trans: pl.trans + pl.rot * (joint.axis * qj),
             },
-            _ => Pose {
+            (_, true) => Pose {
+                rot: axis_angle(&joint.axis, qj),
+                trans: pl.trans,
+            },
+            (_, false) => Pose {
                 rot: pl.rot * axis_angle(&joint.axis, qj),
                 trans: pl.trans,
             },

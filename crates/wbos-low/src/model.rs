@@ -74,6 +74,9 @@ pub(crate) struct Body {
     pub parent: Option<usize>,
     /// `X_parent_joint`: placement of the joint frame in the parent body frame at zero joint position.
     pub placement: Pose,
+    /// `placement.rot` is exactly the identity (a joint origin without rotation, the common case): the
+    /// forward kinematics then skips its product.
+    pub unrotated: bool,
     /// Spatial inertia in the body frame.
     pub inertia: SpatialInertia,
 }
@@ -356,6 +359,7 @@ impl RobotModel {
         let mut bodies = vec![Body {
             parent: None,
             placement: Pose::identity(),
+            unrotated: true,
             inertia: SpatialInertia::zero(),
         }];
         let mut links: Vec<Option<LinkInfo>> = vec![None; robot.links.len()];
@@ -404,9 +408,11 @@ impl RobotModel {
                     effort: j.limit.effort,
                     velocity: j.limit.velocity,
                 });
+                let placement = parent_info.offset.compose(&origin);
                 bodies.push(Body {
                     parent: Some(parent_info.body),
-                    placement: parent_info.offset.compose(&origin),
+                    unrotated: placement.rot == Matrix3::identity(),
+                    placement,
                     inertia: SpatialInertia::zero(),
                 });
                 LinkInfo {
