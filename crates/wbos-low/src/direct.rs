@@ -102,7 +102,12 @@ impl DirectSolve {
     ) -> Option<usize> {
         let (k, m, na) = (inp.k, inp.m, actuated.len());
         let n = nv + k;
-        if m > na || na - m > 1 || self.passive.len() + na != nv || n + 1 > self.width {
+        if m > na
+            || na - m > 1
+            || self.passive.len() + na != nv
+            || nv < BASE_DOFS
+            || n + 1 > self.width
+        {
             return None;
         }
         let internal = na - m;
@@ -117,6 +122,8 @@ impl DirectSolve {
         let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
         // Undo the column order of the forces: column p holds force f_order[p].
         let (f, q) = self.x[..n].split_at_mut(k);
+        // The q̈ columns hold the joints, then the base (`assemble`): back to the order of v.
+        q.rotate_right(BASE_DOFS);
         let fnull = &mut self.null[..k];
         let (f_true, fnull_true) = self.forces[..2 * k].split_at_mut(k);
         for (p, &o) in self.f_order[..k].iter().enumerate() {
@@ -179,8 +186,10 @@ impl DirectSolve {
             inp.jc.as_slice(),
             inp.jt.as_slice(),
         );
-        // Columns: f first, then q̈. Only the unactuated rows have f terms, and only they take part in the
-        // first k pivots; the force columns of the other rows are never read (nor written here).
+        // Columns: f first, then q̈ with the joints before the base (v's order turned by BASE_DOFS): the
+        // elimination then fills in less (on the bench states 185 instead of 255 block updates in single
+        // support, 173 instead of 261 in double). Only the unactuated rows have f terms, and only they take
+        // part in the first k pivots; the force columns of the other rows are never read (nor written here).
         // Each row is followed by PAD zeros: the block updates of `pivot_step` run into them.
         let mut r = 0;
         for &d in &self.passive {
@@ -190,7 +199,13 @@ impl DirectSolve {
                 *x = -c;
                 big = max_abs(big, c);
             }
-            for (x, &c) in row[k..n].iter_mut().zip(&ma[d * ldm..d * ldm + nv]) {
+            let a_d = &ma[d * ldm..d * ldm + nv];
+            let (joints, base) = row[k..n].split_at_mut(nv - BASE_DOFS);
+            for (x, &c) in joints.iter_mut().zip(&a_d[BASE_DOFS..]) {
+                *x = c;
+                big = max_abs(big, c);
+            }
+            for (x, &c) in base.iter_mut().zip(&a_d[..BASE_DOFS]) {
                 *x = c;
                 big = max_abs(big, c);
             }
@@ -356,11 +371,17 @@ impl DirectSolve {
 const FREE_TOL: f64 = 1e-10;
 
 /// The `q̈` part of a contact or task row (`row` starts at the first `q̈` column; the force columns are
-/// never read): row `i` of the column-major Jacobian `(j, ld, i)`, the right-hand side, [`PAD`] zeros; then
-/// scaled (`scale_row`).
+/// never read): row `i` of the column-major Jacobian `(j, ld, i)` with the joints' columns before the
+/// base's, the right-hand side, [`PAD`] zeros; then scaled (`scale_row`).
 fn kinematic_row(row: &mut [f64], nv: usize, (j, ld, i): (&[f64], usize, usize), rhs: f64) {
     let mut big = 0.0f64;
-    for (c, x) in row[..nv].iter_mut().enumerate() {
+    let (joints, base) = row[..nv].split_at_mut(nv - BASE_DOFS);
+    for (c, x) in joints.iter_mut().enumerate() {
+        let v = j[(BASE_DOFS + c) * ld + i];
+        *x = v;
+        big = max_abs(big, v);
+    }
+    for (c, x) in base.iter_mut().enumerate() {
         let v = j[c * ld + i];
         *x = v;
         big = max_abs(big, v);
@@ -390,6 +411,9 @@ fn scale_row(row: &mut [f64], big: f64) {
 
 /// Zeros after each row's right-hand side, enough to complete its last block of [`LANES`] [-].
 const PAD: usize = LANES - 1;
+
+/// Velocities of the floating base, first in `v` and last among the system's `q̈` columns [-].
+const BASE_DOFS: usize = 6;
 
 /// Doubles per block of a row (two SSE2 or one AVX register) [-].
 const LANES: usize = 4;
