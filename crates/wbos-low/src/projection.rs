@@ -95,7 +95,7 @@ pub struct ProjectionSettings {
     /// constrained dynamics, without `Φ`, `μ*`, `p*`. Default true.
     pub direct_route: bool,
     /// The direct route declines (and the general route solves) when a scaled pivot of its
-    /// elimination is below this fraction of the largest [-]. Range (0, 1e-2]; default 1e-4, chosen so that
+    /// elimination is below this fraction of the largest [-]. Range (0, 1e-2]; default 3e-4, chosen so that
     /// it declines every state the general route damps (test `direct_route`).
     pub direct_pivot_tol: f64,
 }
@@ -107,7 +107,7 @@ impl Default for ProjectionSettings {
             singular_threshold: 1e-10,
             damping: 1e-6,
             direct_route: true,
-            direct_pivot_tol: 1e-4,
+            direct_pivot_tol: 3e-4,
         }
     }
 }
