@@ -283,9 +283,8 @@ impl DirectSolve {
         for c in k..n {
             let r = nf + (c - k);
             let (mut bi, mut best) = (r, 0.0f64);
-            let cand = self.a[r * w + c..].iter().step_by(w).take(rows - r);
-            for (i, x) in cand.enumerate() {
-                let v = x.abs();
+            for (i, row) in self.a[r * w..rows * w].chunks_exact(w).enumerate() {
+                let v = row[c].abs();
                 if v > best {
                     (bi, best) = (r + i, v);
                 }

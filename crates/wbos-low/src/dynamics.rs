@@ -306,16 +306,14 @@ fn bias_and_gravity(model: &RobotModel, data: &mut DynamicsData) {
 /// accelerations in `grav_acc` for [`gravity_from_bias_pass`]. Each body's force is
 /// `I (a_drift + a_g) + v ×* I v`: gravity as a fictitious base acceleration, one inertia product.
 fn bias_only(model: &RobotModel, data: &mut DynamicsData) {
-    let g_base = data.world[0].rot.transpose() * (-model.gravity());
-    data.grav_acc[0] = Motion {
-        ang: Vector3::zeros(),
-        lin: g_base,
-    };
+    let up = -model.gravity();
     for b in 0..model.n_bodies() {
-        if b > 0 {
-            let parent = model.bodies[b].parent.unwrap_or(0);
-            data.grav_acc[b] = data.grav_acc[parent].parent_to_child(&data.local[b]);
-        }
+        // The base's fictitious acceleration −g, a pure translation, seen in body b: `R_world_bᵀ (−g)`
+        // (what propagating it through the tree gives, without the chain of transforms).
+        data.grav_acc[b] = Motion {
+            ang: Vector3::zeros(),
+            lin: data.world[b].rot.transpose() * up,
+        };
         let ib = &model.bodies[b].inertia;
         let vb = &data.vel[b];
         data.force[b] = ib
