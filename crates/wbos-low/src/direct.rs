@@ -29,6 +29,13 @@
 //! `τ = τ₀ + α z`, `f ← f + α Δf`, `α = −zᵀ τ₀ / zᵀ z`. About `(nv + k)³ / 3` multiply-adds: no Cholesky of
 //! `A`, no Gram matrix, no `Φ` and no pseudo-inverse.
 //!
+//! **Layout, for speed.** Rows are stored row-major, divided by their largest coefficient as they are written
+//! (explicit scaling: the pivot search compares plain magnitudes), and padded to whole blocks of four
+//! doubles, so that a row update runs block by block from the block that holds the pivot's next column (the
+//! entries it also touches on the left are already eliminated and never read again). The `q̈` columns hold
+//! the joints first and the base last: the base's rows of `A` are dense, and eliminating them last fills in
+//! less (185 instead of 255 block updates on the bench state in single support, 173 instead of 261 in double).
+//!
 //! **When it declines.** A small scaled pivot of the elimination (below `pivot_tol` of the largest)
 //! means the tasks are nearly dependent (`J W` near singular, e.g. straight knees), where the projection
 //! damps `Λ*`: the direct route then returns `false` and the caller takes the general route, which decides
