@@ -281,7 +281,14 @@ impl WbosController {
 
     /// `J_task[m] · v`.
     fn row_dot_v(&self, m: usize, v: &DVector<f64>) -> f64 {
-        (0..v.len()).map(|c| self.jt[(m, c)] * v[c]).sum()
+        // Row m of the column-major J: every ld-th entry from m.
+        let ld = self.jt.nrows();
+        self.jt.as_slice()[m..]
+            .iter()
+            .step_by(ld)
+            .zip(v.as_slice())
+            .map(|(&j, &x)| j * x)
+            .sum()
     }
 
     /// Stores task `m`'s drift, errors and feedback `u = ẍ_des + K_p e + K_d ė` (Eq. 44).
@@ -330,7 +337,11 @@ impl WbosController {
         self.prepared = false;
         if q.len() != self.model.nq()
             || v.len() != self.model.nv()
-            || !q.iter().chain(v.iter()).all(|x| x.is_finite())
+            || !q
+                .as_slice()
+                .iter()
+                .chain(v.as_slice())
+                .all(|x| x.is_finite())
         {
             return Err(FailReason::NonFinite);
         }
