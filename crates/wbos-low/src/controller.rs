@@ -15,15 +15,24 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use thiserror::Error;
 
 use crate::dynamics::{
-    DynamicsData, compute_tick_terms, point_jacobian, point_jacobian_dot_v, point_position,
-    refresh_gravity,
+    DynamicsData, compute_tick_terms, point_jacobian, point_jacobian_dot_v,
+    point_jacobian_linear_into, point_position, refresh_gravity,
 };
-use crate::error::SettingsError;
+use crate::error::{DynamicsError, SettingsError};
 use crate::model::{LinkId, RobotModel};
 use crate::projection::{FailReason, Projection, ProjectionInput, ProjectionSettings, SolveStatus};
 use crate::tasks::{TaskGains, TaskTargets, roll_pitch_yaw, torso_orientation_error, yaw_rotation};
 
 mod yaw;
+
+/// Which matrix [`WbosController::linear_rows`] writes, and from which row.
+#[derive(Clone, Copy)]
+enum Rows {
+    /// Rows of the contact Jacobian `J_c`.
+    Contact(usize),
+    /// Rows of the task Jacobian `J`.
+    Task(usize),
+}
 
 /// The most tasks of one tick: CoM height, torso pitch, roll, swing foot x, y, z, and with the yaw tasks on
 /// torso yaw and swing-foot yaw.
@@ -279,6 +288,27 @@ impl WbosController {
         .unwrap_or_else(|_| Vector3::zeros())
     }
 
+    /// The linear rows of `foot`'s point Jacobian (the contact point's world velocity) into three rows of
+    /// `J_c` or `J`. With `whole`, through the full 6 × nv Jacobian in `jfoot`, whose angular z row the yaw
+    /// rows read afterwards; otherwise written in place.
+    fn linear_rows(&mut self, foot: LinkId, whole: bool, rows: Rows) -> Result<(), DynamicsError> {
+        let cp = self.settings.contact_point;
+        let (dst, row0) = match rows {
+            Rows::Contact(r) => (&mut self.jc, r),
+            Rows::Task(r) => (&mut self.jt, r),
+        };
+        if !whole {
+            return point_jacobian_linear_into(&self.model, &self.data, foot, &cp, dst, row0);
+        }
+        point_jacobian(&self.model, &self.data, foot, &cp, &mut self.jfoot)?;
+        let ld = dst.nrows();
+        let (d, jf) = (dst.as_mut_slice(), self.jfoot.as_slice());
+        for (c, col) in jf.chunks_exact(6).enumerate() {
+            d[c * ld + row0..c * ld + row0 + 3].copy_from_slice(&col[..3]);
+        }
+        Ok(())
+    }
+
     /// `J_task[m] · v`.
     fn row_dot_v(&self, m: usize, v: &DVector<f64>) -> f64 {
         // Row m of the column-major J: every ld-th entry from m.
@@ -381,16 +411,15 @@ impl WbosController {
         let yaw_rows = self.settings.yaw_tasks || (self.settings.yaw_contact && feet.len() == 1);
         let k = if yaw_rows { 4 * feet.len() } else { n_lin };
         for (n, &foot) in feet_arr.iter().take(feet.len()).enumerate() {
-            if point_jacobian(&self.model, &self.data, foot, &cp, &mut self.jfoot).is_err() {
+            // Rows 3n..3n + 3 of J_c: the linear rows of the foot's point Jacobian, and with the yaw rows
+            // the whole Jacobian (its angular z row too) through `jfoot`.
+            if self
+                .linear_rows(foot, yaw_rows, Rows::Contact(3 * n))
+                .is_err()
+            {
                 return self.fail(FailReason::NonFinite, stance);
             }
             let jdv = point_jacobian_dot_v(&self.model, &self.data, foot, &cp).unwrap_or_default();
-            // Rows 3n..3n + 3 of the column-major J_c: three contiguous entries per column.
-            let ldc = self.jc.nrows();
-            let (jc, jf) = (self.jc.as_mut_slice(), self.jfoot.as_slice());
-            for c in 0..nv {
-                jc[c * ldc + 3 * n..c * ldc + 3 * n + 3].copy_from_slice(&jf[6 * c..6 * c + 3]);
-            }
             for r in 0..3 {
                 self.jc_dot_v[3 * n + r] = jdv[r];
             }
@@ -452,17 +481,14 @@ impl WbosController {
                 } else {
                     self.left
                 };
-                if point_jacobian(&self.model, &self.data, swing, &cp, &mut self.jfoot).is_err() {
+                let whole = self.settings.yaw_tasks;
+                if self.linear_rows(swing, whole, Rows::Task(m)).is_err() {
                     return self.fail(FailReason::NonFinite, stance);
                 }
                 let jdv =
                     point_jacobian_dot_v(&self.model, &self.data, swing, &cp).unwrap_or_default();
                 let p = point_position(&self.model, &self.data, swing, &cp).unwrap_or_default();
                 let t = targets.swing_foot;
-                let (jt, jf) = (self.jt.as_mut_slice(), self.jfoot.as_slice());
-                for c in 0..nv {
-                    jt[c * ldt + m..c * ldt + m + 3].copy_from_slice(&jf[6 * c..6 * c + 3]);
-                }
                 for i in 0..3 {
                     let pv = self.row_dot_v(m, v);
                     self.set_task(

@@ -494,6 +494,54 @@ pub fn point_jacobian(
     // Column-major 6 × nv: column c is `o[6 c..6 c + 6]`. Columns of joints off the link's path stay 0.
     let o = out.as_mut_slice();
     o[36..].fill(0.0);
+    point_jacobian_columns(model, data, body, &offset, p_link, |c, lin, ang| {
+        let col = &mut o[6 * c..6 * c + 6];
+        col[..3].copy_from_slice(lin);
+        col[3..].copy_from_slice(ang);
+    });
+    Ok(())
+}
+
+/// The linear rows of [`point_jacobian`] (the world velocity of the point), written into rows
+/// `row0..row0 + 3` of `out` (any number of rows ≥ `row0 + 3`, nv columns): what a controller's task or
+/// contact rows need, without the angular rows and without a copy.
+pub fn point_jacobian_linear_into(
+    model: &RobotModel,
+    data: &DynamicsData,
+    link: LinkId,
+    p_link: &Vector3<f64>,
+    out: &mut DMatrix<f64>,
+    row0: usize,
+) -> Result<(), DynamicsError> {
+    let (body, offset) = check_link(model, link)?;
+    let ld = out.nrows();
+    if row0 + 3 > ld || out.ncols() != model.nv() {
+        return Err(DynamicsError::DimensionMismatch {
+            what: "linear jacobian rows (row0 + 3 ≤ rows, nv columns)",
+            expected: (row0 + 3) * model.nv(),
+            got: out.len(),
+        });
+    }
+    let o = out.as_mut_slice();
+    for col in o[6 * ld..].chunks_exact_mut(ld) {
+        col[row0..row0 + 3].copy_from_slice(&[0.0; 3]);
+    }
+    point_jacobian_columns(model, data, body, &offset, p_link, |c, lin, _| {
+        o[c * ld + row0..c * ld + row0 + 3].copy_from_slice(lin);
+    });
+    Ok(())
+}
+
+/// The columns of the world-aligned point Jacobian that are not identically zero, as `put(column, linear
+/// [3], angular [3])`: the joints on the path from `body` to the base, then the six base columns.
+fn point_jacobian_columns(
+    model: &RobotModel,
+    data: &DynamicsData,
+    body: usize,
+    offset: &Pose,
+    p_link: &Vector3<f64>,
+    mut put: impl FnMut(usize, &[f64], &[f64]),
+) {
     let p_world = data.world[body].transform_point(&offset.transform_point(p_link));
     let joints = model.joints();
     let mut b = body;
@@ -505,9 +553,7 @@ pub fn point_jacobian(
             JointKind::Prismatic => (axis_w, Vector3::zeros()),
             _ => (axis_w.cross(&(p_world - w.trans)), axis_w),
         };
-        let col = &mut o[6 * (6 + j)..6 * (7 + j)];
-        col[..3].copy_from_slice(lin.as_slice());
-        col[3..].copy_from_slice(ang.as_slice());
+        put(6 + j, lin.as_slice(), ang.as_slice());
         b = model.bodies[b].parent.unwrap_or(0);
     }
     let base = &data.world[0];
@@ -516,14 +562,9 @@ pub fn point_jacobian(
     let (rs, ls) = (r.as_slice(), lin_w.as_slice());
     for c in 0..3 {
         // Base translation (column c) and base rotation (column 3 + c), body-frame velocities.
-        let col = &mut o[6 * c..6 * c + 6];
-        col[..3].copy_from_slice(&rs[3 * c..3 * c + 3]);
-        col[3..].fill(0.0);
-        let col = &mut o[6 * (3 + c)..6 * (3 + c) + 6];
-        col[..3].copy_from_slice(&ls[3 * c..3 * c + 3]);
-        col[3..].copy_from_slice(&rs[3 * c..3 * c + 3]);
+        put(c, &rs[3 * c..3 * c + 3], &[0.0; 3]);
+        put(3 + c, &ls[3 * c..3 * c + 3], &rs[3 * c..3 * c + 3]);
     }
-    Ok(())
 }
 
 /// World-aligned Jacobian into the workspace's own 6 × nv buffer (convenience form of [`point_jacobian`]).

@@ -35,7 +35,8 @@ pub use controller::{
 pub use dynamics::{
     DynamicsData, bias_forces, center_of_mass, com_jacobian, compute_all_terms, crba,
     forward_kinematics, gravity_forces, kinematics, link_rotation, point_jacobian,
-    point_jacobian_dot_v, point_jacobian_in_data, point_position, point_velocity, rnea,
+    point_jacobian_dot_v, point_jacobian_in_data, point_jacobian_linear_into, point_position,
+    point_velocity, rnea,
 };
 pub use error::{DynamicsError, ModelError, SettingsError};
 pub use foot_placement::{

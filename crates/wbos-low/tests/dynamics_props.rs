@@ -169,6 +169,7 @@ proptest! {
         let mut jac = DMatrix::zeros(6, 14);
         let mut jp = DMatrix::zeros(6, 14);
         let mut jm = DMatrix::zeros(6, 14);
+        let mut lin5 = DMatrix::from_element(5, 14, 7.0);
         for l in 0..m.link_names().len() {
             let id = LinkId(l);
             wbos_low::kinematics(&m, &mut d, &qp, &v).unwrap();
@@ -181,6 +182,17 @@ proptest! {
             wbos_low::point_jacobian(&m, &d, id, &point, &mut jm).unwrap();
             wbos_low::kinematics(&m, &mut d, &q, &v).unwrap();
             wbos_low::point_jacobian(&m, &d, id, &point, &mut jac).unwrap();
+            // The linear rows written in place (rows 2..5 of a 5-row buffer reused across links, rows 0..2
+            // a sentinel): the same numbers as rows 0..3 of the full Jacobian, bit for bit, and nothing else
+            // touched.
+            wbos_low::point_jacobian_linear_into(&m, &d, id, &point, &mut lin5, 2).unwrap();
+            for c in 0..14 {
+                for i in 0..3 {
+                    prop_assert_eq!(lin5[(2 + i, c)].to_bits(), jac[(i, c)].to_bits(), "link {} col {}", l, c);
+                }
+                prop_assert!(lin5[(0, c)] == 7.0 && lin5[(1, c)] == 7.0, "rows above row0 touched");
+            }
+            prop_assert!(wbos_low::point_jacobian_linear_into(&m, &d, id, &point, &mut lin5, 3).is_err());
             let jv = &jac * &v;
             let fd_lin = (pp - pm) / (2.0 * H);
             let fd_ang = fd_omega(&rp, &rm, H);
