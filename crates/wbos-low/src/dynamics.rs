@@ -438,10 +438,8 @@ pub fn compute_all_terms(
     q: &DVector<f64>,
     v: &DVector<f64>,
 ) -> Result<(), DynamicsError> {
-    kinematics(model, data, q, v)?;
-    crba_impl(model, data);
-    bias_and_gravity(model, data);
-    com_impl(model, data, true);
+    compute_tick_terms(model, data, q, v)?;
+    refresh_gravity(model, data);
     Ok(())
 }
 
