@@ -197,6 +197,10 @@ impl DirectSolve {
         // elimination then fills in less (on the bench states 185 instead of 255 block updates in single
         // support, 173 instead of 261 in double). Only the unactuated rows have f terms, and only they take
         // part in the first k pivots; the force columns of the other rows are never read (nor written here).
+        // In double support (k = 6) the first q̈ pivot's block updates reach back to force columns 4 and 5
+        // of the rows below: dead entries that hold rounding residuals (1e-20 to 5e-17 over 200k random
+        // double-support ticks, measured), far from both overflow and the subnormals that would slow the
+        // arithmetic.
         // Each row is followed by PAD zeros: the block updates of `pivot_step` run into them.
         let mut r = 0;
         for &d in &self.passive {
