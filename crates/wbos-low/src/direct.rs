@@ -210,6 +210,8 @@ impl DirectSolve {
                 *x = -c;
                 big = max_abs(big, c);
             }
+            // The column order of `kinematic_row`, from a contiguous row of A (a closure shared by both
+            // measured 0.25–0.44k instructions a tick more: bounds checks on this side).
             let a_d = &ma[d * ldm..d * ldm + nv];
             let (joints, base) = row[k..n].split_at_mut(nv - BASE_DOFS);
             for (x, &c) in joints.iter_mut().zip(&a_d[BASE_DOFS..]) {

@@ -299,11 +299,11 @@ pub fn rnea<'a>(
 /// Bias and gravity from velocity data already in `data` (poses, `vel`, `drift`).
 fn bias_and_gravity(model: &RobotModel, data: &mut DynamicsData) {
     bias_only(model, data);
-    gravity_from_bias_pass(model, data);
+    refresh_gravity(model, data);
 }
 
 /// Bias `b + g` from velocity data already in `data` (poses, `vel`, `drift`); leaves the gravity
-/// accelerations in `grav_acc` for [`gravity_from_bias_pass`]. Each body's force is
+/// accelerations in `grav_acc` for [`refresh_gravity`]. Each body's force is
 /// `I (a_drift + a_g) + v ×* I v`: gravity as a fictitious base acceleration, one inertia product.
 fn bias_only(model: &RobotModel, data: &mut DynamicsData) {
     let up = -model.gravity();
@@ -324,8 +324,9 @@ fn bias_only(model: &RobotModel, data: &mut DynamicsData) {
     write_generalized(model, &data.force, &mut data.bias);
 }
 
-/// Gravity `g(q)` from the gravity accelerations that [`bias_only`] left in `data`.
-fn gravity_from_bias_pass(model: &RobotModel, data: &mut DynamicsData) {
+/// Fills [`DynamicsData::gravity`], `g(q)`, from the gravity accelerations that [`bias_only`] left in
+/// `data` (after [`compute_tick_terms`] or a bias pass at the same `q`).
+pub(crate) fn refresh_gravity(model: &RobotModel, data: &mut DynamicsData) {
     for b in 0..model.n_bodies() {
         data.force_g[b] = model.bodies[b].inertia.mul_motion(&data.grav_acc[b]);
     }
@@ -456,11 +457,6 @@ pub(crate) fn compute_tick_terms(
     bias_only(model, data);
     com_impl(model, data, true);
     Ok(())
-}
-
-/// Fills [`DynamicsData::gravity`] after [`compute_tick_terms`] (same `q`).
-pub(crate) fn refresh_gravity(model: &RobotModel, data: &mut DynamicsData) {
-    gravity_from_bias_pass(model, data);
 }
 
 fn check_link(model: &RobotModel, link: LinkId) -> Result<(usize, Pose), DynamicsError> {
