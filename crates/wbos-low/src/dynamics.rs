@@ -34,15 +34,15 @@ pub struct DynamicsData {
     acc: Vec<Motion>,
     force: Vec<Force>,
     force_g: Vec<Force>,
-    composite: Vec<SpatialInertia>,
-    mass_matrix: DMatrix<f64>,
+    pub(crate) composite: Vec<SpatialInertia>,
+    pub(crate) mass_matrix: DMatrix<f64>,
     tau: DVector<f64>,
-    bias: DVector<f64>,
+    pub(crate) bias: DVector<f64>,
     gravity: DVector<f64>,
     jacobian: DMatrix<f64>,
-    com: Vector3<f64>,
-    com_jacobian: DMatrix<f64>,
-    com_drift: Vector3<f64>,
+    pub(crate) com: Vector3<f64>,
+    pub(crate) com_jacobian: DMatrix<f64>,
+    pub(crate) com_drift: Vector3<f64>,
     subtree_moment: Vec<Vector3<f64>>,
     subtree_mass: Vec<f64>,
 }
@@ -455,7 +455,7 @@ pub(crate) fn compute_tick_terms(
     kinematics(model, data, q, v)?;
     crba_impl(model, data);
     bias_only(model, data);
-    com_impl(model, data, true);
+    crate::momentum::com_from_base_rows(model, data);
     Ok(())
 }
 

@@ -17,6 +17,7 @@ mod gram;
 pub mod linalg;
 pub mod load;
 pub mod model;
+mod momentum;
 pub mod projection;
 pub mod spatial;
 pub mod step_over;
