@@ -21,12 +21,24 @@
 //! - the contact constraints `J_c q̈ = −J̇_c v`;
 //! - the tasks `J q̈ = u − J̇ v`.
 //!
-//! That is `nv + k − (n_a − m)` equations in `nv + k` unknowns. Gaussian elimination with scaled pivoting (each row
-//! weighted by its largest coefficient) eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
+//! That is `nv + k − (n_a − m)` equations in `nv + k` unknowns.
+//!
+//! **The first contact's force, by the base's linear rows.** The first three contact rows are a point's world
+//! velocity, so their base-translation block `J_c[0..3, 0..3]` is `R_world_base`, and the base's three
+//! linear rows of the dynamics, `A_{0..2} q̈ + h_{0..2} = B f_{0..2} + Σ_{p ≥ 3} J_c[p, 0..2]ᵀ f_p` with
+//! `B = J_c[0..3, 0..3]ᵀ`, give `f_{0..2}` outright (Newton's law of the whole robot: it carries the weight and the momentum's rate).
+//! Substituting it into the other unactuated rows removes the first three force columns with multipliers
+//! `B⁻ᵀ J_c[0..3, i]`: no pivot search, and an orthogonal `B` that cannot lose precision. Single support is
+//! then left with no force column at all, double support with the second foot's three. `B` is inverted
+//! through its adjugate, and the route declines when `|det B|` is below `pivot_tol` of the cube of its largest
+//! entry (an input whose first contact rows are not a point's).
+//!
+//! The elimination of what is left uses scaled pivoting (each row
+//! weighted by its largest coefficient) and eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
 //! a force column with nothing left to pivot on (free: its particular value 0, and with it set to 1 and the
 //! right-hand side 0 the back substitution gives `(Δf, q̈ = 0)`), then the `q̈` columns with partial
 //! pivoting. Then `τ₀ = A_a q̈ + h_a − J_c,aᵀ f` (the actuated rows), and with an internal force
-//! `τ = τ₀ + α z`, `f ← f + α Δf`, `α = −zᵀ τ₀ / zᵀ z`. About `(nv + k)³ / 3` multiply-adds: no Cholesky of
+//! `τ = τ₀ + α z`, `f ← f + α Δf`, `α = −zᵀ τ₀ / zᵀ z`. About `(nv + k − 3)³ / 3` multiply-adds: no Cholesky of
 //! `A`, no Gram matrix, no `Φ` and no pseudo-inverse.
 //!
 //! **Layout, for speed.** Rows are stored row-major, divided by their largest coefficient as they are written
@@ -34,7 +46,8 @@
 //! doubles, so that a row update runs block by block from the block that holds the pivot's next column (the
 //! entries it also touches on the left are already eliminated and never read again). The `q̈` columns hold
 //! the joints first and the base last: the base's rows of `A` are dense, and eliminating them last fills in
-//! less (185 instead of 255 block updates on the bench state in single support, 173 instead of 261 in double).
+//! less (on the bench state, before the first contact's force was substituted, 185 instead of 255 block updates
+//! in single support, 173 instead of 261 in double; with the substitution 170 and 158).
 //!
 //! **When it declines.** A small scaled pivot of the elimination (below `pivot_tol` of the largest)
 //! means the tasks are nearly dependent (`J W` near singular, e.g. straight knees), where the projection
@@ -43,6 +56,8 @@
 //! `n_a − m > 1` (the yaw robot's double support). The test `tests/direct_route.rs` compares both routes on
 //! random states of three robots and checks, on sweeps to the straight knee, that the direct route declines
 //! every state the general route damps.
+
+use nalgebra::Vector3;
 
 use crate::projection::ProjectionInput;
 
@@ -56,9 +71,10 @@ pub struct DirectSolve {
     /// blocks.
     a: Vec<f64>,
     width: usize,
-    /// Solution `[f; q̈]` (forces in the pivoted column order until [`DirectSolve::solve`] restores it).
+    /// Solution `[f; q̈]` of the eliminated system: the forces left after the substitution (in the pivoted
+    /// column order), then `q̈` (joints first until [`DirectSolve::solve`] restores v's order).
     x: Vec<f64>,
-    /// The internal force `[Δf; 0]` when there is one (double support).
+    /// The internal force `[Δf; 0]` of the eliminated system when there is one (double support).
     null: Vec<f64>,
     /// `f_order[p]`: the contact row whose force column sits at column `p` after pivoting.
     f_order: Vec<usize>,
@@ -70,6 +86,9 @@ pub struct DirectSolve {
     z: Vec<f64>,
     /// `1 / pivot` of every pivot row.
     recip: Vec<f64>,
+    /// The base's three linear rows, unscaled, in the layout of `a`: the sources of the first contact
+    /// force's substitution (module docs).
+    base_rows: Vec<f64>,
 }
 
 impl DirectSolve {
@@ -88,6 +107,7 @@ impl DirectSolve {
             tau: vec![0.0; actuated.len()],
             z: vec![0.0; actuated.len()],
             recip: vec![0.0; n],
+            base_rows: vec![0.0; REDUCED * width],
         }
     }
 
@@ -108,44 +128,79 @@ impl DirectSolve {
         contact_force: &mut [f64],
     ) -> Option<usize> {
         let (k, m, na) = (inp.k, inp.m, actuated.len());
-        let n = nv + k;
         if m > na
             || na - m > 1
             || self.passive.len() + na != nv
             || nv < BASE_DOFS
-            || n + 1 > self.width
+            || nv + k + 1 > self.width
         {
             return None;
         }
+        // The first contact's force comes from the base's linear rows when there is a first contact and
+        // those rows are unactuated (module docs); otherwise every force column is eliminated.
+        let red = if k >= REDUCED && self.passive.starts_with(&[0, 1, 2]) {
+            REDUCED
+        } else {
+            0
+        };
+        let binv = if red > 0 {
+            base_inverse(inp, pivot_tol)?
+        } else {
+            [[0.0; 3]; 3]
+        };
+        let kr = k - red;
+        let n = nv + kr;
         let internal = na - m;
         let rows = n - internal;
-        self.assemble(inp, nv, rows);
-        let nf = self.eliminate(k, n, rows, pivot_tol)?;
-        if k - nf != internal {
+        self.assemble(inp, nv, red, &binv, rows);
+        let nf = self.eliminate(kr, n, rows, self.passive.len() - red, pivot_tol)?;
+        if kr - nf != internal {
             return None;
         }
-        self.back_substitute(nf, k, n);
+        self.back_substitute(nf, kr, n);
         let (ldm, ldc) = (inp.mass_matrix.nrows(), inp.jc.nrows());
         let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
-        // Undo the column order of the forces: column p holds force f_order[p].
-        let (f, q) = self.x[..n].split_at_mut(k);
+        let (fr, q) = self.x[..n].split_at_mut(kr);
         // The q̈ columns hold the joints, then the base (`assemble`): back to the order of v.
         q.rotate_right(BASE_DOFS);
-        let fnull = &mut self.null[..k];
-        let (f_true, fnull_true) = self.forces[..2 * k].split_at_mut(k);
-        for (p, &o) in self.f_order[..k].iter().enumerate() {
-            f_true[o] = f[p];
-            fnull_true[o] = fnull[p];
+        // The forces in contact-row order: column p of the elimination holds force red + f_order[p].
+        let (f, fnull) = self.forces[..2 * k].split_at_mut(k);
+        for (p, &o) in self.f_order[..kr].iter().enumerate() {
+            f[red + o] = fr[p];
+            fnull[red + o] = self.null[p];
         }
-        f.copy_from_slice(f_true);
-        fnull.copy_from_slice(fnull_true);
+        if red > 0 {
+            // f_{0..2} = B⁻¹ (A_{0..2} q̈ + h_{0..2} − Σ_{p ≥ 3} J_c[p, 0..2]ᵀ f_p); the internal force's
+            // likewise with q̈ = 0 and h = 0.
+            let (mut s, mut t) = ([0.0; REDUCED], [0.0; REDUCED]);
+            for i in 0..REDUCED {
+                // Row i of the symmetric A is its column i, contiguous.
+                let mut si = inp.bias[i];
+                for (&a, &x) in ma[i * ldm..i * ldm + nv].iter().zip(&*q) {
+                    si += a * x;
+                }
+                let mut ti = 0.0;
+                for ((&c, &fp), &dp) in jc[i * ldc + red..i * ldc + k]
+                    .iter()
+                    .zip(&f[red..])
+                    .zip(&fnull[red..])
+                {
+                    si -= c * fp;
+                    ti -= c * dp;
+                }
+                (s[i], t[i]) = (si, ti);
+            }
+            for p in 0..REDUCED {
+                f[p] = dot3(&binv[p], &s);
+                fnull[p] = dot3(&binv[p], &t);
+            }
+        }
         // τ₀ from the actuated rows; with an internal force, its torque z = −J_c,aᵀ Δf is removed:
         // τ = τ₀ + α z with zᵀ τ = 0.
         let (mut zz, mut zt) = (0.0, 0.0);
         let tau_new = &mut self.tau[..na];
         let z_all = &mut self.z[..na];
         for ((t, zd), &d) in tau_new.iter_mut().zip(z_all.iter_mut()).zip(actuated) {
-            // Row d of the symmetric A is its column d, contiguous.
             let mut s = inp.bias[d];
             for (&a, &x) in ma[d * ldm..d * ldm + nv].iter().zip(&*q) {
                 s += a * x;
@@ -182,59 +237,60 @@ impl DirectSolve {
     }
 
     /// Writes the `rows` rows of the system (module docs) into `a`, each divided by its largest
-    /// coefficient.
-    fn assemble(&mut self, inp: &ProjectionInput<'_>, nv: usize, rows: usize) {
+    /// coefficient: with `red = 3` the first contact's force substituted out of the unactuated rows by the
+    /// base's linear rows (kept unscaled in `base_rows`; `binv = B⁻¹`), with `red = 0` every force column kept.
+    fn assemble(
+        &mut self,
+        inp: &ProjectionInput<'_>,
+        nv: usize,
+        red: usize,
+        binv: &[[f64; 3]; 3],
+        rows: usize,
+    ) {
         let (k, m) = (inp.k, inp.m);
-        let n = nv + k;
+        let kr = k - red;
+        let n = nv + kr;
         let w = self.width;
-        let (ldm, ldc, ldt) = (inp.mass_matrix.nrows(), inp.jc.nrows(), inp.jt.nrows());
-        let (ma, jc, jt) = (
-            inp.mass_matrix.as_slice(),
-            inp.jc.as_slice(),
-            inp.jt.as_slice(),
-        );
-        // Columns: f first, then q̈ with the joints before the base (v's order turned by BASE_DOFS): the
-        // elimination then fills in less (on the bench states 185 instead of 255 block updates in single
-        // support, 173 instead of 261 in double). Only the unactuated rows have f terms, and only they take
-        // part in the first k pivots; the force columns of the other rows are never read (nor written here).
-        // In double support (k = 6) the first q̈ pivot's block updates reach back to force columns 4 and 5
-        // of the rows below: dead entries that hold rounding residuals (1e-20 to 5e-17 over 200k random
-        // double-support ticks, measured), far from both overflow and the subnormals that would slow the
-        // arithmetic.
+        let e = (n + 1).div_ceil(LANES) * LANES;
+        let (ldc, ldt) = (inp.jc.nrows(), inp.jt.nrows());
+        let (jc, jt) = (inp.jc.as_slice(), inp.jt.as_slice());
+        // Columns: the forces left (contact rows red..k), then q̈ with the joints before the base (v's order
+        // turned by BASE_DOFS): the elimination then fills in less (module docs). Only the unactuated rows have f terms, and only they take part in the force pivots;
+        // the force columns of the other rows are never read (nor written here).
+        // In double support the first q̈ pivot's block updates reach back to the force columns of the rows
+        // below: dead entries that hold rounding residuals (1e-20 to 5e-17 over 200k random double-support
+        // ticks, measured), far from both overflow and the subnormals that would slow the arithmetic.
         // Each row is followed by PAD zeros: the block updates of `pivot_step` run into them.
+        for (row, &d) in self.base_rows.chunks_exact_mut(w).zip(&self.passive[..red]) {
+            passive_row(row, inp, d, red, nv);
+        }
         let mut r = 0;
-        for &d in &self.passive {
+        for &d in &self.passive[red..] {
             let row = &mut self.a[r * w..(r + 1) * w];
-            let mut big = 0.0f64;
-            for (x, &c) in row[..k].iter_mut().zip(&jc[d * ldc..d * ldc + k]) {
-                *x = -c;
-                big = max_abs(big, c);
+            passive_row(row, inp, d, red, nv);
+            if red > 0 {
+                // Row d less l_i times base row i, l = B⁻ᵀ J_c[0..3, d]: its first three forces cancel.
+                let g = &jc[d * ldc..d * ldc + REDUCED];
+                let row_blocks = row[..e].as_chunks_mut::<LANES>().0;
+                for (i, src) in self.base_rows.chunks_exact(w).enumerate() {
+                    let l = g[0] * binv[0][i] + g[1] * binv[1][i] + g[2] * binv[2][i];
+                    if l != 0.0 {
+                        eliminate_row(row_blocks, src[..e].as_chunks::<LANES>().0, l);
+                    }
+                }
             }
-            // The column order of `kinematic_row`, from a contiguous row of A (a closure shared by both
-            // measured 0.25–0.44k instructions a tick more: bounds checks on this side).
-            let a_d = &ma[d * ldm..d * ldm + nv];
-            let (joints, base) = row[k..n].split_at_mut(nv - BASE_DOFS);
-            for (x, &c) in joints.iter_mut().zip(&a_d[BASE_DOFS..]) {
-                *x = c;
-                big = max_abs(big, c);
-            }
-            for (x, &c) in base.iter_mut().zip(&a_d[..BASE_DOFS]) {
-                *x = c;
-                big = max_abs(big, c);
-            }
-            row[n] = -inp.bias[d];
-            row[n + 1..n + 1 + PAD].copy_from_slice(&[0.0; PAD]);
+            let big = row[..n].iter().fold(0.0, |b, &x| max_abs(b, x));
             scale_row(&mut row[..=n], big);
             r += 1;
         }
         for p in 0..k {
             let row = &mut self.a[r * w..(r + 1) * w];
-            kinematic_row(&mut row[k..], nv, (jc, ldc, p), -inp.jc_dot_v[p]);
+            kinematic_row(&mut row[kr..], nv, (jc, ldc, p), -inp.jc_dot_v[p]);
             r += 1;
         }
         for t in 0..m {
             let row = &mut self.a[r * w..(r + 1) * w];
-            kinematic_row(&mut row[k..], nv, (jt, ldt, t), inp.u[t] - inp.jt_dot_v[t]);
+            kinematic_row(&mut row[kr..], nv, (jt, ldt, t), inp.u[t] - inp.jt_dot_v[t]);
             r += 1;
         }
         debug_assert_eq!(r, rows);
@@ -245,15 +301,22 @@ impl DirectSolve {
 
     /// Gaussian elimination of the `rows × n` system with scaled pivoting (candidates compared by
     /// `|a_ij|`, every row having been divided by its largest coefficient): first the `k` force
-    /// columns with complete pivoting among the unactuated rows, the only rows with force terms (rows and
+    /// columns with complete pivoting among the first `force_rows` rows (the unactuated ones), the only rows with force terms (rows and
     /// force columns swapped in place, the column order kept in `f_order`), which stops when every remaining
     /// force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns are free:
     /// internal forces); then the `nv` columns of `q̈` with partial pivoting. Returns the number of force
     /// pivots, or `None` when a pivot is not finite or below `pivot_tol` of the largest so far, or the rows
     /// do not match the free columns.
-    fn eliminate(&mut self, k: usize, n: usize, rows: usize, pivot_tol: f64) -> Option<usize> {
+    fn eliminate(
+        &mut self,
+        k: usize,
+        n: usize,
+        rows: usize,
+        force_rows: usize,
+        pivot_tol: f64,
+    ) -> Option<usize> {
         let w = self.width;
-        let force_rows = self.passive.len().min(rows);
+        let force_rows = force_rows.min(rows);
         let mut max_pivot = 0.0f64;
         let mut first = 0.0f64;
         let mut nf = k;
@@ -382,6 +445,27 @@ impl DirectSolve {
 /// size); between the two the route declines (the pivot test).
 const FREE_TOL: f64 = 1e-10;
 
+/// Unactuated row `d` of the dynamics, unscaled, in the layout of the system (module docs): the forces of
+/// contact rows `red..k` (`−J_c[p, d]`), `q̈` with the joints before the base (the order of
+/// [`kinematic_row`]), the right-hand side `−h_d`, [`PAD`] zeros.
+fn passive_row(row: &mut [f64], inp: &ProjectionInput<'_>, d: usize, red: usize, nv: usize) {
+    let k = inp.k;
+    let kr = k - red;
+    let n = nv + kr;
+    let (ldm, ldc) = (inp.mass_matrix.nrows(), inp.jc.nrows());
+    let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
+    for (x, &c) in row[..kr].iter_mut().zip(&jc[d * ldc + red..d * ldc + k]) {
+        *x = -c;
+    }
+    // Row d of the symmetric A is its column d, contiguous.
+    let a_d = &ma[d * ldm..d * ldm + nv];
+    let (joints, base) = row[kr..n].split_at_mut(nv - BASE_DOFS);
+    joints.copy_from_slice(&a_d[BASE_DOFS..]);
+    base.copy_from_slice(&a_d[..BASE_DOFS]);
+    row[n] = -inp.bias[d];
+    row[n + 1..n + 1 + PAD].copy_from_slice(&[0.0; PAD]);
+}
+
 /// The `q̈` part of a contact or task row (`row` starts at the first `q̈` column; the force columns are
 /// never read): row `i` of the column-major Jacobian `(j, ld, i)` with the joints' columns before the
 /// base's, the right-hand side, [`PAD`] zeros; then scaled (`scale_row`).
@@ -420,6 +504,36 @@ fn scale_row(row: &mut [f64], big: f64) {
         }
     }
 }
+
+/// `B⁻¹` of the first contact's base-translation block `B[i][p] = J_c[p, i]` (`i, p < 3`; module docs), by
+/// its adjugate, as rows; `None` when `|det B|` is below `pivot_tol` of the cube of its largest entry, or not
+/// finite.
+fn base_inverse(inp: &ProjectionInput<'_>, pivot_tol: f64) -> Option<[[f64; 3]; 3]> {
+    let (ldc, jc) = (inp.jc.nrows(), inp.jc.as_slice());
+    // Row i of B is column i of J_c's first three rows, contiguous.
+    let row = |i: usize| Vector3::new(jc[i * ldc], jc[i * ldc + 1], jc[i * ldc + 2]);
+    let (r0, r1, r2) = (row(0), row(1), row(2));
+    // B⁻¹ = [r1 × r2 | r2 × r0 | r0 × r1] / det, columns.
+    let cols = [r1.cross(&r2), r2.cross(&r0), r0.cross(&r1)];
+    let det = r0.dot(&cols[0]);
+    let big = r0.amax().max(r1.amax()).max(r2.amax());
+    if !det.is_finite() || det == 0.0 || det.abs() < pivot_tol * big * big * big {
+        return None;
+    }
+    let inv = 1.0 / det;
+    Some(std::array::from_fn(|p| {
+        std::array::from_fn(|i| cols[i][p] * inv)
+    }))
+}
+
+/// `a · b` of two 3-vectors.
+#[inline]
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Force columns substituted out by the base's linear rows: the first contact's three [-].
+const REDUCED: usize = 3;
 
 /// Zeros after each row's right-hand side, enough to complete its last block of [`LANES`] [-].
 const PAD: usize = LANES - 1;
