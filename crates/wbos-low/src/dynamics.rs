@@ -10,6 +10,7 @@
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
 
+use crate::axis_rotation::{AxisRotation, LocalPose};
 use crate::config::{base_rotation, check_len};
 use crate::error::DynamicsError;
 use crate::model::{JointKind, LinkId, RobotModel};
@@ -21,6 +22,8 @@ use crate::spatial::{Force, Motion, Pose, SpatialInertia, axis_angle, skew};
 pub struct DynamicsData {
     /// `X_parent_body` at the current `q`.
     pub(crate) local: Vec<Pose>,
+    /// The rotation of `local` in its cheap form, when the joint turns about a coordinate axis.
+    pub(crate) local_rot: Vec<AxisRotation>,
     /// `X_world_body` at the current `q`.
     pub(crate) world: Vec<Pose>,
     /// `X_world_link` for every link (filled by [`forward_kinematics`]).
@@ -54,6 +57,7 @@ impl DynamicsData {
         let nv = model.nv();
         Self {
             local: vec![Pose::identity(); nb],
+            local_rot: vec![AxisRotation::general(); nb],
             world: vec![Pose::identity(); nb],
             link_world: vec![Pose::identity(); model.link_names().len()],
             vel: vec![Motion::zero(); nb],
@@ -73,6 +77,15 @@ impl DynamicsData {
             com_drift: Vector3::zeros(),
             subtree_moment: vec![Vector3::zeros(); nb],
             subtree_mass: vec![0.0; nb],
+        }
+    }
+
+    /// `X_parent_body` of body `b` with its rotation's cheap form.
+    #[inline]
+    pub(crate) fn local_pose(&self, b: usize) -> LocalPose<'_> {
+        LocalPose {
+            pose: &self.local[b],
+            rot: &self.local_rot[b],
         }
     }
 
@@ -157,27 +170,69 @@ fn poses(
         let body = &model.bodies[b];
         let qj = q[7 + j];
         let pl = &body.placement;
-        let local = match (joint.kind, body.unrotated) {
-            (JointKind::Prismatic, true) => Pose {
-                rot: pl.rot,
-                trans: pl.trans + joint.axis * qj,
-            },
-            (JointKind::Prismatic, false) => Pose {
-                rot: pl.rot,
-                trans: pl.trans + pl.rot * (joint.axis * qj),
-            },
-            (_, true) => Pose {
-                rot: axis_angle(&joint.axis, qj),
-                trans: pl.trans,
-            },
-            (_, false) => Pose {
-                rot: pl.rot * axis_angle(&joint.axis, qj),
-                trans: pl.trans,
-            },
+        let general = AxisRotation::general();
+        let (local, rot) = match (joint.kind, body.unrotated, body.coord_axis) {
+            // The placement's rotation is the identity: a turn by 0 about any axis.
+            (JointKind::Prismatic, true, _) => (
+                Pose {
+                    rot: pl.rot,
+                    trans: pl.trans + joint.axis * qj,
+                },
+                AxisRotation {
+                    axis: 0,
+                    c: 1.0,
+                    s: 0.0,
+                },
+            ),
+            (JointKind::Prismatic, false, _) => (
+                Pose {
+                    rot: pl.rot,
+                    trans: pl.trans + pl.rot * (joint.axis * qj),
+                },
+                general,
+            ),
+            (_, true, Some((axis, sign))) => {
+                let (s, c) = qj.sin_cos();
+                let rot = AxisRotation {
+                    axis,
+                    c,
+                    s: sign * s,
+                };
+                (
+                    Pose {
+                        rot: rot.matrix(),
+                        trans: pl.trans,
+                    },
+                    rot,
+                )
+            }
+            (_, true, None) => (
+                Pose {
+                    rot: axis_angle(&joint.axis, qj),
+                    trans: pl.trans,
+                },
+                general,
+            ),
+            (_, false, _) => (
+                Pose {
+                    rot: pl.rot * axis_angle(&joint.axis, qj),
+                    trans: pl.trans,
+                },
+                general,
+            ),
         };
         let parent = body.parent.unwrap_or(0);
-        data.world[b] = data.world[parent].compose(&local);
+        let pw = &data.world[parent];
+        data.world[b] = if rot.is_axis() {
+            Pose {
+                rot: rot.after(&pw.rot),
+                trans: pw.transform_point(&local.trans),
+            }
+        } else {
+            pw.compose(&local)
+        };
         data.local[b] = local;
+        data.local_rot[b] = rot;
     }
     Ok(())
 }
@@ -220,9 +275,10 @@ fn velocities(model: &RobotModel, data: &mut DynamicsData, v: &DVector<f64>) {
         let b = j + 1;
         let parent = model.bodies[b].parent.unwrap_or(0);
         let s_qd = joint_motion(joint.kind, &joint.axis, v[6 + j]);
-        let vb = data.vel[parent].parent_to_child(&data.local[b]).add(&s_qd);
+        let x = data.local_pose(b);
+        let vb = data.vel[parent].parent_to_child_local(x).add(&s_qd);
         data.drift[b] = data.drift[parent]
-            .parent_to_child(&data.local[b])
+            .parent_to_child_local(x)
             .add(&vb.cross_motion(&s_qd));
         data.vel[b] = vb;
     }
@@ -246,10 +302,14 @@ fn write_generalized(model: &RobotModel, forces: &[Force], out: &mut DVector<f64
 }
 
 /// Accumulates body forces from the leaves to the base.
-fn backward_forces(model: &RobotModel, local: &[Pose], forces: &mut [Force]) {
+fn backward_forces(model: &RobotModel, local: (&[Pose], &[AxisRotation]), forces: &mut [Force]) {
     for b in (1..model.n_bodies()).rev() {
         let parent = model.bodies[b].parent.unwrap_or(0);
-        let fp = forces[b].child_to_parent(&local[b]);
+        let x = LocalPose {
+            pose: &local.0[b],
+            rot: &local.1[b],
+        };
+        let fp = forces[b].child_to_parent_local(x);
         forces[parent] = forces[parent].add(&fp);
     }
 }
@@ -281,9 +341,10 @@ pub fn rnea<'a>(
         let b = j + 1;
         let parent = model.bodies[b].parent.unwrap_or(0);
         let s_qd = joint_motion(joint.kind, &joint.axis, v[6 + j]);
-        let vb = data.vel[parent].parent_to_child(&data.local[b]).add(&s_qd);
+        let x = data.local_pose(b);
+        let vb = data.vel[parent].parent_to_child_local(x).add(&s_qd);
         let ab = data.acc[parent]
-            .parent_to_child(&data.local[b])
+            .parent_to_child_local(x)
             .add(&joint_motion(joint.kind, &joint.axis, a[6 + j]))
             .add(&vb.cross_motion(&s_qd));
         let ib = &model.bodies[b].inertia;
@@ -291,7 +352,7 @@ pub fn rnea<'a>(
         data.vel[b] = vb;
         data.acc[b] = ab;
     }
-    backward_forces(model, &data.local, &mut data.force);
+    backward_forces(model, (&data.local, &data.local_rot), &mut data.force);
     write_generalized(model, &data.force, &mut data.tau);
     Ok(&data.tau)
 }
@@ -320,7 +381,7 @@ fn bias_only(model: &RobotModel, data: &mut DynamicsData) {
             .mul_motion(&data.drift[b].add(&data.grav_acc[b]))
             .add(&vb.cross_force(&ib.mul_motion(vb)));
     }
-    backward_forces(model, &data.local, &mut data.force);
+    backward_forces(model, (&data.local, &data.local_rot), &mut data.force);
     write_generalized(model, &data.force, &mut data.bias);
 }
 
@@ -330,7 +391,7 @@ pub(crate) fn refresh_gravity(model: &RobotModel, data: &mut DynamicsData) {
     for b in 0..model.n_bodies() {
         data.force_g[b] = model.bodies[b].inertia.mul_motion(&data.grav_acc[b]);
     }
-    backward_forces(model, &data.local, &mut data.force_g);
+    backward_forces(model, (&data.local, &data.local_rot), &mut data.force_g);
     write_generalized(model, &data.force_g, &mut data.gravity);
 }
 
@@ -369,7 +430,7 @@ fn crba_impl(model: &RobotModel, data: &mut DynamicsData) {
     }
     for b in (1..nb).rev() {
         let parent = model.bodies[b].parent.unwrap_or(0);
-        let ip = data.composite[b].child_to_parent(&data.local[b]);
+        let ip = data.composite[b].child_to_parent_local(data.local_pose(b));
         data.composite[parent] = data.composite[parent].add(&ip);
     }
     let nv = model.nv();
@@ -390,7 +451,10 @@ fn crba_impl(model: &RobotModel, data: &mut DynamicsData) {
         set(d, d, f.dot(&s));
         let mut k = b;
         loop {
-            f = f.child_to_parent(&data.local[k]);
+            f = f.child_to_parent_local(LocalPose {
+                pose: &data.local[k],
+                rot: &data.local_rot[k],
+            });
             k = model.bodies[k].parent.unwrap_or(0);
             if k == 0 {
                 for i in 0..3 {

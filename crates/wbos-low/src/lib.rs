@@ -5,6 +5,7 @@
 
 use nalgebra::DVector;
 
+pub mod axis_rotation;
 pub mod config;
 pub mod controller;
 pub mod deflation;

@@ -77,6 +77,10 @@ pub(crate) struct Body {
     /// `placement.rot` is exactly the identity (a joint origin without rotation, the common case): the
     /// forward kinematics then skips its product.
     pub unrotated: bool,
+    /// The joint's axis as `(coordinate, sign)` when it is exactly `±e_coordinate` (every joint of the
+    /// workspace's robots): with `unrotated`, the recursions then use the rotation's cheap form
+    /// ([`crate::axis_rotation`]).
+    pub coord_axis: Option<(usize, f64)>,
     /// Spatial inertia in the body frame.
     pub inertia: SpatialInertia,
 }
@@ -360,6 +364,7 @@ impl RobotModel {
             parent: None,
             placement: Pose::identity(),
             unrotated: true,
+            coord_axis: None,
             inertia: SpatialInertia::zero(),
         }];
         let mut links: Vec<Option<LinkInfo>> = vec![None; robot.links.len()];
@@ -412,6 +417,7 @@ impl RobotModel {
                 bodies.push(Body {
                     parent: Some(parent_info.body),
                     unrotated: placement.rot == Matrix3::identity(),
+                    coord_axis: crate::axis_rotation::AxisRotation::coordinate_axis(&a),
                     placement,
                     inertia: SpatialInertia::zero(),
                 });

@@ -221,7 +221,18 @@ impl SpatialInertia {
     pub fn child_to_parent(&self, x: &Pose) -> SpatialInertia {
         let h_r = x.rot * self.h;
         let i_r = x.rot * self.i_o * x.rot.transpose();
-        let p = &x.trans;
+        self.translated(h_r, i_r, &x.trans)
+    }
+
+    /// The inertia of the same mass whose first moment and rotational inertia, already rotated into the
+    /// new axes, are `h_r` and `i_r`, moved to the new origin at `p` (the parallel-axis theorem).
+    #[inline]
+    pub(crate) fn translated(
+        &self,
+        h_r: Vector3<f64>,
+        i_r: Matrix3<f64>,
+        p: &Vector3<f64>,
+    ) -> Self {
         let pp = p * p.transpose();
         let ph = p * h_r.transpose();
         let scal = self.mass * p.norm_squared() + 2.0 * p.dot(&h_r);
