@@ -165,6 +165,17 @@ pub(crate) struct LocalPose<'a> {
     pub rot: &'a AxisRotation,
 }
 
+impl<'a> LocalPose<'a> {
+    /// Body `b`'s local pose from the parallel arrays of poses and their rotations' cheap forms.
+    #[inline(always)]
+    pub(crate) fn at(poses: &'a [Pose], rots: &'a [AxisRotation], b: usize) -> Self {
+        Self {
+            pose: &poses[b],
+            rot: &rots[b],
+        }
+    }
+}
+
 impl Motion {
     /// [`Motion::parent_to_child`] through a local pose.
     #[inline(always)]

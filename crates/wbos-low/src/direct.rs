@@ -33,8 +33,8 @@
 //! through its adjugate, and the route declines when `|det B|` is below `pivot_tol` of the cube of its largest
 //! entry (an input whose first contact rows are not a point's).
 //!
-//! The elimination of what is left uses scaled pivoting (each row
-//! weighted by its largest coefficient) and eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
+//! The elimination of what is left uses scaled pivoting (each row weighted by its largest coefficient) and
+//! eliminates the force columns first, with complete pivoting among them, so that an internal force shows as
 //! a force column with nothing left to pivot on (free: its particular value 0, and with it set to 1 and the
 //! right-hand side 0 the back substitution gives `(Δf, q̈ = 0)`), then the `q̈` columns with partial
 //! pivoting. Then `τ₀ = A_a q̈ + h_a − J_c,aᵀ f` (the actuated rows), and with an internal force
@@ -158,8 +158,6 @@ impl DirectSolve {
             return None;
         }
         self.back_substitute(nf, kr, n);
-        let (ldm, ldc) = (inp.mass_matrix.nrows(), inp.jc.nrows());
-        let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
         let (fr, q) = self.x[..n].split_at_mut(kr);
         // The q̈ columns hold the joints, then the base (`assemble`): back to the order of v.
         q.rotate_right(BASE_DOFS);
@@ -174,21 +172,7 @@ impl DirectSolve {
             // likewise with q̈ = 0 and h = 0.
             let (mut s, mut t) = ([0.0; REDUCED], [0.0; REDUCED]);
             for i in 0..REDUCED {
-                // Row i of the symmetric A is its column i, contiguous.
-                let mut si = inp.bias[i];
-                for (&a, &x) in ma[i * ldm..i * ldm + nv].iter().zip(&*q) {
-                    si += a * x;
-                }
-                let mut ti = 0.0;
-                for ((&c, &fp), &dp) in jc[i * ldc + red..i * ldc + k]
-                    .iter()
-                    .zip(&f[red..])
-                    .zip(&fnull[red..])
-                {
-                    si -= c * fp;
-                    ti -= c * dp;
-                }
-                (s[i], t[i]) = (si, ti);
+                (s[i], t[i]) = dynamics_row(inp, nv, i, q, (&f[red..], &fnull[red..]), red);
             }
             for p in 0..REDUCED {
                 f[p] = dot3(&binv[p], &s);
@@ -201,15 +185,7 @@ impl DirectSolve {
         let tau_new = &mut self.tau[..na];
         let z_all = &mut self.z[..na];
         for ((t, zd), &d) in tau_new.iter_mut().zip(z_all.iter_mut()).zip(actuated) {
-            let mut s = inp.bias[d];
-            for (&a, &x) in ma[d * ldm..d * ldm + nv].iter().zip(&*q) {
-                s += a * x;
-            }
-            let mut z = 0.0;
-            for ((&c, &fp), &dp) in jc[d * ldc..d * ldc + k].iter().zip(&*f).zip(&*fnull) {
-                s -= c * fp;
-                z -= c * dp;
-            }
+            let (s, z) = dynamics_row(inp, nv, d, q, (f, fnull), 0);
             *t = s;
             *zd = z;
             zz += z * z;
@@ -251,12 +227,13 @@ impl DirectSolve {
         let kr = k - red;
         let n = nv + kr;
         let w = self.width;
-        let e = (n + 1).div_ceil(LANES) * LANES;
+        let e = blocks_end(n);
         let (ldc, ldt) = (inp.jc.nrows(), inp.jt.nrows());
         let (jc, jt) = (inp.jc.as_slice(), inp.jt.as_slice());
         // Columns: the forces left (contact rows red..k), then q̈ with the joints before the base (v's order
-        // turned by BASE_DOFS): the elimination then fills in less (module docs). Only the unactuated rows have f terms, and only they take part in the force pivots;
-        // the force columns of the other rows are never read (nor written here).
+        // turned by BASE_DOFS): the elimination then fills in less (module docs). Only the unactuated rows
+        // have f terms, and only they take part in the force pivots; the force columns of the other rows are
+        // never read (nor written here).
         // In double support the first q̈ pivot's block updates reach back to the force columns of the rows
         // below: dead entries that hold rounding residuals (1e-20 to 5e-17 over 200k random double-support
         // ticks, measured), far from both overflow and the subnormals that would slow the arithmetic.
@@ -301,9 +278,9 @@ impl DirectSolve {
 
     /// Gaussian elimination of the `rows × n` system with scaled pivoting (candidates compared by
     /// `|a_ij|`, every row having been divided by its largest coefficient): first the `k` force
-    /// columns with complete pivoting among the first `force_rows` rows (the unactuated ones), the only rows with force terms (rows and
-    /// force columns swapped in place, the column order kept in `f_order`), which stops when every remaining
-    /// force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns are free:
+    /// columns with complete pivoting among the first `force_rows` rows (the unactuated ones), the only rows
+    /// with force terms (rows and force columns swapped in place, the column order kept in `f_order`), which
+    /// stops when every remaining force entry is below [`FREE_TOL`] of the first force pivot (the remaining force columns are free:
     /// internal forces); then the `nv` columns of `q̈` with partial pivoting. Returns the number of force
     /// pivots, or `None` when a pivot is not finite or below `pivot_tol` of the largest so far, or the rows
     /// do not match the free columns.
@@ -382,7 +359,7 @@ impl DirectSolve {
     /// multiplier's column `c`): nothing reads them again.
     fn pivot_step(&mut self, r: usize, best: usize, c: usize, n: usize, rows: usize) {
         let w = self.width;
-        let e = (n + 1).div_ceil(LANES) * LANES;
+        let e = blocks_end(n);
         let (head, rest) = self.a.split_at_mut((r + 1) * w);
         let pivot_row = &mut head[r * w..];
         if best != r {
@@ -444,6 +421,33 @@ impl DirectSolve {
 /// pivots of the two-foot contact lie above 1e-3 of the first (the foot separation in metres over the body's
 /// size); between the two the route declines (the pivot test).
 const FREE_TOL: f64 = 1e-10;
+
+/// Row `d` of the dynamics at `q̈`, with the forces of contact rows `p0..k` and the internal force's:
+/// `(h_d + A_d q̈ − Σ_p J_c[p, d] f_p, −Σ_p J_c[p, d] Δf_p)`; the forces are given from row `p0` on.
+// Left to the compiler it stays a call: 0.8k instructions a tick more (callgrind).
+#[inline(always)]
+fn dynamics_row(
+    inp: &ProjectionInput<'_>,
+    nv: usize,
+    d: usize,
+    qdd: &[f64],
+    (f, fnull): (&[f64], &[f64]),
+    p0: usize,
+) -> (f64, f64) {
+    let (ldm, ldc) = (inp.mass_matrix.nrows(), inp.jc.nrows());
+    let (ma, jc) = (inp.mass_matrix.as_slice(), inp.jc.as_slice());
+    // Row d of the symmetric A is its column d, contiguous.
+    let mut s = inp.bias[d];
+    for (&a, &x) in ma[d * ldm..d * ldm + nv].iter().zip(qdd) {
+        s += a * x;
+    }
+    let mut z = 0.0;
+    for ((&c, &fp), &dp) in jc[d * ldc + p0..d * ldc + inp.k].iter().zip(f).zip(fnull) {
+        s -= c * fp;
+        z -= c * dp;
+    }
+    (s, z)
+}
 
 /// Unactuated row `d` of the dynamics, unscaled, in the layout of the system (module docs): the forces of
 /// contact rows `red..k` (`−J_c[p, d]`), `q̈` with the joints before the base (the order of
@@ -534,6 +538,12 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// Force columns substituted out by the base's linear rows: the first contact's three [-].
 const REDUCED: usize = 3;
+
+/// End of a row's last whole block of [`LANES`] for `n` unknowns (the coefficients and the right-hand side).
+#[inline]
+fn blocks_end(n: usize) -> usize {
+    (n + 1).div_ceil(LANES) * LANES
+}
 
 /// Zeros after each row's right-hand side, enough to complete its last block of [`LANES`] [-].
 const PAD: usize = LANES - 1;

@@ -83,10 +83,7 @@ impl DynamicsData {
     /// `X_parent_body` of body `b` with its rotation's cheap form.
     #[inline]
     pub(crate) fn local_pose(&self, b: usize) -> LocalPose<'_> {
-        LocalPose {
-            pose: &self.local[b],
-            rot: &self.local_rot[b],
-        }
+        LocalPose::at(&self.local, &self.local_rot, b)
     }
 
     /// Mass matrix `A(q)` from the last [`crba`] or [`compute_all_terms`] [kg, kg·m, kg·m²].
@@ -305,11 +302,7 @@ fn write_generalized(model: &RobotModel, forces: &[Force], out: &mut DVector<f64
 fn backward_forces(model: &RobotModel, local: (&[Pose], &[AxisRotation]), forces: &mut [Force]) {
     for b in (1..model.n_bodies()).rev() {
         let parent = model.bodies[b].parent.unwrap_or(0);
-        let x = LocalPose {
-            pose: &local.0[b],
-            rot: &local.1[b],
-        };
-        let fp = forces[b].child_to_parent_local(x);
+        let fp = forces[b].child_to_parent_local(LocalPose::at(local.0, local.1, b));
         forces[parent] = forces[parent].add(&fp);
     }
 }
@@ -451,10 +444,7 @@ fn crba_impl(model: &RobotModel, data: &mut DynamicsData) {
         set(d, d, f.dot(&s));
         let mut k = b;
         loop {
-            f = f.child_to_parent_local(LocalPose {
-                pose: &data.local[k],
-                rot: &data.local_rot[k],
-            });
+            f = f.child_to_parent_local(LocalPose::at(&data.local, &data.local_rot, k));
             k = model.bodies[k].parent.unwrap_or(0);
             if k == 0 {
                 for i in 0..3 {
